@@ -1,0 +1,61 @@
+//! Criterion benches of the exhaustive search (`cargo bench -p graspcore`).
+//!
+//! Each bench plans one problem end to end (both passes); criterion reports the time per
+//! plan, from which candidates per second follow (the group's throughput is set to the
+//! candidate count, so criterion prints elements/s directly).
+
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop)]
+
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use graspcore::{plan, Dim, Problem, Region, SearchOptions, Segment, Silent, Task};
+use std::hint::black_box;
+
+fn seg(a: [f64; 2], b: [f64; 2]) -> Region {
+    Region::Segment(Segment::new([a[0], a[1], 0.0], [b[0], b[1], 0.0]))
+}
+
+fn peg(samples: usize) -> Problem {
+    Problem::new(
+        Dim::Planar,
+        vec![
+            seg([-0.03, -0.07], [-0.03, -0.03]),
+            seg([0.03, -0.07], [0.03, -0.04]),
+            seg([-0.02, -0.1], [0.02, -0.1]),
+        ],
+        vec![samples; 3],
+    )
+    .expect("valid problem")
+}
+
+fn four_finger(samples: usize) -> Problem {
+    Problem::new(
+        Dim::Planar,
+        vec![
+            seg([-0.05, -0.03], [-0.05, 0.03]),
+            seg([-0.03, 0.04], [0.03, 0.04]),
+            seg([0.05, 0.03], [0.05, -0.03]),
+            seg([0.03, -0.04], [-0.03, -0.04]),
+        ],
+        vec![samples; 4],
+    )
+    .expect("valid problem")
+}
+
+fn bench(c: &mut Criterion) {
+    let task = Task::new(&[1.0, 1.5, 1.0, 1.0, 1.0]).expect("valid task");
+    let opts = SearchOptions::default();
+    let mut group = c.benchmark_group("plan");
+    group.sample_size(10);
+    for (name, problem) in [("planar3_101", peg(101)), ("planar4_31", four_finger(31))] {
+        group.throughput(Throughput::Elements(
+            problem.candidate_count().expect("count"),
+        ));
+        group.bench_function(name, |b| {
+            b.iter(|| black_box(plan(&problem, &task, &opts, &Silent).expect("plan")))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,0 +1,192 @@
+//! Normalization over the candidate set (seed eqs. 16-20) and the weighted-min composite
+//! (eq. 21), MODEL.md section 5.
+//!
+//! [`Bounds`] is what the first search pass reduces; a [`Scorer`] built from it and a
+//! [`Task`] turns raw indices into normalized ones and the composite.
+
+use crate::error::{GraspError, Result};
+use crate::indices::{Direction, Raw, DIRECTIONS, N_INDICES};
+use crate::problem::Task;
+
+/// Minima and maxima of the finite raw values of each index over a set of candidates.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bounds {
+    /// Per-index minimum (`+inf` when no value was finite).
+    pub min: Raw,
+    /// Per-index maximum (`-inf` when no value was finite).
+    pub max: Raw,
+}
+
+impl Default for Bounds {
+    fn default() -> Self {
+        Bounds {
+            min: [f64::INFINITY; N_INDICES],
+            max: [f64::NEG_INFINITY; N_INDICES],
+        }
+    }
+}
+
+impl Bounds {
+    /// Takes one candidate's raw values into account; non-finite values are skipped.
+    #[inline]
+    pub fn include(&mut self, raw: &Raw) {
+        for ((&v, lo), hi) in raw.iter().zip(&mut self.min).zip(&mut self.max) {
+            if v.is_finite() {
+                *lo = lo.min(v);
+                *hi = hi.max(v);
+            }
+        }
+    }
+
+    /// The bounds of the union of two sets. Exact and order-independent.
+    #[must_use]
+    pub fn merge(mut self, other: &Bounds) -> Bounds {
+        for k in 0..N_INDICES {
+            self.min[k] = self.min[k].min(other.min[k]);
+            self.max[k] = self.max[k].max(other.max[k]);
+        }
+        self
+    }
+}
+
+/// Normalizes raw indices against fixed bounds and combines them with a task's weights.
+#[derive(Debug, Clone)]
+pub struct Scorer {
+    bounds: Bounds,
+    weights: [f64; N_INDICES],
+    used: [bool; N_INDICES],
+}
+
+impl Scorer {
+    /// A scorer for `fingers`-finger grasps. Stability is left out for fewer than 3 fingers.
+    ///
+    /// # Errors
+    /// [`GraspError::InvalidTask`] when no index with a positive weight remains (e.g. only
+    /// stability weighted on a two-finger problem).
+    pub fn new(bounds: Bounds, task: &Task, fingers: usize) -> Result<Self> {
+        let weights = *task.weights();
+        let mut used = [false; N_INDICES];
+        for k in 0..N_INDICES {
+            used[k] = weights[k] > 0.0 && !(k == 0 && fingers < 3);
+        }
+        if !used.iter().any(|&u| u) {
+            return Err(GraspError::InvalidTask(
+                "no index with a positive weight is defined for this problem \
+                 (stability is undefined for two fingers)"
+                    .into(),
+            ));
+        }
+        Ok(Scorer {
+            bounds,
+            weights,
+            used,
+        })
+    }
+
+    /// The bounds this scorer normalizes against.
+    pub fn bounds(&self) -> &Bounds {
+        &self.bounds
+    }
+
+    /// Whether index `k` takes part in the composite.
+    pub fn used(&self, k: usize) -> bool {
+        self.used[k]
+    }
+
+    /// Normalized value of index `k` (MODEL.md section 5): in `[0, 1]`, 1 for an index
+    /// constant over the set, 0 for a non-finite raw value.
+    #[inline]
+    pub fn normalize_one(&self, k: usize, v: f64) -> f64 {
+        if !v.is_finite() {
+            return 0.0;
+        }
+        let (lo, hi) = (self.bounds.min[k], self.bounds.max[k]);
+        if hi == lo {
+            return 1.0;
+        }
+        match DIRECTIONS[k] {
+            Direction::Minimize => (hi - v) / (hi - lo),
+            Direction::Maximize => (v - lo) / (hi - lo),
+        }
+    }
+
+    /// All five normalized values.
+    #[inline]
+    pub fn normalize(&self, raw: &Raw) -> Raw {
+        let mut out = [0.0; N_INDICES];
+        for k in 0..N_INDICES {
+            out[k] = self.normalize_one(k, raw[k]);
+        }
+        out
+    }
+
+    /// `Itilde ^ w` of one index.
+    #[inline]
+    pub fn weighted(&self, k: usize, normalized: f64) -> f64 {
+        let w = self.weights[k];
+        if w == 1.0 {
+            normalized
+        } else {
+            normalized.powf(w)
+        }
+    }
+
+    /// The composite `min_k Itilde_k ^ w_k` over the indices in use.
+    #[inline]
+    pub fn composite(&self, normalized: &Raw) -> f64 {
+        let mut best = f64::INFINITY;
+        for (k, &v) in normalized.iter().enumerate() {
+            if self.used[k] {
+                best = best.min(self.weighted(k, v));
+            }
+        }
+        best
+    }
+
+    /// Composite of raw values.
+    #[inline]
+    pub fn score(&self, raw: &Raw) -> f64 {
+        self.composite(&self.normalize(raw))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn task(w: &[f64]) -> Task {
+        Task::new(w).unwrap()
+    }
+
+    #[test]
+    fn constant_index_normalizes_to_one_and_non_finite_to_zero() {
+        let mut b = Bounds::default();
+        b.include(&[0.1, 0.5, 2.0, 0.3, 0.2]);
+        b.include(&[0.3, 0.5, f64::INFINITY, 0.1, 0.4]);
+        let s = Scorer::new(b, &task(&[1.0; 5]), 3).unwrap();
+        assert_eq!(s.normalize_one(1, 0.5), 1.0);
+        assert_eq!(s.normalize_one(2, f64::INFINITY), 0.0);
+        assert_eq!(s.normalize_one(0, 0.1), 1.0);
+        assert_eq!(s.normalize_one(0, 0.3), 0.0);
+        assert_eq!(s.normalize_one(3, 0.3), 1.0);
+    }
+
+    #[test]
+    fn zero_weight_leaves_an_index_out() {
+        let mut b = Bounds::default();
+        b.include(&[0.0, 0.0, 1.0, 0.0, 0.0]);
+        b.include(&[1.0, 1.0, 2.0, 1.0, 1.0]);
+        let raw = [1.0, 0.0, 1.0, 1.0, 1.0]; // worst stability, best otherwise
+        let with = Scorer::new(b, &task(&[1.0; 5]), 3).unwrap();
+        let without = Scorer::new(b, &task(&[0.0, 1.0, 1.0, 1.0, 1.0]), 3).unwrap();
+        assert_eq!(with.score(&raw), 0.0);
+        assert_eq!(without.score(&raw), 1.0);
+    }
+
+    #[test]
+    fn stability_is_left_out_for_two_fingers() {
+        let b = Bounds::default();
+        assert!(Scorer::new(b, &task(&[1.0, 0.0, 0.0, 0.0, 0.0]), 2).is_err());
+        assert!(!Scorer::new(b, &task(&[1.0; 5]), 2).unwrap().used(0));
+    }
+}

@@ -1,0 +1,202 @@
+//! The five raw grasp indices of the seed's section 2 (MODEL.md section 3).
+//!
+//! Index order is fixed everywhere: [`INDEX_NAMES`]. This module holds the definitions in
+//! their plainest form ([`reference_raw`], SVD-based, any dimension and finger count) and the
+//! two geometric indices that every path shares ([`stability`], uncertainty terms). The search
+//! uses the faster, equally exact kernel of [`crate::planar`] where it applies.
+
+use crate::geometry::{distance, Dim, Point};
+use crate::jacobian::{grasp_matrix, stiffness_matrix};
+use nalgebra::DMatrix;
+
+/// Number of raw indices.
+pub const N_INDICES: usize = 5;
+
+/// Names of the raw indices, in their fixed order.
+pub const INDEX_NAMES: [&str; N_INDICES] = [
+    "stability",
+    "uncertainty",
+    "force_ratio",
+    "task_isotropy",
+    "stiffness_isotropy",
+];
+
+/// Whether a smaller or a larger raw value is better.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Direction {
+    /// Smaller is better: normalized as `(max - I) / (max - min)`.
+    Minimize,
+    /// Larger is better: normalized as `(I - min) / (max - min)`.
+    Maximize,
+}
+
+/// Direction of each raw index, in [`INDEX_NAMES`] order.
+pub const DIRECTIONS: [Direction; N_INDICES] = [
+    Direction::Minimize,
+    Direction::Minimize,
+    Direction::Minimize,
+    Direction::Maximize,
+    Direction::Maximize,
+];
+
+/// How the uncertainty index measures a contact's distance from its region's centre.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum UncertaintyMode {
+    /// `norm(p - c) / h`: dimensionless, reproduces the seed's Table 3 (the default).
+    #[default]
+    Relative,
+    /// `norm(p - c)` in metres, as the seed's eq. (2) prints it.
+    Absolute,
+}
+
+/// Raw index values of one grasp, in [`INDEX_NAMES`] order.
+pub type Raw = [f64; N_INDICES];
+
+/// The angle in degrees at `cur` between the edges to `prev` and `next`, in `[0, 180]`;
+/// `NaN` when an edge has zero length.
+///
+/// Computed as `atan2(|a x b|, a . b)`, which stays accurate for nearly straight or nearly
+/// folded vertices where `acos` of the cosine loses half the digits.
+#[inline]
+pub fn vertex_angle(prev: &Point, cur: &Point, next: &Point) -> f64 {
+    let a = [prev[0] - cur[0], prev[1] - cur[1], prev[2] - cur[2]];
+    let b = [next[0] - cur[0], next[1] - cur[1], next[2] - cur[2]];
+    let dot = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let cx = a[1] * b[2] - a[2] * b[1];
+    let cy = a[2] * b[0] - a[0] * b[2];
+    let cz = a[0] * b[1] - a[1] * b[0];
+    let cross = (cx * cx + cy * cy + cz * cz).sqrt();
+    if (a[0] == 0.0 && a[1] == 0.0 && a[2] == 0.0) || (b[0] == 0.0 && b[1] == 0.0 && b[2] == 0.0) {
+        return f64::NAN;
+    }
+    cross.atan2(dot).to_degrees()
+}
+
+/// `theta_bar` and `theta_max` of the stability index for `nf >= 3` fingers.
+pub fn stability_constants(nf: usize) -> (f64, f64) {
+    let n = nf as f64;
+    let bar = 180.0 * (n - 2.0) / n;
+    let max = (n - 2.0) * (180.0 - bar) + 2.0 * bar;
+    (bar, max)
+}
+
+/// The stability index `I_S = sum_i |theta_i - theta_bar| / theta_max` of the grasp polygon
+/// joining the contacts in finger order (closed). `NaN` for fewer than three fingers, where
+/// it is undefined and left out of the composite.
+pub fn stability(positions: &[Point]) -> f64 {
+    let nf = positions.len();
+    if nf < 3 {
+        return f64::NAN;
+    }
+    let (bar, max) = stability_constants(nf);
+    let mut sum = 0.0;
+    for i in 0..nf {
+        let prev = &positions[(i + nf - 1) % nf];
+        let next = &positions[(i + 1) % nf];
+        sum += (vertex_angle(prev, &positions[i], next) - bar).abs();
+    }
+    sum / max
+}
+
+/// One contact's term of the uncertainty index: its distance from the region centre,
+/// relative to the half-extent or absolute. A region of zero extent has only its centre, so
+/// its relative term is 0.
+#[inline]
+pub fn uncertainty_term(p: &Point, centre: &Point, half_extent: f64, mode: UncertaintyMode) -> f64 {
+    let d = distance(p, centre);
+    match mode {
+        UncertaintyMode::Absolute => d,
+        UncertaintyMode::Relative => {
+            if half_extent > 0.0 {
+                d / half_extent
+            } else {
+                0.0
+            }
+        }
+    }
+}
+
+/// The smallest and largest of the `min(rows, cols)` singular values of `m`.
+pub fn singular_extremes(m: DMatrix<f64>) -> (f64, f64) {
+    let s = m.singular_values();
+    let mut lo = f64::INFINITY;
+    let mut hi = 0.0_f64;
+    for &v in s.iter() {
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    (lo, hi)
+}
+
+/// `(force_ratio, task_isotropy)` from the extreme singular values of `G`.
+#[inline]
+pub fn force_and_task(lambda_min: f64, lambda_max: f64) -> (f64, f64) {
+    if lambda_min > 0.0 {
+        (1.0 / lambda_min, lambda_min / lambda_max)
+    } else {
+        (f64::INFINITY, 0.0)
+    }
+}
+
+/// `sigma_min / sigma_max` of `B`, 0 when `B` vanishes.
+#[inline]
+pub fn ratio(lo: f64, hi: f64) -> f64 {
+    if hi > 0.0 {
+        lo / hi
+    } else {
+        0.0
+    }
+}
+
+/// All five raw indices of one grasp by their definitions: SVDs of the dense `G` and `B`.
+///
+/// `uncertainty` is the already-averaged uncertainty index of the grasp.
+pub fn reference_raw(positions: &[Point], dim: Dim, uncertainty: f64) -> Raw {
+    let (gmin, gmax) = singular_extremes(grasp_matrix(positions, dim));
+    let (force, task) = force_and_task(gmin, gmax);
+    let (bmin, bmax) = singular_extremes(stiffness_matrix(positions, dim));
+    [
+        stability(positions),
+        uncertainty,
+        force,
+        task,
+        ratio(bmin, bmax),
+    ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn equilateral_triangle_is_perfectly_stable() {
+        let pts: Vec<Point> = (0..3)
+            .map(|k| {
+                let a = 2.0 * std::f64::consts::PI * k as f64 / 3.0 + 0.3;
+                [0.04 * a.cos(), 0.04 * a.sin(), 0.0]
+            })
+            .collect();
+        assert!(stability(&pts).abs() < 1e-12);
+    }
+
+    #[test]
+    fn collapsed_triangle_reaches_theta_max() {
+        // Collinear, finger 2 in the middle: angles 0, 180, 0 -> (60 + 120 + 60) / 240 = 1.
+        let pts = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [2.0, 0.0, 0.0]];
+        assert!((stability(&pts) - 1.0).abs() < 1e-15);
+        assert_eq!(stability_constants(3), (60.0, 240.0));
+        assert_eq!(stability_constants(4), (90.0, 360.0));
+    }
+
+    #[test]
+    fn square_has_right_angles() {
+        let pts = [
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [1.0, 1.0, 0.0],
+            [0.0, 1.0, 0.0],
+        ];
+        assert!(stability(&pts).abs() < 1e-14);
+        assert!(stability(&pts[..2]).is_nan());
+    }
+}

@@ -1,0 +1,245 @@
+//! The exact fast kernel for planar point contacts with friction: force ratio, task isotropy
+//! and stiffness isotropy without forming or decomposing `G` or `B`.
+//!
+//! Start at [`jacobian_indices`]. Two facts make it fast and, unlike the Gram-matrix shortcut,
+//! accurate:
+//!
+//! * `G^T G = [[n, 0, -Sy], [0, n, Sx], [-Sy, Sx, Sr2]]` has the eigenvalue `n` (eigenvector
+//!   `(Sx, Sy, 0)`) and two more from a 2x2 whose determinant is `n * sum |p_i - p_mean|^2`;
+//!   computing the small one as `det / large` from the centred spread keeps full accuracy.
+//! * `B^T = Q R` is known in closed form: the `kx` columns span `1, -y, y^2`, the `ky` columns
+//!   `1, x, x^2`, and centring (`u = y - mean y`) orthogonalizes `1` against `u` exactly. `R` is
+//!   upper triangular, two 2x2 blocks coupled through the last column, whose last diagonal
+//!   `rho` is the residual of fitting `y^2` and `x^2` by lines (a Vandermonde product for three
+//!   fingers). The extreme eigenvalues of `R^T R = B B^T` then solve secular equations whose
+//!   terms are all positive, so the smallest singular value keeps its relative accuracy where
+//!   `eig(B B^T)` loses about `kappa(B)^2 * eps` (1e-7 on the seed's problem).
+//!
+//! Measured against 40-digit SVDs on random 3- to 6-finger grasps the kernel is within a few
+//! ulps (under 1e-14 relative), while LAPACK's SVD of `B` itself is off by up to 3e-11.
+//! Degenerate configurations (all contacts on one horizontal or vertical line, or `rho = 0`,
+//! always the case for two fingers) return `None`, and callers fall back to the SVD reference.
+
+/// `(force_ratio, task_isotropy)` of planar point contacts, from the closed form of `G^T G`.
+#[inline]
+pub fn grasp_indices(x: &[f64], y: &[f64]) -> (f64, f64) {
+    let n = x.len() as f64;
+    let (sx, sy): (f64, f64) = (x.iter().sum(), y.iter().sum());
+    let (xb, yb) = (sx / n, sy / n);
+    let mut spread = 0.0;
+    let mut c = 0.0;
+    for (&xi, &yi) in x.iter().zip(y) {
+        let (u, v) = (yi - yb, xi - xb);
+        spread += u * u + v * v;
+        c += xi * xi + yi * yi;
+    }
+    let half = 0.5 * (n - c);
+    let mu_plus = 0.5 * (n + c) + (half * half + sx * sx + sy * sy).sqrt();
+    let mu_minus = n * spread / mu_plus;
+    crate::indices::force_and_task(mu_minus.sqrt(), mu_plus.sqrt())
+}
+
+/// Eigen-pairs of `T T^T` for `T = [[a, b], [0, d]]`, `a, d > 0`, with `w_k = (u_k . c)^2`:
+/// returns `[(sigma_1^2, w_1), (sigma_2^2, w_2)]`.
+#[inline]
+fn triangle_pairs(a: f64, b: f64, d: f64, c: (f64, f64)) -> [(f64, f64); 2] {
+    let tr = a * a + b * b + d * d;
+    let disc = (((a - d) * (a - d) + b * b) * ((a + d) * (a + d) + b * b)).sqrt();
+    let big = 0.5 * (tr + disc);
+    let small = (a * d) * (a * d) / big;
+    let (p, q, r) = (a * a + b * b, d * d, b * d);
+    let (cs, sn, pp, qq) = if r == 0.0 {
+        (1.0, 0.0, p, q)
+    } else {
+        let tau = (q - p) / (2.0 * r);
+        let t = 1.0_f64.copysign(tau) / (tau.abs() + 1.0_f64.hypot(tau));
+        let cs = 1.0 / (1.0 + t * t).sqrt();
+        (cs, t * cs, p - t * r, q + t * r)
+    };
+    let w1 = (cs * c.0 - sn * c.1).powi(2);
+    let w2 = (sn * c.0 + cs * c.1).powi(2);
+    if pp >= qq {
+        [(big, w1), (small, w2)]
+    } else {
+        [(small, w1), (big, w2)]
+    }
+}
+
+/// Root of an increasing function on `[lo, hi]` by Newton's method, bisecting whenever a step
+/// leaves the bracket. `f` returns `(value, derivative, scale)`; the iteration stops when
+/// `|value| <= 4 eps scale` (a backward-stable answer) or the bracket is a few ulps wide.
+#[inline]
+fn newton_root(mut lo: f64, mut hi: f64, x0: f64, f: impl Fn(f64) -> (f64, f64, f64)) -> f64 {
+    if hi <= lo {
+        return lo;
+    }
+    let mut x = if x0 > lo && x0 < hi {
+        x0
+    } else {
+        0.5 * (lo + hi)
+    };
+    for _ in 0..100 {
+        let (v, dv, scale) = f(x);
+        if v.abs() <= 4.0 * f64::EPSILON * scale {
+            return x;
+        }
+        if v > 0.0 {
+            hi = x;
+        } else {
+            lo = x;
+        }
+        let mut next = x - v / dv;
+        if !(next > lo && next < hi) {
+            next = 0.5 * (lo + hi);
+        }
+        if hi - lo <= 2.0 * f64::EPSILON * hi.abs() {
+            return next;
+        }
+        x = next;
+    }
+    x
+}
+
+/// Residual norm squared of fitting `t^2` by `alpha + beta t` over the samples `t`, given
+/// the centred values `u = t - mean t` and `su2 = sum u^2 > 0`.
+#[inline]
+fn quadratic_residual(t: &[f64], u: &[f64], su2: f64, s3: f64) -> f64 {
+    if t.len() == 3 {
+        // Orthogonal complement of span{1, t} in R^3 is (t3 - t2, t1 - t3, t2 - t1).
+        let (a, b, c) = (t[0], t[1], t[2]);
+        let vand = (a - b) * (b - c) * (c - a);
+        let w = (c - b) * (c - b) + (a - c) * (a - c) + (b - a) * (b - a);
+        return vand * vand / w;
+    }
+    let n = t.len() as f64;
+    let m2 = su2 / n;
+    let beta = s3 / su2;
+    u.iter()
+        .map(|&ui| {
+            let r = ui * ui - m2 - beta * ui;
+            r * r
+        })
+        .sum()
+}
+
+/// Centred moments `(mean, u = t - mean, sum u^2, sum u^3)` of one coordinate.
+#[inline]
+fn centred(t: &[f64], u: &mut [f64]) -> (f64, f64, f64) {
+    let n = t.len() as f64;
+    let mean = t.iter().sum::<f64>() / n;
+    let (mut s2, mut s3) = (0.0, 0.0);
+    for (ui, &ti) in u.iter_mut().zip(t) {
+        *ui = ti - mean;
+        s2 += *ui * *ui;
+        s3 += *ui * *ui * *ui;
+    }
+    (mean, s2, s3)
+}
+
+/// Largest number of fingers the kernel's stack buffers hold.
+pub const MAX_FINGERS: usize = 16;
+
+/// `sigma_min(B) / sigma_max(B)` of the planar stiffness mapping, or `None` for the
+/// degenerate configurations listed in the module docs (and for more than [`MAX_FINGERS`]).
+#[inline]
+pub fn stiffness_isotropy(x: &[f64], y: &[f64]) -> Option<f64> {
+    let nf = x.len();
+    if !(3..=MAX_FINGERS).contains(&nf) {
+        return None;
+    }
+    let mut ubuf = [0.0; MAX_FINGERS];
+    let mut vbuf = [0.0; MAX_FINGERS];
+    let (u, v) = (&mut ubuf[..nf], &mut vbuf[..nf]);
+    let (yb, su2, s3u) = centred(y, u);
+    let (xb, sv2, s3v) = centred(x, v);
+    if su2 <= 0.0 || sv2 <= 0.0 {
+        return None;
+    }
+    let rho2 = quadratic_residual(y, u, su2, s3u) + quadratic_residual(x, v, sv2, s3v);
+    if rho2.is_nan() || rho2 <= 0.0 {
+        return None;
+    }
+    let rn = (nf as f64).sqrt();
+    let (su, sv) = (su2.sqrt(), sv2.sqrt());
+    let sum_y2: f64 = y.iter().map(|t| t * t).sum();
+    let sum_x2: f64 = x.iter().map(|t| t * t).sum();
+    let c1 = (sum_y2 / rn, -(s3u + 2.0 * yb * su2) / su);
+    let c2 = (sum_x2 / rn, (s3v + 2.0 * xb * sv2) / sv);
+    let p1 = triangle_pairs(rn, -yb * rn, su, c1);
+    let p2 = triangle_pairs(rn, xb * rn, sv, c2);
+    let pairs = [p1[0], p1[1], p2[0], p2[1]];
+
+    // Smallest eigenvalue: lambda * (1 + sum w / (d - lambda)) = rho^2 on [0, d_min).
+    let mut hi = rho2;
+    let mut free_min = f64::INFINITY; // eigenvalues d_k whose w_k vanishes
+    let mut h0 = 1.0;
+    for &(d, w) in &pairs {
+        if w > 0.0 {
+            hi = hi.min(d);
+            h0 += w / d;
+        } else {
+            free_min = free_min.min(d);
+        }
+    }
+    let phi = |l: f64| {
+        let (mut h, mut dh) = (1.0, 0.0);
+        for &(d, w) in &pairs {
+            if w > 0.0 {
+                let g = w / (d - l);
+                h += g;
+                dh += g / (d - l);
+            }
+        }
+        (l * h - rho2, h + l * dh, l * h + rho2)
+    };
+    let lower = rho2 / h0;
+    let mut h1 = 1.0;
+    for &(d, w) in &pairs {
+        if w > 0.0 {
+            h1 += w / (d - lower);
+        }
+    }
+    let upper = rho2 / h1;
+    let x0 = if upper > 0.0 && upper < hi {
+        upper
+    } else {
+        lower
+    };
+    let lmin = newton_root(0.0, hi, x0, phi).min(free_min);
+
+    // Largest eigenvalue: lambda = q + sum d w / (lambda - d) on (d_max, trace].
+    let q = pairs.iter().map(|p| p.1).sum::<f64>() + rho2;
+    let mut lo = q;
+    let mut free_max = 0.0_f64;
+    let mut trace = q;
+    for &(d, w) in &pairs {
+        trace += d;
+        if w > 0.0 {
+            lo = lo.max(d);
+        } else {
+            free_max = free_max.max(d);
+        }
+    }
+    let f = |l: f64| {
+        let (mut g, mut dg) = (0.0, 0.0);
+        for &(d, w) in &pairs {
+            if w > 0.0 {
+                let t = d * w / (l - d);
+                g += t;
+                dg += t / (l - d);
+            }
+        }
+        (l - q - g, 1.0 + dg, l + q + g)
+    };
+    let lmax = newton_root(lo, trace, trace, f).max(free_max);
+    Some((lmin / lmax).sqrt())
+}
+
+/// `(force_ratio, task_isotropy, stiffness_isotropy)` of planar point contacts with friction,
+/// or `None` where the stiffness kernel does not apply (see [`stiffness_isotropy`]).
+#[inline]
+pub fn jacobian_indices(x: &[f64], y: &[f64]) -> Option<(f64, f64, f64)> {
+    let si = stiffness_isotropy(x, y)?;
+    let (force, task) = grasp_indices(x, y);
+    Some((force, task, si))
+}

@@ -1,0 +1,162 @@
+//! What to plan: the [`Problem`] (fingers' regions and their sampling) and the [`Task`] (the
+//! weights of the composite index). Both validate on construction, so everything downstream
+//! can assume well-formed input.
+
+use crate::error::{problem_err, GraspError, Result};
+use crate::geometry::{Dim, Region};
+use crate::indices::{UncertaintyMode, N_INDICES};
+use crate::planar::MAX_FINGERS;
+
+/// A grasp-planning problem: one feasible region per finger, sampled `samples[i]` times.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Problem {
+    dim: Dim,
+    regions: Vec<Region>,
+    samples: Vec<usize>,
+    uncertainty: UncertaintyMode,
+}
+
+impl Problem {
+    /// A problem with one region per finger and the per-finger sample counts.
+    ///
+    /// # Errors
+    /// [`GraspError::InvalidProblem`] for fewer than 2 or more than [`MAX_FINGERS`] regions,
+    /// a sample list of the wrong length, a sample count of 0, non-finite or degenerate
+    /// regions, or a planar problem with a non-zero `z` coordinate.
+    pub fn new(dim: Dim, regions: Vec<Region>, samples: Vec<usize>) -> Result<Self> {
+        let nf = regions.len();
+        if nf < 2 {
+            return Err(problem_err!(
+                "a grasp needs at least 2 regions (fingers), got {nf}"
+            ));
+        }
+        if nf > MAX_FINGERS {
+            return Err(problem_err!(
+                "at most {MAX_FINGERS} fingers are supported, got {nf}"
+            ));
+        }
+        if samples.len() != nf {
+            return Err(problem_err!(
+                "samples must have one count per region: {nf} regions, {} counts",
+                samples.len()
+            ));
+        }
+        for (i, (r, &n)) in regions.iter().zip(&samples).enumerate() {
+            r.validate(n)
+                .map_err(|e| problem_err!("region {i}: {}", strip(&e)))?;
+            if dim == Dim::Planar {
+                let (lo, hi) = r.bounding_box();
+                if lo[2] != 0.0 || hi[2] != 0.0 {
+                    return Err(problem_err!("region {i}: a planar region must have z = 0"));
+                }
+            }
+        }
+        let problem = Problem {
+            dim,
+            regions,
+            samples,
+            uncertainty: UncertaintyMode::Relative,
+        };
+        problem.candidate_count()?;
+        Ok(problem)
+    }
+
+    /// The same problem with another uncertainty convention.
+    #[must_use]
+    pub fn with_uncertainty(mut self, mode: UncertaintyMode) -> Self {
+        self.uncertainty = mode;
+        self
+    }
+
+    /// Planar or spatial.
+    pub fn dim(&self) -> Dim {
+        self.dim
+    }
+
+    /// The regions, one per finger.
+    pub fn regions(&self) -> &[Region] {
+        &self.regions
+    }
+
+    /// Samples per finger.
+    pub fn samples(&self) -> &[usize] {
+        &self.samples
+    }
+
+    /// Number of fingers.
+    pub fn fingers(&self) -> usize {
+        self.regions.len()
+    }
+
+    /// The uncertainty convention.
+    pub fn uncertainty(&self) -> UncertaintyMode {
+        self.uncertainty
+    }
+
+    /// Number of candidates, the product of the sample counts.
+    ///
+    /// # Errors
+    /// [`GraspError::TooManyCandidates`] when the product overflows 64 bits.
+    pub fn candidate_count(&self) -> Result<u64> {
+        let mut total: u64 = 1;
+        for &n in &self.samples {
+            total = total.checked_mul(n as u64).ok_or_else(|| {
+                GraspError::TooManyCandidates(format!(
+                    "the product of the sample counts {:?} overflows 64 bits",
+                    self.samples
+                ))
+            })?;
+        }
+        Ok(total)
+    }
+}
+
+fn strip(e: &GraspError) -> String {
+    match e {
+        GraspError::InvalidProblem(m) => m.clone(),
+        other => other.to_string(),
+    }
+}
+
+/// The weights `w_k` of the composite `I_G = min_k Itilde_k ^ w_k` (seed eq. 21).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Task {
+    weights: [f64; N_INDICES],
+}
+
+impl Task {
+    /// A task from one weight per raw index. `w = 0` leaves the index out.
+    ///
+    /// # Errors
+    /// [`GraspError::InvalidTask`] for a wrong count, a negative, NaN or infinite weight, or
+    /// all weights zero.
+    pub fn new(weights: &[f64]) -> Result<Self> {
+        if weights.len() != N_INDICES {
+            return Err(GraspError::InvalidTask(format!(
+                "weights must have {N_INDICES} values (one per index), got {}",
+                weights.len()
+            )));
+        }
+        let mut w = [0.0; N_INDICES];
+        for (k, (&v, slot)) in weights.iter().zip(w.iter_mut()).enumerate() {
+            if !v.is_finite() || v < 0.0 {
+                return Err(GraspError::InvalidTask(format!(
+                    "weight {k} ({}) must be finite and >= 0, got {v}",
+                    crate::indices::INDEX_NAMES[k]
+                )));
+            }
+            *slot = v;
+        }
+        if w.iter().all(|&v| v == 0.0) {
+            return Err(GraspError::InvalidTask(
+                "at least one weight must be positive".into(),
+            ));
+        }
+        Ok(Task { weights: w })
+    }
+
+    /// The weights.
+    pub fn weights(&self) -> &[f64; N_INDICES] {
+        &self.weights
+    }
+}

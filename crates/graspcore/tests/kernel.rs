@@ -1,0 +1,78 @@
+//! The planar fast kernel against the SVD reference, and search invariants.
+
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop)]
+
+use graspcore::indices::reference_raw;
+use graspcore::search::raw_indices;
+use graspcore::{plan, Dim, Keep, Point, Problem, Region, SearchOptions, Segment, Silent, Task};
+
+/// A small deterministic generator (xorshift) so the tests need no extra crate.
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next()
+    }
+}
+
+#[test]
+fn fast_kernel_agrees_with_svd_reference() {
+    let mut rng = Rng(0x9e3779b97f4a7c15);
+    let mut worst = [0.0f64; 5];
+    for t in 0..4000 {
+        let nf = 3 + t % 4;
+        let scale = 10f64.powf(rng.uniform(-1.0, 0.5));
+        let p: Vec<Point> = (0..nf)
+            .map(|_| {
+                [
+                    rng.uniform(-0.1, 0.1) * scale,
+                    rng.uniform(-0.1, 0.1) * scale,
+                    0.0,
+                ]
+            })
+            .collect();
+        let fast = raw_indices(&p, Dim::Planar, 0.0);
+        let slow = reference_raw(&p, Dim::Planar, 0.0);
+        for k in 0..5 {
+            let rel = ((fast[k] - slow[k]) / slow[k]).abs();
+            worst[k] = worst[k].max(if slow[k] == 0.0 { fast[k].abs() } else { rel });
+        }
+    }
+    // The SVD reference itself is only good to about eps * kappa(B); the bound below is what
+    // nalgebra's SVD reaches on these problems, the kernel is closer to the truth.
+    for (k, w) in worst.iter().enumerate() {
+        assert!(*w < 1e-9, "index {k}: worst relative difference {w:e}");
+    }
+}
+
+#[test]
+fn results_do_not_depend_on_thread_count() {
+    let seg = |a: [f64; 2], b: [f64; 2]| {
+        Region::Segment(Segment::new([a[0], a[1], 0.0], [b[0], b[1], 0.0]))
+    };
+    let problem = Problem::new(
+        Dim::Planar,
+        vec![
+            seg([-0.05, -0.03], [-0.05, 0.03]),
+            seg([-0.03, 0.04], [0.03, 0.04]),
+            seg([0.05, 0.03], [0.05, -0.03]),
+        ],
+        vec![41, 37, 43],
+    )
+    .unwrap();
+    let task = Task::new(&[1.0, 2.0, 1.0, 0.5, 3.0]).unwrap();
+    let base = SearchOptions::default().top(25).keep(Keep::All);
+    let one = plan(&problem, &task, &base.clone().threads(Some(1)), &Silent).unwrap();
+    let two = plan(&problem, &task, &base.clone().threads(Some(2)), &Silent).unwrap();
+    let three = plan(&problem, &task, &base.threads(Some(3)), &Silent).unwrap();
+    assert_eq!(one, two);
+    assert_eq!(one, three);
+    let best = plan(&problem, &task, &SearchOptions::default().top(25), &Silent).unwrap();
+    assert_eq!(best.top, one.top);
+    assert_eq!(best.bounds, one.bounds);
+}
