@@ -15,6 +15,7 @@
 //! and 3 to every printed digit.
 
 pub mod composite;
+pub mod control;
 pub mod error;
 pub mod geometry;
 pub mod indices;

@@ -1,0 +1,3 @@
+//! Criterion bench of the hand emulator (placeholder; being written).
+
+fn main() {}

@@ -1,0 +1,1 @@
+//! The hand emulator (placeholder; being written).

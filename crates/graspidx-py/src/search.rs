@@ -1,0 +1,225 @@
+//! `plan` and `evaluate`: the search entry points.
+
+use crate::convert::{problem_of, task_of, RegionSpec};
+use crate::error::{problem, to_py};
+use graspcore::search::{self, Keep, Observer, SearchOptions};
+use graspcore::{Candidate, GraspError, Plan, N_INDICES};
+use numpy::{IntoPyArray, PyArray1, PyArrayMethods, PyReadonlyArray3, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::{mpsc, Arc, Mutex};
+use std::time::Duration;
+
+/// Progress shared between the search threads and the polling Python thread.
+#[derive(Default)]
+struct Shared {
+    done: AtomicU64,
+    total: AtomicU64,
+    cancel: AtomicBool,
+}
+
+struct Relay(Arc<Shared>);
+
+impl Observer for Relay {
+    fn progress(&self, done: u64, total: u64) -> bool {
+        self.0.done.fetch_max(done, Ordering::Relaxed);
+        self.0.total.store(total, Ordering::Relaxed);
+        !self.0.cancel.load(Ordering::Relaxed)
+    }
+}
+
+fn array2<'py>(py: Python<'py>, data: Vec<f64>, cols: usize) -> PyResult<Bound<'py, PyAny>> {
+    let rows = data.len() / cols.max(1);
+    Ok(data.into_pyarray(py).reshape([rows, cols])?.into_any())
+}
+
+fn candidate_dict<'py>(py: Python<'py>, c: &Candidate, dim: usize) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("index", c.index)?;
+    d.set_item("samples", c.samples.clone())?;
+    let pos: Vec<f64> = c.positions.iter().flat_map(|p| p[..dim].to_vec()).collect();
+    d.set_item("positions", array2(py, pos, dim)?)?;
+    d.set_item("raw", c.raw.to_vec().into_pyarray(py))?;
+    d.set_item("normalized", c.normalized.to_vec().into_pyarray(py))?;
+    d.set_item("composite", c.composite)?;
+    Ok(d)
+}
+
+fn plan_dict<'py>(py: Python<'py>, plan: Plan, dim: usize) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("count", plan.count)?;
+    d.set_item("excluded", plan.excluded)?;
+    let mut bounds = plan.bounds.min.to_vec();
+    bounds.extend_from_slice(&plan.bounds.max);
+    d.set_item("bounds", array2(py, bounds, N_INDICES)?)?;
+    let top = plan
+        .top
+        .iter()
+        .map(|c| candidate_dict(py, c, dim))
+        .collect::<PyResult<Vec<_>>>()?;
+    d.set_item("top", top)?;
+    if let Some(all) = plan.all {
+        d.set_item("raw", array2(py, all.raw, N_INDICES)?)?;
+        d.set_item("normalized", array2(py, all.normalized, N_INDICES)?)?;
+        d.set_item("composite", all.composite.into_pyarray(py))?;
+    }
+    Ok(d)
+}
+
+/// Runs `work` on a worker thread; meanwhile polls for Ctrl-C and calls `progress(done,
+/// total)` on this thread about every `poll` seconds.
+fn run_interruptible<T: Send + 'static>(
+    py: Python<'_>,
+    progress: Option<&Bound<'_, PyAny>>,
+    poll: f64,
+    work: impl FnOnce(&Relay) -> Result<T, GraspError> + Send + 'static,
+) -> PyResult<T> {
+    let shared = Arc::new(Shared::default());
+    let relay = Relay(shared.clone());
+    let (tx, rx) = mpsc::channel();
+    // A Mutex makes the receiver shareable with the GIL-free closures below.
+    let rx = Mutex::new(rx);
+    let recv = |timeout: Option<Duration>| match rx.lock() {
+        Ok(r) => match timeout {
+            Some(t) => r.recv_timeout(t),
+            None => r.recv().map_err(|_| mpsc::RecvTimeoutError::Disconnected),
+        },
+        Err(_) => Err(mpsc::RecvTimeoutError::Disconnected),
+    };
+    let handle = std::thread::Builder::new()
+        .name("graspidx-search".into())
+        .spawn(move || {
+            let out = work(&relay);
+            // The receiver may be gone if the caller was interrupted; nothing to do then.
+            let _ = tx.send(out);
+        })
+        .map_err(|e| problem(py, format!("cannot start the search thread: {e}")))?;
+    let wait = Duration::from_secs_f64(poll.clamp(0.001, 10.0));
+    let mut last = u64::MAX;
+    let outcome = loop {
+        let got = py.detach(|| recv(Some(wait)));
+        match got {
+            Ok(out) => break out,
+            Err(mpsc::RecvTimeoutError::Disconnected) => {
+                break Err(GraspError::InvalidArgument("the search thread died".into()))
+            }
+            Err(mpsc::RecvTimeoutError::Timeout) => {}
+        }
+        let stop = py.check_signals().and_then(|()| {
+            let done = shared.done.load(Ordering::Relaxed);
+            match progress {
+                Some(cb) if done != last => {
+                    last = done;
+                    cb.call1((done, shared.total.load(Ordering::Relaxed)))
+                        .map(|_| ())
+                }
+                _ => Ok(()),
+            }
+        });
+        if let Err(err) = stop {
+            shared.cancel.store(true, Ordering::Relaxed);
+            // Wait for the workers to notice (they stop at the next chunk).
+            py.detach(|| {
+                let _ = recv(None);
+                let _ = handle.join();
+            });
+            return Err(err);
+        }
+    };
+    let _ = py.detach(|| handle.join());
+    if let (Some(cb), Ok(_)) = (progress, &outcome) {
+        let total = shared.total.load(Ordering::Relaxed);
+        if total > 0 {
+            cb.call1((total, total))?;
+        }
+    }
+    outcome.map_err(|e| to_py(py, e))
+}
+
+/// Plans the optimal grasp. Returns a dict: `count`, `excluded`, `bounds` (2, 5), `top` (a
+/// list of dicts: `index`, `samples`, `positions`, `raw`, `normalized`, `composite`) and,
+/// with `keep="all"`, `raw`, `normalized`, `composite`.
+#[pyfunction]
+#[pyo3(signature = (dim, regions, samples, weights, *, uncertainty="relative", keep="best", top=10, threads=None, progress=None, poll=0.05, max_all_bytes=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn plan<'py>(
+    py: Python<'py>,
+    dim: usize,
+    regions: Vec<RegionSpec>,
+    samples: Vec<usize>,
+    weights: Vec<f64>,
+    uncertainty: &str,
+    keep: &str,
+    top: usize,
+    threads: Option<usize>,
+    progress: Option<Bound<'py, PyAny>>,
+    poll: f64,
+    max_all_bytes: Option<u64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let problem_ = problem_of(py, dim, &regions, samples, uncertainty)?;
+    let task = task_of(py, &weights)?;
+    let keep = match keep {
+        "best" => Keep::Best,
+        "all" => Keep::All,
+        other => {
+            return Err(to_py(
+                py,
+                GraspError::InvalidArgument(format!(
+                    "keep must be \"best\" or \"all\", got {other:?}"
+                )),
+            ))
+        }
+    };
+    let options = SearchOptions::default()
+        .keep(keep)
+        .top(top)
+        .threads(threads)
+        .max_all_bytes(max_all_bytes);
+    let result = run_interruptible(py, progress.as_ref(), poll, move |relay| {
+        search::plan(&problem_, &task, &options, relay)
+    })?;
+    plan_dict(py, result, dim)
+}
+
+/// Raw indices `(M, 5)` of `M` contact sets `positions` of shape `(M, nf, dim)`.
+#[pyfunction]
+#[pyo3(signature = (dim, regions, samples, positions, *, uncertainty="relative", threads=None))]
+pub fn evaluate<'py>(
+    py: Python<'py>,
+    dim: usize,
+    regions: Vec<RegionSpec>,
+    samples: Vec<usize>,
+    positions: PyReadonlyArray3<'py, f64>,
+    uncertainty: &str,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let problem_ = problem_of(py, dim, &regions, samples, uncertainty)?;
+    let shape = positions.shape();
+    let (m, nf, d) = (shape[0], shape[1], shape[2]);
+    if nf != problem_.fingers() || d != dim {
+        return Err(problem(
+            py,
+            format!(
+                "positions must have shape (M, {}, {dim}), got ({m}, {nf}, {d})",
+                problem_.fingers()
+            ),
+        ));
+    }
+    let flat: Vec<f64> = positions.as_array().iter().copied().collect();
+    let points: Vec<graspcore::Point> = flat
+        .chunks_exact(d)
+        .map(|c| {
+            let mut p = [0.0; 3];
+            p[..d].copy_from_slice(c);
+            p
+        })
+        .collect();
+    let raw = py
+        .detach(|| search::evaluate(&problem_, &points, threads))
+        .map_err(|e| to_py(py, e))?;
+    let flat: Vec<f64> = raw.into_iter().flatten().collect();
+    Ok(PyArray1::from_vec(py, flat)
+        .reshape([m, N_INDICES])?
+        .into_any())
+}

@@ -1,0 +1,172 @@
+"""graspidx: optimal grasp planning for multi-fingered hands.
+
+The seed method (Kim, Yi, Oh, Suh, Mechatronics 2004): five grasp indices (stability,
+uncertainty, maximum force transmission ratio, task isotropy, stiffness-mapping isotropy),
+normalized over every candidate grasp and combined as a weighted minimum; the optimum is
+found by evaluating every candidate, in parallel, in a Rust core.
+
+>>> import graspidx as gi
+>>> problem, task = gi.scenarios.peg_in_hole("a")
+>>> result = gi.plan(problem, task)
+>>> result.best.index
+1149
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from typing import Literal
+
+import numpy as np
+
+from . import _core, exceptions, scenarios
+from .exceptions import (
+    GraspError,
+    InvalidArgumentError,
+    InvalidProblemError,
+    InvalidTaskError,
+    ResultTooLargeError,
+    SimulationError,
+    TaskFileError,
+    TooManyCandidatesError,
+)
+from .problem import Problem, Region, Segment
+from .progress import ProgressBar
+from .results import Grasp, Result
+from .tasks import INDEX_NAMES, PRESETS, Task
+
+__version__ = _core.__version__
+
+__all__ = [
+    "INDEX_NAMES",
+    "PRESETS",
+    "Problem",
+    "Region",
+    "Segment",
+    "Task",
+    "Result",
+    "Grasp",
+    "plan",
+    "evaluate",
+    "scenarios",
+    "exceptions",
+    "ProgressBar",
+    "GraspError",
+    "InvalidProblemError",
+    "InvalidTaskError",
+    "TaskFileError",
+    "TooManyCandidatesError",
+    "ResultTooLargeError",
+    "InvalidArgumentError",
+    "SimulationError",
+]
+
+ProgressCallback = Callable[[int, int], object]
+
+
+def _check_int(name: str, value: object, minimum: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise InvalidArgumentError(f"{name} must be an int, got {value!r}")
+    if value < minimum:
+        raise InvalidArgumentError(f"{name} must be at least {minimum}, got {value}")
+    return int(value)
+
+
+def plan(
+    problem: Problem,
+    task: Task | None = None,
+    keep: Literal["best", "all"] = "best",
+    top: int = 10,
+    *,
+    threads: int | None = None,
+    progress: ProgressCallback | bool | None = None,
+    max_all_bytes: int | None = None,
+) -> Result:
+    """Plan the optimal grasp: evaluate every candidate of ``problem`` and rank them by the
+    composite index of ``task`` (default: equal weights).
+
+    ``keep="best"`` keeps only the ``top`` best grasps (memory independent of the candidate
+    count); ``keep="all"`` also returns every candidate's ``raw``, ``normalized`` and
+    ``composite`` values, and refuses with :class:`ResultTooLargeError` when they would not
+    fit in memory (or in ``max_all_bytes``). ``threads`` defaults to ``GRASPIDX_THREADS`` or one
+    per core; results are identical for any thread count. ``progress`` is a callable
+    ``progress(done, total)`` called from the calling thread about 20 times a second
+    (``total`` counts both passes, twice the candidates), or ``True`` for a text bar on
+    stderr. Ctrl-C stops the search within a fraction of a second with ``KeyboardInterrupt``.
+    """
+    if not isinstance(problem, Problem):
+        raise InvalidProblemError(f"problem must be a graspidx.Problem, got {type(problem).__name__}")
+    if task is None:
+        task = Task.preset("equal")
+    if not isinstance(task, Task):
+        raise InvalidTaskError(f"task must be a graspidx.Task, got {type(task).__name__}")
+    if keep not in ("best", "all"):
+        raise InvalidArgumentError(f'keep must be "best" or "all", got {keep!r}')
+    top = _check_int("top", top, 1)
+    if threads is not None:
+        threads = _check_int("threads", threads, 1)
+    if progress is True:
+        progress = ProgressBar()
+    elif progress is False:
+        progress = None
+    if progress is not None and not callable(progress):
+        raise InvalidArgumentError("progress must be a callable progress(done, total) or a bool")
+    dim, regions, samples, uncertainty = problem._native()
+    t0 = time.perf_counter()
+    out = _core.plan(
+        dim,
+        regions,
+        samples,
+        list(task.weights),
+        uncertainty=uncertainty,
+        keep=keep,
+        top=top,
+        threads=threads,
+        progress=progress,
+        max_all_bytes=max_all_bytes,
+    )
+    elapsed = time.perf_counter() - t0
+    everything = None
+    if keep == "all":
+        everything = {k: out[k] for k in ("raw", "normalized", "composite")}
+    return Result(
+        problem=problem,
+        task=task,
+        count=int(out["count"]),
+        excluded=int(out["excluded"]),
+        bounds=out["bounds"],
+        elapsed=elapsed,
+        keep=keep,
+        _top=[Grasp._from_native(d) for d in out["top"]],
+        _all=everything,
+    )
+
+
+def evaluate(
+    problem: Problem, positions: np.ndarray, *, threads: int | None = None
+) -> np.ndarray:
+    """Raw indices of arbitrary contact sets: ``positions`` of shape ``(M, nf, dim)`` give an
+    ``(M, 5)`` array, one grasp ``(nf, dim)`` gives ``(5,)``. The problem's regions supply the
+    centres and extents the uncertainty index measures from (metres)."""
+    if not isinstance(problem, Problem):
+        raise InvalidProblemError(f"problem must be a graspidx.Problem, got {type(problem).__name__}")
+    try:
+        arr = np.asarray(positions, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InvalidProblemError(f"positions must be a numeric array: {exc}") from exc
+    single = arr.ndim == 2
+    if single:
+        arr = arr[None]
+    want = f"(M, {problem.fingers}, {problem.dim}) or ({problem.fingers}, {problem.dim})"
+    if arr.ndim != 3 or arr.shape[1] != problem.fingers or arr.shape[2] != problem.dim:
+        raise InvalidProblemError(f"positions must have shape {want}, got {np.shape(positions)}")
+    if not np.all(np.isfinite(arr)):
+        raise InvalidProblemError("positions contain a non-finite coordinate")
+    if threads is not None:
+        threads = _check_int("threads", threads, 1)
+    dim, regions, samples, uncertainty = problem._native()
+    raw = _core.evaluate(
+        dim, regions, samples, np.ascontiguousarray(arr), uncertainty=uncertainty, threads=threads
+    )
+    return raw[0] if single else raw

@@ -1,0 +1,149 @@
+"""Results of a plan: the ranked grasps and, with ``keep="all"``, every candidate's values."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from .exceptions import InvalidArgumentError
+
+if TYPE_CHECKING:
+    from .problem import Problem
+    from .tasks import Task
+
+__all__ = ["Grasp", "Result"]
+
+
+@dataclass(frozen=True, eq=False)
+class Grasp:
+    """One candidate grasp.
+
+    ``index`` is the flat candidate index (0-based, finger 1 slowest), ``samples`` the
+    sample index per finger, ``positions`` the contacts ``(nf, dim)`` in metres, ``raw`` the
+    five raw indices, ``normalized`` their normalized values and ``composite`` ``I_G``.
+    """
+
+    index: int
+    samples: tuple[int, ...]
+    positions: np.ndarray
+    raw: np.ndarray
+    normalized: np.ndarray
+    composite: float
+
+    @classmethod
+    def _from_native(cls, d: dict) -> "Grasp":
+        return cls(
+            index=int(d["index"]),
+            samples=tuple(int(s) for s in d["samples"]),
+            positions=np.asarray(d["positions"]),
+            raw=np.asarray(d["raw"]),
+            normalized=np.asarray(d["normalized"]),
+            composite=float(d["composite"]),
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain-Python form (for JSON)."""
+        from .tasks import INDEX_NAMES
+
+        def clean(v: float) -> float | None:
+            return float(v) if np.isfinite(v) else None
+
+        return {
+            "index": self.index,
+            "samples": list(self.samples),
+            "positions": self.positions.tolist(),
+            "raw": {k: clean(v) for k, v in zip(INDEX_NAMES, self.raw)},
+            "normalized": {k: clean(v) for k, v in zip(INDEX_NAMES, self.normalized)},
+            "composite": self.composite,
+        }
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Grasp):
+            return NotImplemented
+        return (
+            self.index == other.index
+            and self.samples == other.samples
+            and np.array_equal(self.positions, other.positions)
+            and np.array_equal(self.raw, other.raw, equal_nan=True)
+            and np.array_equal(self.normalized, other.normalized, equal_nan=True)
+            and self.composite == other.composite
+        )
+
+
+@dataclass(eq=False)
+class Result:
+    """The outcome of :func:`graspidx.plan`."""
+
+    problem: "Problem"
+    task: "Task"
+    count: int
+    excluded: int
+    bounds: np.ndarray
+    elapsed: float
+    keep: str
+    _top: list[Grasp] = field(repr=False)
+    _all: dict[str, np.ndarray] | None = field(default=None, repr=False)
+
+    @property
+    def best(self) -> Grasp:
+        """The optimum (ties go to the lowest flat index)."""
+        return self._top[0]
+
+    @property
+    def scored(self) -> int:
+        """Candidates scored: ``count - excluded``."""
+        return self.count - self.excluded
+
+    def top(self, k: int | None = None) -> list[Grasp]:
+        """The ``k`` best grasps, best first (all that were kept when ``k`` is None)."""
+        if k is None:
+            return list(self._top)
+        if k < 0:
+            raise InvalidArgumentError(f"k must be >= 0, got {k}")
+        if k > len(self._top):
+            raise InvalidArgumentError(
+                f"only the top {len(self._top)} grasps were kept; plan with top={k}"
+            )
+        return list(self._top[:k])
+
+    def _array(self, name: str) -> np.ndarray:
+        if self._all is None:
+            raise InvalidArgumentError(
+                f"result.{name} needs every candidate's values: plan with keep=\"all\""
+            )
+        return self._all[name]
+
+    @property
+    def raw(self) -> np.ndarray:
+        """``(count, 5)`` raw indices (``keep="all"``; NaN rows for excluded candidates)."""
+        return self._array("raw")
+
+    @property
+    def normalized(self) -> np.ndarray:
+        """``(count, 5)`` normalized indices (``keep="all"``)."""
+        return self._array("normalized")
+
+    @property
+    def composite(self) -> np.ndarray:
+        """``(count,)`` composite indices (``keep="all"``; NaN for excluded candidates)."""
+        return self._array("composite")
+
+    def to_dict(self, top: int | None = None) -> dict[str, Any]:
+        """Plain-Python form (for JSON)."""
+        from .tasks import INDEX_NAMES
+
+        grasps = self.top(min(top, len(self._top)) if top is not None else None)
+        return {
+            "count": self.count,
+            "excluded": self.excluded,
+            "elapsed_s": self.elapsed,
+            "weights": dict(zip(INDEX_NAMES, self.task.weights)),
+            "bounds": {
+                k: {"min": float(self.bounds[0, i]), "max": float(self.bounds[1, i])}
+                for i, k in enumerate(INDEX_NAMES)
+            },
+            "best": self.best.to_dict(),
+            "top": [g.to_dict() for g in grasps],
+        }

@@ -1,0 +1,202 @@
+"""Task files: a problem, a task and search options in TOML.
+
+```toml
+[problem]
+samples = 11                  # an int for every finger, or one per region
+uncertainty = "relative"      # or "absolute"
+
+[[problem.regions]]           # one table per finger, in finger order
+kind = "segment"              # the region kind (default "segment")
+start = [-0.03, -0.07]        # metres, 2 (planar) or 3 (spatial) numbers
+end = [-0.03, -0.03]
+
+[task]
+weights = [1.0, 1.5, 1.0, 1.0, 1.0]   # or: preset = "hybrid"
+
+[search]                      # optional
+top = 5
+keep = "best"                 # or "all"
+```
+Every malformed entry raises :class:`~graspidx.exceptions.TaskFileError` naming its key.
+"""
+
+from __future__ import annotations
+
+import os
+import tomllib
+from dataclasses import dataclass, field
+from typing import Any
+
+from .exceptions import GraspError, TaskFileError
+from .problem import Problem, Segment
+from .tasks import Task
+
+__all__ = ["TaskFile", "load", "loads", "dumps"]
+
+_PROBLEM_KEYS = {"samples", "uncertainty", "regions"}
+_REGION_KEYS = {"kind", "start", "end", "samples"}
+_TASK_KEYS = {"weights", "preset"}
+_SEARCH_KEYS = {"top", "keep", "threads"}
+
+
+@dataclass
+class TaskFile:
+    """What a task file holds."""
+
+    problem: Problem
+    task: Task
+    search: dict[str, Any] = field(default_factory=dict)
+
+
+def _table(doc: dict, key: str, required: bool = True) -> dict:
+    value = doc.get(key)
+    if value is None:
+        if required:
+            raise TaskFileError(f"missing [{key}] table")
+        return {}
+    if not isinstance(value, dict):
+        raise TaskFileError(f"{key} must be a table, got {type(value).__name__}")
+    return value
+
+
+def _unknown(table: dict, allowed: set[str], where: str) -> None:
+    extra = sorted(set(table) - allowed)
+    if extra:
+        raise TaskFileError(
+            f"{where}: unknown key{'s' if len(extra) > 1 else ''} {', '.join(extra)} "
+            f"(allowed: {', '.join(sorted(allowed))})"
+        )
+
+
+def _numbers(value: Any, key: str) -> list[float]:
+    if not isinstance(value, list) or not all(
+        isinstance(v, (int, float)) and not isinstance(v, bool) for v in value
+    ):
+        raise TaskFileError(f"{key} must be a list of numbers, got {value!r}")
+    return [float(v) for v in value]
+
+
+def _region(i: int, table: Any) -> tuple[Segment, int | None]:
+    key = f"problem.regions[{i}]"
+    if not isinstance(table, dict):
+        raise TaskFileError(f"{key} must be a table")
+    _unknown(table, _REGION_KEYS, key)
+    kind = table.get("kind", "segment")
+    if kind != "segment":
+        raise TaskFileError(f"{key}.kind: unknown region kind {kind!r} (known: segment)")
+    pts = {}
+    for end in ("start", "end"):
+        if end not in table:
+            raise TaskFileError(f"{key}.{end} is missing")
+        pts[end] = _numbers(table[end], f"{key}.{end}")
+        if len(pts[end]) not in (2, 3):
+            raise TaskFileError(f"{key}.{end} must have 2 or 3 numbers, got {len(pts[end])}")
+    n = table.get("samples")
+    if n is not None and (isinstance(n, bool) or not isinstance(n, int)):
+        raise TaskFileError(f"{key}.samples must be an integer, got {n!r}")
+    try:
+        return Segment(pts["start"], pts["end"]), n
+    except GraspError as exc:
+        raise TaskFileError(f"{key}: {exc}") from exc
+
+
+def from_dict(doc: dict) -> TaskFile:
+    """A :class:`TaskFile` from parsed TOML."""
+    _unknown(doc, {"problem", "task", "search"}, "top level")
+    p = _table(doc, "problem")
+    _unknown(p, _PROBLEM_KEYS, "[problem]")
+    raw_regions = p.get("regions")
+    if not isinstance(raw_regions, list) or not raw_regions:
+        raise TaskFileError("problem.regions must be a list of [[problem.regions]] tables")
+    parsed = [_region(i, r) for i, r in enumerate(raw_regions)]
+    samples: Any = p.get("samples", 11)
+    if isinstance(samples, bool) or not isinstance(samples, (int, list)):
+        raise TaskFileError(f"problem.samples must be an integer or a list, got {samples!r}")
+    if isinstance(samples, int):
+        samples = [samples] * len(parsed)
+    for i, (_, n) in enumerate(parsed):
+        if n is not None:
+            if i >= len(samples):
+                break
+            samples[i] = n
+    uncertainty = p.get("uncertainty", "relative")
+    try:
+        problem = Problem([r for r, _ in parsed], samples=samples, uncertainty=uncertainty)
+    except GraspError as exc:
+        raise TaskFileError(f"[problem]: {exc}") from exc
+
+    t = _table(doc, "task", required=False)
+    _unknown(t, _TASK_KEYS, "[task]")
+    if "weights" in t and "preset" in t:
+        raise TaskFileError("[task]: give weights or preset, not both")
+    try:
+        if "weights" in t:
+            task = Task(_numbers(t["weights"], "task.weights"))
+        elif "preset" in t:
+            if not isinstance(t["preset"], str):
+                raise TaskFileError(f"task.preset must be a string, got {t['preset']!r}")
+            task = Task.preset(t["preset"])
+        else:
+            task = Task.preset("equal")
+    except TaskFileError:
+        raise
+    except GraspError as exc:
+        key = "task.weights" if "weights" in t else "task.preset"
+        raise TaskFileError(f"{key}: {exc}") from exc
+
+    s = _table(doc, "search", required=False)
+    _unknown(s, _SEARCH_KEYS, "[search]")
+    return TaskFile(problem=problem, task=task, search=dict(s))
+
+
+def loads(text: str) -> TaskFile:
+    """Parses a task file's text."""
+    try:
+        doc = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise TaskFileError(f"not valid TOML: {exc}") from exc
+    return from_dict(doc)
+
+
+def load(path: str | os.PathLike) -> TaskFile:
+    """Reads a task file."""
+    try:
+        with open(path, "rb") as fh:
+            text = fh.read().decode("utf-8")
+    except OSError as exc:
+        raise TaskFileError(f"cannot read task file {os.fspath(path)!r}: {exc.strerror}") from exc
+    except UnicodeDecodeError as exc:
+        raise TaskFileError(f"task file {os.fspath(path)!r} is not UTF-8") from exc
+    try:
+        return loads(text)
+    except TaskFileError as exc:
+        raise TaskFileError(f"{os.fspath(path)}: {exc}") from exc
+
+
+def _toml_value(v: Any) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (int, float)):
+        return repr(v)
+    if isinstance(v, str):
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    raise TypeError(f"cannot write {v!r} to TOML")
+
+
+def dumps(problem: Problem, task: Task, search: dict[str, Any] | None = None) -> str:
+    """The task-file text of a problem and a task (round-trips through :func:`loads`)."""
+    p = problem.to_dict()
+    lines = ["[problem]", f"samples = {_toml_value(p['samples'])}",
+             f"uncertainty = {_toml_value(p['uncertainty'])}", ""]
+    for r in p["regions"]:
+        lines.append("[[problem.regions]]")
+        lines.extend(f"{k} = {_toml_value(v)}" for k, v in r.items())
+        lines.append("")
+    lines.append("[task]")
+    lines.extend(f"{k} = {_toml_value(v)}" for k, v in task.to_dict().items())
+    if search:
+        lines += ["", "[search]"]
+        lines.extend(f"{k} = {_toml_value(v)}" for k, v in search.items())
+    return "\n".join(lines) + "\n"
