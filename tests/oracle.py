@@ -19,7 +19,7 @@ Conventions (MODEL.md section in brackets):
   point is its centre); a singular ``G`` gives ``force_ratio = inf``, ``task_isotropy = 0``
   (numerically singular: see :func:`singular_threshold`);
 * normalization over the non-excluded candidates; non-finite raw -> 0 and not part of the
-  min/max; constant index -> 1 [5];
+  min/max; constant index (spread <= 1e-12 of its magnitude) -> 1 [5];
 * composite ``min_k norm_k ** w_k`` over ``w_k > 0`` (stability left out for 2 fingers);
   optimum ``argmax``, ties to the lowest flat index [5].
 """
@@ -287,6 +287,11 @@ def bounds_of(raw: np.ndarray, valid: np.ndarray) -> np.ndarray:
     return b
 
 
+#: An index whose spread over the set is at most this fraction of its magnitude is constant
+#: up to rounding and normalizes to 1 (graspidx's extension of MODEL.md section 5).
+CONSTANT_RTOL = 1e-12
+
+
 def normalize(raw: np.ndarray, bounds: np.ndarray) -> np.ndarray:
     out = np.zeros_like(raw)
     for k in range(5):
@@ -295,8 +300,8 @@ def normalize(raw: np.ndarray, bounds: np.ndarray) -> np.ndarray:
         fin = np.isfinite(v)
         if not np.isfinite(lo):
             continue  # nothing finite: all 0
-        if hi == lo:
-            out[fin, k] = 1.0
+        if hi - lo <= CONSTANT_RTOL * max(abs(hi), abs(lo)):
+            out[fin, k] = 1.0  # constant up to rounding
         elif SMALLER_IS_BETTER[k]:
             out[fin, k] = (hi - v[fin]) / (hi - lo)
         else:

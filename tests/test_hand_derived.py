@@ -158,8 +158,9 @@ def test_coincident_contacts_are_excluded():
     assert res.best.index not in bad
     best = gi.plan(problem, gi.Task(weights=(1, 1, 1, 1, 1)), keep="best", top=36)
     assert best.excluded == 4
-    assert not {g.index for g in best.top(36)} & set(bad)
-    assert len(best.top(36)) == 32
+    top = best.top(32)  # only 32 candidates are valid
+    assert len(top) == 32 and not {g.index for g in top} & set(bad)
+    assert [g.index for g in top] == ref.order.tolist()
 
 
 def test_three_regions_sharing_a_point():

@@ -18,7 +18,15 @@ propagate, never a blanket loosening:
   ``4 e_k / (hi - lo)`` (v, hi and lo may each be off by e_k), plus ``rtol = 1e-12``;
 * composite: ``|min_k a_k - min_k b_k| <= max_k |a_k - b_k|`` and ``|a^w - b^w|`` bounded
   from ``|a - b|`` (mean value theorem for w >= 1, ``|a-b|^w`` for w < 1), plus 1e-12
-  relative for ``pow`` rounding.
+  relative for ``pow`` rounding. The composite step alone is also checked tightly (1e-14)
+  on graspidx's own normalized values, so the chain raw -> normalized -> composite is
+  strict where it is well conditioned.
+
+An index that is constant in exact arithmetic but varies by a few ulps in floating point
+(it happens: e.g. a 4-finger case whose stability is 0.5 for every candidate) normalizes
+to rounding noise in [0, 1] in any implementation; the propagated tolerance ``4 e_k / (hi
+- lo)`` is then large, correctly. The planar kernel's own accuracy, free of the oracle's
+``eps cond(B)`` limit, is checked against 50-digit mpmath SVDs.
 """
 
 from __future__ import annotations
@@ -229,13 +237,21 @@ def composite_tolerance(norm, weights, fingers, ntol):
 WORST = {}  # worst relative raw differences per index, reported at the end
 
 
-def record_worst(actual, expected):
+def record_worst(actual, expected, cond=None, prefix=""):
     with np.errstate(divide="ignore", invalid="ignore"):
         rel = np.abs(actual - expected) / np.abs(expected)
     for k, name in enumerate(oracle.INDEX_NAMES):
-        r = rel[:, k][np.isfinite(rel[:, k])]
+        r = np.where(np.isfinite(rel[:, k]), rel[:, k], 0.0)
         if r.size:
-            WORST[name] = max(WORST.get(name, 0.0), float(r.max()))
+            WORST[prefix + name] = max(WORST.get(prefix + name, 0.0), float(r.max()))
+    if cond is not None:  # stiffness_isotropy error in units of eps * cond(B)
+        r = np.where(np.isfinite(rel[:, 4]), rel[:, 4], 0.0) / (EPS * cond)
+        i = int(np.argmax(r))
+        key = prefix + "SI_in_eps_cond"
+        if r[i] > WORST.get(key, (0.0,))[0]:
+            WORST[key] = (float(r[i]), float(cond[i]), float(rel[i, 4]))
+        WORST[prefix + "max_cond_B"] = max(WORST.get(prefix + "max_cond_B", 0.0),
+                                           float(cond.max()))
 
 
 def check_plan_all(segments, samples, weights, mode="relative"):
@@ -255,7 +271,8 @@ def check_plan_all(segments, samples, weights, mode="relative"):
     v = ~ref.excluded
     rtol_raw, cond = raw_tolerances(ref.raw[v], ref.positions[v], segments, mode)
     assert_close_tol(raw[v], ref.raw[v], rtol_raw, "raw")
-    record_worst(raw[v], ref.raw[v])
+    record_worst(raw[v], ref.raw[v], cond, prefix="planar_" if ref.positions.shape[2] == 2
+                 else "spatial_")
     full_tol = np.zeros_like(ref.raw)
     full_tol[v] = rtol_raw
     ntol = normalized_tolerance(ref, full_tol)
@@ -270,6 +287,22 @@ def check_plan_all(segments, samples, weights, mode="relative"):
     # ... and end to end against the oracle
     ctol = composite_tolerance(ref.normalized[v], weights, nf, ntol)
     assert_close_tol(comp[v], ref.composite[v], ctol, "composite")
+    # statistics for the report; an index that is constant in exact arithmetic but not in
+    # floating point (range of a few ulps: its normalized values are rounding noise in
+    # [0, 1] in both implementations) is counted apart
+    with np.errstate(invalid="ignore"):
+        dn = np.nanmax(np.abs(norm[v] - ref.normalized[v]), axis=0)
+    noisy = False
+    for k, name in enumerate(oracle.INDEX_NAMES):
+        lo, hi = ref.bounds[:, k]
+        if np.isfinite(lo) and 0 < hi - lo <= 1e3 * EPS * max(abs(lo), abs(hi)):
+            noisy = True
+            WORST["near_constant_cases"] = WORST.get("near_constant_cases", 0) + 1
+            continue
+        WORST["abs_norm_" + name] = max(WORST.get("abs_norm_" + name, 0.0), float(dn[k]))
+    if not noisy:
+        WORST["abs_composite"] = max(WORST.get("abs_composite", 0.0),
+                                     float(np.abs(comp[v] - ref.composite[v]).max()))
     # bounds
     bounds = np.asarray(res.bounds)
     assert bounds.shape == (2, 5)
@@ -289,7 +322,7 @@ def check_plan_all(segments, samples, weights, mode="relative"):
 
 
 # =========================================================================== part 2
-PLANAR_CASES = [(seed, 2 + seed % 4) for seed in range(20)]
+PLANAR_CASES = [(seed, 2 + seed % 4) for seed in range(60)]
 
 
 @needs_graspidx
@@ -321,7 +354,7 @@ def test_plan_all_matches_oracle_with_shared_endpoints():
 
 
 @needs_graspidx
-@pytest.mark.parametrize("seed,nf", [(0, 3), (1, 4), (2, 3)])
+@pytest.mark.parametrize("seed,nf", [(0, 3), (1, 4), (2, 3), (3, 5), (4, 4)])
 def test_plan_all_matches_oracle_spatial(seed, nf):
     rng = np.random.default_rng(500 + seed)
     segments = random_segments(rng, nf, dim=3)
@@ -330,7 +363,7 @@ def test_plan_all_matches_oracle_spatial(seed, nf):
 
 
 @needs_graspidx
-@pytest.mark.parametrize("seed,nf", [(s, 2 + s % 4) for s in range(8)])
+@pytest.mark.parametrize("seed,nf", [(s, 2 + s % 4) for s in range(24)])
 def test_plan_best_top_k_matches_oracle_ranking(seed, nf):
     rng = np.random.default_rng(2000 + seed)
     segments = random_segments(rng, nf)
@@ -381,7 +414,7 @@ def test_plan_seed_scenario_matches_oracle():
 @pytest.mark.parametrize("dim", [2, 3])
 def test_evaluate_matches_oracle(dim):
     rng = np.random.default_rng(42 + dim)
-    for nf in (2, 3, 4, 5):
+    for nf in ((2, 3, 4, 5) if dim == 2 else (3, 4, 5)):  # spatial 2 fingers: test below
         segments = random_segments(rng, nf, dim)
         problem = gi_problem(segments, [3] * nf)
         centres = np.array([oracle.segment_centre(s, e) for s, e in segments])
@@ -391,15 +424,73 @@ def test_evaluate_matches_oracle(dim):
         ref = oracle.batched_raw(P, centres, halves)
         tol, _ = raw_tolerances(ref, P, segments, "relative")
         assert_close_tol(got, ref, tol, f"evaluate dim={dim} nf={nf}")
-        record_worst(got, ref)
+        record_worst(got, ref, prefix=f"evaluate{dim}d_")
         one = np.asarray(gi.evaluate(problem, P[0]))
         assert one.shape == (5,)
         assert_close_tol(one, ref[0], tol[0], "evaluate single")
+
+
+def _mp_truth(P):
+    """(force_ratio, task_isotropy, stiffness_isotropy) from 50-digit SVDs of G and B."""
+    mp = pytest.importorskip("mpmath")
+    out = []
+    with mp.workdps(50):
+        for M in (oracle.grasp_matrix(P), oracle.stiffness_matrix(P)):
+            s = mp.svd_r(mp.matrix(M.tolist()), compute_uv=False)
+            sv = [s[j] for j in range(min(M.shape))]
+            out.append((min(sv), max(sv)))
+        (gl, gh), (bl, bh) = out
+        return np.array([float(1 / gl), float(gl / gh), float(bl / bh)])
+
+
+@needs_graspidx
+@pytest.mark.parametrize("scale", [0.5, 0.05, 0.005])
+def test_planar_svd_indices_against_high_precision(scale):
+    """graspidx's planar force_ratio, task_isotropy and stiffness_isotropy are within 1e-12
+    relative of a 50-digit SVD, however ill-conditioned B gets (small objects: cond(B) up
+    to ~1e7 at 5 mm). Here no eps*cond(B) allowance: graspidx claims an exact kernel."""
+    rng = np.random.default_rng(int(scale * 1e4))
+    for nf in (2, 3, 4, 5):
+        segs = [(s * scale / 0.5, e * scale / 0.5) for s, e in random_segments(rng, nf)]
+        problem = gi_problem(segs, [3] * nf)
+        P = rng.uniform(-scale, scale, size=(12, nf, 2))
+        got = np.asarray(gi.evaluate(problem, P))[:, 2:]
+        truth = np.array([_mp_truth(p) for p in P])
+        rel = np.abs(got - truth) / truth
+        WORST[f"mp_rel_err_planar_scale{scale}"] = max(
+            WORST.get(f"mp_rel_err_planar_scale{scale}", 0.0), float(rel.max()))
+        assert (rel <= 1e-12).all(), (nf, rel.max(axis=0), oracle.batched_cond_B(P).max())
+
+
+@needs_graspidx
+def test_spatial_collinear_contacts_give_singular_G():
+    """Spatial point contacts on one line (always so for 2 fingers) leave the rotation about
+    that line free: lambda_min(G) = 0 exactly, so MODEL.md section 3 asks force_ratio = inf
+    and task_isotropy = 0, not a rounding-noise lambda_min of ~1e-17 turned into ~1e16."""
+    rng = np.random.default_rng(9)
+    segments = random_segments(rng, 2, dim=3)
+    problem = gi_problem(segments, [3, 3])
+    P = rng.uniform(-0.5, 0.5, size=(200, 2, 3))
+    raw = np.asarray(gi.evaluate(problem, P))
+    finite = np.flatnonzero(np.isfinite(raw[:, 2]))
+    assert finite.size == 0, (
+        f"{finite.size}/200 two-finger spatial grasps got a finite force_ratio, e.g. "
+        f"{raw[finite[:3], 2]} (task_isotropy {raw[finite[:3], 3]}); "
+        f"first positions {P[finite[0]].tolist()}")
+    assert (raw[:, 3] == 0).all()
+    # three collinear contacts
+    d = rng.normal(size=3)
+    P3 = np.array([0.1, -0.2, 0.05]) + np.outer([0.0, 0.3, 1.0], d * 0.2)
+    problem3 = gi_problem(random_segments(rng, 3, dim=3), [3, 3, 3])
+    raw3 = np.asarray(gi.evaluate(problem3, P3[None]))[0]
+    assert raw3[2] == np.inf and raw3[3] == 0.0, raw3
 
 
 @needs_graspidx
 def test_zz_report_worst_differences(capsys):
     """Not an assertion of its own: prints the worst relative raw differences seen."""
     with capsys.disabled():
-        print("\nworst relative raw difference graspidx vs oracle:",
-              {k: f"{v:.2e}" for k, v in WORST.items()})
+        print("\nworst differences graspidx vs oracle (raw: relative; norm/composite: "
+              "absolute; SI_in_eps_cond: (rel diff / (eps cond B), cond B, rel diff)):")
+        for key, val in WORST.items():
+            print(f"  {key:32s} {val if isinstance(val, (tuple, int)) else f'{val:.3e}'}")

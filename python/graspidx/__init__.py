@@ -130,12 +130,15 @@ def plan(
     everything = None
     if keep == "all":
         everything = {k: out[k] for k in ("raw", "normalized", "composite")}
+    bounds = np.array(out["bounds"])
+    # An index with no finite value over the set (stability of two fingers) has no bounds.
+    bounds[:, bounds[0] > bounds[1]] = np.nan
     return Result(
         problem=problem,
         task=task,
         count=int(out["count"]),
         excluded=int(out["excluded"]),
-        bounds=out["bounds"],
+        bounds=bounds,
         elapsed=elapsed,
         keep=keep,
         _top=[Grasp._from_native(d) for d in out["top"]],

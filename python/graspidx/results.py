@@ -103,8 +103,13 @@ class Result:
         if k < 0:
             raise InvalidArgumentError(f"k must be >= 0, got {k}")
         if k > len(self._top):
+            scored = self.count - self.excluded
+            if len(self._top) >= scored:
+                raise InvalidArgumentError(
+                    f"asked for {k} grasps, but only {scored} candidates were scored"
+                )
             raise InvalidArgumentError(
-                f"only the top {len(self._top)} grasps were kept; plan with top={k}"
+                f"only the top {len(self._top)} grasps were kept; plan with top={k} or more"
             )
         return list(self._top[:k])
 

@@ -8,6 +8,13 @@ use crate::error::{GraspError, Result};
 use crate::indices::{Direction, Raw, DIRECTIONS, N_INDICES};
 use crate::problem::Task;
 
+/// An index whose spread over the candidate set is at most this fraction of its magnitude
+/// is constant up to rounding and normalizes to 1. MODEL.md asks `max = min`; an index that is
+/// constant in exact arithmetic (the stability of every rectangle, say) varies by a few ulps
+/// in floating point, and normalizing that noise to `[0, 1]` would decide the composite by
+/// rounding.
+pub const CONSTANT_RTOL: f64 = 1e-12;
+
 /// Minima and maxima of the finite raw values of each index over a set of candidates.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Bounds {
@@ -94,14 +101,14 @@ impl Scorer {
     }
 
     /// Normalized value of index `k` (MODEL.md section 5): in `[0, 1]`, 1 for an index
-    /// constant over the set, 0 for a non-finite raw value.
+    /// constant over the set (see [`CONSTANT_RTOL`]), 0 for a non-finite raw value.
     #[inline]
     pub fn normalize_one(&self, k: usize, v: f64) -> f64 {
         if !v.is_finite() {
             return 0.0;
         }
         let (lo, hi) = (self.bounds.min[k], self.bounds.max[k]);
-        if hi == lo {
+        if hi - lo <= CONSTANT_RTOL * hi.abs().max(lo.abs()) {
             return 1.0;
         }
         match DIRECTIONS[k] {

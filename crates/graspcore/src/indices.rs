@@ -117,13 +117,21 @@ pub fn uncertainty_term(p: &Point, centre: &Point, half_extent: f64, mode: Uncer
 }
 
 /// The smallest and largest of the `min(rows, cols)` singular values of `m`.
+///
+/// A smallest value at or below `max(rows, cols) * eps * largest` is rounding noise of an
+/// exactly rank-deficient matrix (e.g. collinear spatial contacts) and is returned as 0,
+/// the cut-off `numpy.linalg.matrix_rank` uses.
 pub fn singular_extremes(m: DMatrix<f64>) -> (f64, f64) {
+    let cut = m.nrows().max(m.ncols()) as f64 * f64::EPSILON;
     let s = m.singular_values();
     let mut lo = f64::INFINITY;
     let mut hi = 0.0_f64;
     for &v in s.iter() {
         lo = lo.min(v);
         hi = hi.max(v);
+    }
+    if lo <= cut * hi {
+        lo = 0.0;
     }
     (lo, hi)
 }

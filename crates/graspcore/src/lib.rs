@@ -8,12 +8,14 @@
 //! * [`jacobian`]: the grasp Jacobian `G` and the stiffness mapping `B` (reference forms);
 //! * [`indices`]: the five raw indices by their definitions;
 //! * [`planar`]: the exact fast kernel the planar search runs on;
+//! * [`candidates`]: the sampled problem and the kernels that evaluate candidates;
 //! * [`composite`]: normalization over the candidate set and the weighted-min composite;
 //! * [`search`]: the parallel two-pass exhaustive search, [`plan`] and [`evaluate`].
 //!
 //! The conventions are those of the project's MODEL.md; they reproduce the seed's Tables 2
 //! and 3 to every printed digit.
 
+pub mod candidates;
 pub mod composite;
 pub mod control;
 pub mod error;

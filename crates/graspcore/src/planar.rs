@@ -52,7 +52,13 @@ fn triangle_pairs(a: f64, b: f64, d: f64, c: (f64, f64)) -> [(f64, f64); 2] {
         (1.0, 0.0, p, q)
     } else {
         let tau = (q - p) / (2.0 * r);
-        let t = 1.0_f64.copysign(tau) / (tau.abs() + 1.0_f64.hypot(tau));
+        // sqrt(1 + tau^2) without overflow: tau is huge only when r is tiny.
+        let root = if tau.abs() < 1e150 {
+            (1.0 + tau * tau).sqrt()
+        } else {
+            tau.abs()
+        };
+        let t = 1.0_f64.copysign(tau) / (tau.abs() + root);
         let cs = 1.0 / (1.0 + t * t).sqrt();
         (cs, t * cs, p - t * r, q + t * r)
     };
@@ -89,10 +95,13 @@ fn newton_root(mut lo: f64, mut hi: f64, x0: f64, f: impl Fn(f64) -> (f64, f64, 
             lo = x;
         }
         let mut next = x - v / dv;
-        if !(next > lo && next < hi) {
+        let newton = next > lo && next < hi;
+        if !newton {
             next = 0.5 * (lo + hi);
         }
-        if hi - lo <= 2.0 * f64::EPSILON * hi.abs() {
+        if (newton && (next - x).abs() <= f64::EPSILON * x.abs())
+            || hi - lo <= 2.0 * f64::EPSILON * hi.abs().max(lo.abs())
+        {
             return next;
         }
         x = next;
@@ -185,9 +194,10 @@ pub fn stiffness_isotropy(x: &[f64], y: &[f64]) -> Option<f64> {
         let (mut h, mut dh) = (1.0, 0.0);
         for &(d, w) in &pairs {
             if w > 0.0 {
-                let g = w / (d - l);
+                let r = 1.0 / (d - l);
+                let g = w * r;
                 h += g;
-                dh += g / (d - l);
+                dh += g * r;
             }
         }
         (l * h - rho2, h + l * dh, l * h + rho2)
@@ -207,31 +217,49 @@ pub fn stiffness_isotropy(x: &[f64], y: &[f64]) -> Option<f64> {
     };
     let lmin = newton_root(0.0, hi, x0, phi).min(free_min);
 
-    // Largest eigenvalue: lambda = q + sum d w / (lambda - d) on (d_max, trace].
+    // Largest eigenvalue: lambda = q + sum d w / (lambda - d) on (d_max, trace]. The root
+    // sits just above the largest pole d*, so solve for t = lambda - d* with the gaps
+    // d* - d_k formed once: the terms keep their accuracy where lambda - d would cancel.
     let q = pairs.iter().map(|p| p.1).sum::<f64>() + rho2;
-    let mut lo = q;
-    let mut free_max = 0.0_f64;
     let mut trace = q;
+    let mut free_max = 0.0_f64;
+    let mut star = (f64::NEG_INFINITY, 0.0);
     for &(d, w) in &pairs {
         trace += d;
         if w > 0.0 {
-            lo = lo.max(d);
+            if d > star.0 {
+                star = (d, w);
+            }
         } else {
             free_max = free_max.max(d);
         }
     }
-    let f = |l: f64| {
-        let (mut g, mut dg) = (0.0, 0.0);
-        for &(d, w) in &pairs {
-            if w > 0.0 {
-                let t = d * w / (l - d);
-                g += t;
-                dg += t / (l - d);
-            }
+    let lmax = if star.0.is_finite() {
+        let (ds, ws) = star;
+        let mut gaps = [(0.0, 0.0, 0.0); 4];
+        for (g, &(d, w)) in gaps.iter_mut().zip(&pairs) {
+            *g = (ds - d, d * w, w);
         }
-        (l - q - g, 1.0 + dg, l + q + g)
+        let f = |t: f64| {
+            let (mut g, mut dg) = (0.0, 0.0);
+            for &(gap, dw, w) in &gaps {
+                if w > 0.0 {
+                    let r = 1.0 / (t + gap);
+                    let term = dw * r;
+                    g += term;
+                    dg += term * r;
+                }
+            }
+            (t + ds - q - g, 1.0 + dg, t.abs() + ds + q + g)
+        };
+        // The larger eigenvalue of the 2x2 arrowhead [[d*, z], [z, q]] bounds the root
+        // from below (interlacing), and Newton from the left converges monotonically.
+        let x0 = 0.5 * ((q - ds) + ((ds - q) * (ds - q) + 4.0 * ds * ws).sqrt());
+        ds + newton_root((q - ds).max(0.0), trace - ds, x0, f)
+    } else {
+        q
     };
-    let lmax = newton_root(lo, trace, trace, f).max(free_max);
+    let lmax = lmax.max(free_max);
     Some((lmin / lmax).sqrt())
 }
 

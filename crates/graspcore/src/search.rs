@@ -8,20 +8,26 @@
 //! top-k merge are exact, so results are bit-identical for any number of threads.
 //! Memory is O(k) unless [`Keep::All`] asks for every candidate's values.
 
+pub use crate::candidates::COINCIDENCE_TOLERANCE;
+use crate::candidates::{raw_indices, GenericKernel, Kernel, PlanarKernel, Sampled};
 use crate::composite::{Bounds, Scorer};
 use crate::error::{problem_err, GraspError, Result};
-use crate::geometry::{distance, Dim, Point};
-use crate::indices::{reference_raw, stability, uncertainty_term, Raw, N_INDICES};
-use crate::planar::{self, MAX_FINGERS};
+use crate::geometry::Point;
+use crate::indices::{uncertainty_term, Raw, N_INDICES};
+use crate::planar::MAX_FINGERS;
 use crate::problem::{Problem, Task};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
-/// Two contacts closer than this (metres) coincide: the candidate is excluded.
-pub const COINCIDENCE_TOLERANCE: f64 = 1e-12;
-
 /// Candidates per chunk: the unit of parallel work, progress and cancellation.
 pub const CHUNK: u64 = 1 << 15;
+
+/// [`Keep::Best`] keeps pass 1's raw indices for pass 2 while they fit this many bytes
+/// (256 MiB, about 6.7 million candidates); larger searches recompute them in pass 2, with
+/// pruning, in memory that does not grow with the candidate count.
+pub const RAW_CACHE_BYTES: u64 = 256 << 20;
+
+const RAW_ROW_BYTES: u64 = (N_INDICES * 8) as u64;
 
 /// What a search keeps.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -40,6 +46,7 @@ pub struct SearchOptions {
     top: usize,
     threads: Option<usize>,
     max_all_bytes: Option<u64>,
+    raw_cache_bytes: u64,
 }
 
 impl Default for SearchOptions {
@@ -49,6 +56,7 @@ impl Default for SearchOptions {
             top: 10,
             threads: None,
             max_all_bytes: None,
+            raw_cache_bytes: RAW_CACHE_BYTES,
         }
     }
 }
@@ -73,6 +81,14 @@ impl SearchOptions {
     #[must_use]
     pub fn threads(mut self, threads: Option<usize>) -> Self {
         self.threads = threads;
+        self
+    }
+
+    /// Largest table of raw indices [`Keep::Best`] keeps between its passes (default
+    /// [`RAW_CACHE_BYTES`]); 0 always recomputes them in pass 2. Results do not depend on it.
+    #[must_use]
+    pub fn raw_cache_bytes(mut self, bytes: u64) -> Self {
+        self.raw_cache_bytes = bytes;
         self
     }
 
@@ -145,130 +161,6 @@ pub struct Plan {
     pub all: Option<AllValues>,
 }
 
-/// The problem sampled once: what each sample contributes to every candidate.
-#[derive(Debug, Clone)]
-pub struct Sampled {
-    dim: Dim,
-    counts: Vec<usize>,
-    points: Vec<Vec<Point>>,
-    uncertainty: Vec<Vec<f64>>,
-    close_pairs: Vec<(usize, usize)>,
-}
-
-fn boxes_near(a: &(Point, Point), b: &(Point, Point), tol: f64) -> bool {
-    (0..3).all(|k| a.0[k] <= b.1[k] + tol && b.0[k] <= a.1[k] + tol)
-}
-
-impl Sampled {
-    /// Samples every region and precomputes the per-sample uncertainty terms.
-    ///
-    /// # Errors
-    /// As [`crate::geometry::Region::sample`].
-    pub fn new(problem: &Problem) -> Result<Self> {
-        let mut points = Vec::with_capacity(problem.fingers());
-        let mut uncertainty = Vec::with_capacity(problem.fingers());
-        for (region, &n) in problem.regions().iter().zip(problem.samples()) {
-            let pts = region.sample(n)?;
-            let (c, h) = (region.centre(), region.half_extent());
-            uncertainty.push(
-                pts.iter()
-                    .map(|p| uncertainty_term(p, &c, h, problem.uncertainty()))
-                    .collect(),
-            );
-            points.push(pts);
-        }
-        let boxes: Vec<_> = problem.regions().iter().map(|r| r.bounding_box()).collect();
-        let mut close_pairs = Vec::new();
-        for a in 0..boxes.len() {
-            for b in a + 1..boxes.len() {
-                if boxes_near(&boxes[a], &boxes[b], COINCIDENCE_TOLERANCE) {
-                    close_pairs.push((a, b));
-                }
-            }
-        }
-        Ok(Sampled {
-            dim: problem.dim(),
-            counts: problem.samples().to_vec(),
-            points,
-            uncertainty,
-            close_pairs,
-        })
-    }
-
-    /// Number of fingers.
-    pub fn fingers(&self) -> usize {
-        self.counts.len()
-    }
-
-    /// Writes the per-finger sample indices of flat candidate `index` into `digits`.
-    #[inline]
-    pub fn decode(&self, mut index: u64, digits: &mut [usize]) {
-        for f in (0..self.counts.len()).rev() {
-            let n = self.counts[f] as u64;
-            digits[f] = (index % n) as usize;
-            index /= n;
-        }
-    }
-
-    #[inline]
-    fn advance(&self, digits: &mut [usize]) {
-        for f in (0..self.counts.len()).rev() {
-            digits[f] += 1;
-            if digits[f] < self.counts[f] {
-                return;
-            }
-            digits[f] = 0;
-        }
-    }
-
-    /// Contact positions of the candidate with these sample indices.
-    pub fn positions(&self, digits: &[usize]) -> Vec<Point> {
-        digits
-            .iter()
-            .enumerate()
-            .map(|(f, &d)| self.points[f][d])
-            .collect()
-    }
-
-    /// Raw indices of the candidate with these sample indices, `None` when two contacts
-    /// coincide.
-    #[inline]
-    pub fn raw(&self, digits: &[usize]) -> Option<Raw> {
-        let nf = self.counts.len();
-        let mut p = [[0.0; 3]; MAX_FINGERS];
-        let mut unc = 0.0;
-        for f in 0..nf {
-            p[f] = self.points[f][digits[f]];
-            unc += self.uncertainty[f][digits[f]];
-        }
-        for &(a, b) in &self.close_pairs {
-            if distance(&p[a], &p[b]) < COINCIDENCE_TOLERANCE {
-                return None;
-            }
-        }
-        Some(raw_indices(&p[..nf], self.dim, unc / nf as f64))
-    }
-}
-
-/// Raw indices of one contact set, by the fast exact kernel where it applies and by the SVD
-/// reference elsewhere. `uncertainty` is the averaged uncertainty index.
-#[inline]
-pub fn raw_indices(p: &[Point], dim: Dim, uncertainty: f64) -> Raw {
-    if dim == Dim::Planar {
-        let nf = p.len();
-        let mut xs = [0.0; MAX_FINGERS];
-        let mut ys = [0.0; MAX_FINGERS];
-        for f in 0..nf {
-            xs[f] = p[f][0];
-            ys[f] = p[f][1];
-        }
-        if let Some((force, task, stiff)) = planar::jacobian_indices(&xs[..nf], &ys[..nf]) {
-            return [stability(p), uncertainty, force, task, stiff];
-        }
-    }
-    reference_raw(p, dim, uncertainty)
-}
-
 /// Keeps the best `k` of the `(score, index)` pairs it is shown, best first.
 #[derive(Debug, Clone)]
 struct TopK {
@@ -301,6 +193,16 @@ impl TopK {
         let pos = self.items.partition_point(|&it| better(it, item));
         self.items.insert(pos, item);
         self.items.truncate(self.k);
+    }
+
+    /// The score a candidate must beat to enter: the k-th best once full.
+    #[inline]
+    fn threshold(&self) -> f64 {
+        if self.items.len() == self.k {
+            self.items.last().map_or(f64::NEG_INFINITY, |it| it.0)
+        } else {
+            f64::NEG_INFINITY
+        }
     }
 
     fn merge(lists: Vec<TopK>, k: usize) -> Vec<(f64, u64)> {
@@ -397,14 +299,15 @@ fn chunks(count: u64) -> usize {
 }
 
 /// Pass 1 over one range: bounds and excluded count.
-fn bounds_of_range(s: &Sampled, start: u64, end: u64) -> (Bounds, u64) {
+fn bounds_of_range<K: Kernel>(kern: &K, start: u64, end: u64) -> (Bounds, u64) {
+    let s = kern.sampled();
     let mut digits = [0usize; MAX_FINGERS];
     let digits = &mut digits[..s.fingers()];
     s.decode(start, digits);
     let mut bounds = Bounds::default();
     let mut excluded = 0;
     for _ in start..end {
-        match s.raw(digits) {
+        match kern.raw(digits) {
             Some(raw) => bounds.include(&raw),
             None => excluded += 1,
         }
@@ -414,25 +317,29 @@ fn bounds_of_range(s: &Sampled, start: u64, end: u64) -> (Bounds, u64) {
 }
 
 /// Pass 2 over one range: the top-k of the range.
-fn top_of_range(s: &Sampled, scorer: &Scorer, start: u64, end: u64, k: usize) -> TopK {
+fn top_of_range<K: Kernel>(kern: &K, scorer: &Scorer, start: u64, end: u64, k: usize) -> TopK {
+    let s = kern.sampled();
     let mut digits = [0usize; MAX_FINGERS];
     let digits = &mut digits[..s.fingers()];
     s.decode(start, digits);
     let mut top = TopK::new(k);
+    let mut threshold = top.threshold();
     for index in start..end {
-        if let Some(raw) = s.raw(digits) {
-            top.push(scorer.score(&raw), index);
+        if let Some(score) = kern.score_above(digits, scorer, threshold) {
+            top.push(score, index);
+            threshold = top.threshold();
         }
         s.advance(digits);
     }
     top
 }
 
-fn candidate(s: &Sampled, scorer: &Scorer, index: u64) -> Candidate {
+fn candidate<K: Kernel>(kern: &K, scorer: &Scorer, index: u64) -> Candidate {
+    let s = kern.sampled();
     let mut digits = vec![0usize; s.fingers()];
     s.decode(index, &mut digits);
     let positions = s.positions(&digits);
-    let raw = s.raw(&digits).unwrap_or([f64::NAN; N_INDICES]);
+    let raw = kern.raw(&digits).unwrap_or([f64::NAN; N_INDICES]);
     let normalized = scorer.normalize(&raw);
     Candidate {
         index,
@@ -481,29 +388,50 @@ pub fn plan(
     // Reject a task that scores nothing before doing any work.
     Scorer::new(Bounds::default(), task, problem.fingers())?;
     let k = options.top.min(count as usize);
-    match options.keep {
-        Keep::Best => with_threads(options.threads, || {
-            plan_best(&sampled, task, count, k, observer)
-        })?,
-        Keep::All => {
-            let bytes = (count as u128) * (2 * N_INDICES as u128 + 1) * 8;
-            let limit = options
-                .max_all_bytes
-                .or_else(|| available_memory().map(|m| m / 10 * 8))
-                .unwrap_or(u64::MAX);
-            if bytes > limit as u128 {
-                return Err(GraspError::ResultTooLarge(format!(
-                    "keep=all for {count} candidates needs {:.3} GB, more than the {:.3} GB allowed; \
-                     use keep=best",
-                    bytes as f64 / 1e9,
-                    limit as f64 / 1e9
-                )));
-            }
-            with_threads(options.threads, || {
-                plan_all(&sampled, task, count, k, observer)
-            })?
-        }
+    if options.keep == Keep::All {
+        check_all_size(count, options)?;
     }
+    // One monomorphized search per kernel: the planar finger counts get unrolled code.
+    macro_rules! run {
+        ($kern:expr) => {{
+            let kern = $kern;
+            with_threads(options.threads, || match options.keep {
+                Keep::Best if count.saturating_mul(RAW_ROW_BYTES) <= options.raw_cache_bytes => {
+                    plan_cached(&kern, task, count, k, observer, false)
+                }
+                Keep::Best => plan_best(&kern, task, count, k, observer),
+                Keep::All => plan_cached(&kern, task, count, k, observer, true),
+            })?
+        }};
+    }
+    if let Some(kern) = PlanarKernel::<3>::new(&sampled) {
+        run!(kern)
+    } else if let Some(kern) = PlanarKernel::<4>::new(&sampled) {
+        run!(kern)
+    } else if let Some(kern) = PlanarKernel::<5>::new(&sampled) {
+        run!(kern)
+    } else if let Some(kern) = PlanarKernel::<6>::new(&sampled) {
+        run!(kern)
+    } else {
+        run!(GenericKernel::new(&sampled))
+    }
+}
+
+fn check_all_size(count: u64, options: &SearchOptions) -> Result<()> {
+    let bytes = (count as u128) * (2 * N_INDICES as u128 + 1) * 8;
+    let limit = options
+        .max_all_bytes
+        .or_else(|| available_memory().map(|m| m / 10 * 8))
+        .unwrap_or(u64::MAX);
+    if bytes > limit as u128 {
+        return Err(GraspError::ResultTooLarge(format!(
+            "keep=all for {count} candidates needs {:.3} GB, more than the {:.3} GB allowed; \
+             use keep=best",
+            bytes as f64 / 1e9,
+            limit as f64 / 1e9
+        )));
+    }
+    Ok(())
 }
 
 fn finish_plan(
@@ -521,7 +449,14 @@ fn finish_plan(
     Scorer::new(bounds, task, s.fingers())
 }
 
-fn plan_best(s: &Sampled, task: &Task, count: u64, k: usize, obs: &dyn Observer) -> Result<Plan> {
+fn plan_best<K: Kernel>(
+    kern: &K,
+    task: &Task,
+    count: u64,
+    k: usize,
+    obs: &dyn Observer,
+) -> Result<Plan> {
+    let s = kern.sampled();
     let n = chunks(count);
     let progress = Progress::new(obs, 2 * count);
     let (bounds, excluded) = (0..n)
@@ -531,7 +466,7 @@ fn plan_best(s: &Sampled, task: &Task, count: u64, k: usize, obs: &dyn Observer)
                 return (Bounds::default(), 0);
             }
             let (a, b) = chunk_range(c, count);
-            let out = bounds_of_range(s, a, b);
+            let out = bounds_of_range(kern, a, b);
             progress.finish(b - a);
             out
         })
@@ -550,7 +485,7 @@ fn plan_best(s: &Sampled, task: &Task, count: u64, k: usize, obs: &dyn Observer)
                 return TopK::new(k);
             }
             let (a, b) = chunk_range(c, count);
-            let out = top_of_range(s, &scorer, a, b, k);
+            let out = top_of_range(kern, &scorer, a, b, k);
             progress.finish(b - a);
             out
         })
@@ -560,7 +495,7 @@ fn plan_best(s: &Sampled, task: &Task, count: u64, k: usize, obs: &dyn Observer)
     }
     let top = TopK::merge(lists, k)
         .into_iter()
-        .map(|(_, i)| candidate(s, &scorer, i))
+        .map(|(_, i)| candidate(kern, &scorer, i))
         .collect();
     Ok(Plan {
         count,
@@ -580,13 +515,17 @@ fn alloc(len: usize) -> Result<Vec<f64>> {
     Ok(v)
 }
 
-fn plan_all(s: &Sampled, task: &Task, count: u64, k: usize, obs: &dyn Observer) -> Result<Plan> {
+/// Pass 1 with every candidate's raw indices kept: a `count x 5` table, NaN rows for
+/// excluded candidates.
+fn raw_table<K: Kernel>(
+    kern: &K,
+    count: u64,
+    progress: &Progress,
+) -> Result<(Vec<f64>, Bounds, u64)> {
+    let s = kern.sampled();
     let len = usize::try_from(count)
         .map_err(|_| GraspError::ResultTooLarge(format!("{count} candidates do not fit memory")))?;
     let mut raw = alloc(len * N_INDICES)?;
-    let mut normalized = alloc(len * N_INDICES)?;
-    let mut composite = alloc(len)?;
-    let progress = Progress::new(obs, 2 * count);
     let step = CHUNK as usize;
     let (bounds, excluded) = raw
         .par_chunks_mut(step * N_INDICES)
@@ -602,7 +541,7 @@ fn plan_all(s: &Sampled, task: &Task, count: u64, k: usize, obs: &dyn Observer) 
             let mut bounds = Bounds::default();
             let mut excluded = 0;
             for row in out.chunks_exact_mut(N_INDICES) {
-                match s.raw(digits) {
+                match kern.raw(digits) {
                     Some(r) => {
                         bounds.include(&r);
                         row.copy_from_slice(&r);
@@ -621,52 +560,113 @@ fn plan_all(s: &Sampled, task: &Task, count: u64, k: usize, obs: &dyn Observer) 
     if progress.stopped() {
         return Err(GraspError::Interrupted);
     }
+    Ok((raw, bounds, excluded))
+}
+
+/// The two passes with pass 1's raw indices kept in memory, so pass 2 only normalizes.
+/// `materialize` also returns every candidate's normalized and composite values
+/// ([`Keep::All`]); without it this is the fast path of [`Keep::Best`] for problems whose
+/// table fits [`RAW_CACHE_BYTES`].
+fn plan_cached<K: Kernel>(
+    kern: &K,
+    task: &Task,
+    count: u64,
+    k: usize,
+    obs: &dyn Observer,
+    materialize: bool,
+) -> Result<Plan> {
+    let s = kern.sampled();
+    let progress = Progress::new(obs, 2 * count);
+    let (raw, bounds, excluded) = raw_table(kern, count, &progress)?;
     let scorer = finish_plan(s, task, count, bounds, excluded)?;
-    let lists: Vec<TopK> = raw
-        .par_chunks(step * N_INDICES)
-        .zip(normalized.par_chunks_mut(step * N_INDICES))
-        .zip(composite.par_chunks_mut(step))
-        .enumerate()
-        .map(|(c, ((r, nrm), comp))| {
-            let (a, _) = chunk_range(c, count);
-            let mut top = TopK::new(k);
-            for (j, ((rr, nn), cc)) in r
-                .chunks_exact(N_INDICES)
-                .zip(nrm.chunks_exact_mut(N_INDICES))
-                .zip(comp.iter_mut())
-                .enumerate()
-            {
-                if rr.iter().all(|v| v.is_nan()) {
-                    continue; // excluded candidate stays NaN
+    let step = CHUNK as usize;
+    let rows = |c: usize| {
+        raw[c * step * N_INDICES..]
+            .chunks_exact(N_INDICES)
+            .take(step)
+    };
+    let (lists, all): (Vec<TopK>, Option<AllValues>) = if materialize {
+        let len = count as usize;
+        let mut normalized = alloc(len * N_INDICES)?;
+        let mut composite = alloc(len)?;
+        let lists = normalized
+            .par_chunks_mut(step * N_INDICES)
+            .zip(composite.par_chunks_mut(step))
+            .enumerate()
+            .map(|(c, (nrm, comp))| {
+                let (a, _) = chunk_range(c, count);
+                let mut top = TopK::new(k);
+                if progress.stopped() {
+                    return top;
                 }
-                let mut row = [0.0; N_INDICES];
-                row.copy_from_slice(rr);
-                let normed = scorer.normalize(&row);
-                nn.copy_from_slice(&normed);
-                *cc = scorer.composite(&normed);
-                top.push(*cc, a + j as u64);
-            }
-            progress.finish(comp.len() as u64);
-            top
-        })
-        .collect();
+                for (j, ((rr, nn), cc)) in rows(c)
+                    .zip(nrm.chunks_exact_mut(N_INDICES))
+                    .zip(comp.iter_mut())
+                    .enumerate()
+                {
+                    if rr[1].is_nan() {
+                        continue; // excluded: the row stays NaN
+                    }
+                    let mut row = [0.0; N_INDICES];
+                    row.copy_from_slice(rr);
+                    let normed = scorer.normalize(&row);
+                    nn.copy_from_slice(&normed);
+                    *cc = scorer.composite(&normed);
+                    top.push(*cc, a + j as u64);
+                }
+                progress.finish(comp.len() as u64);
+                top
+            })
+            .collect();
+        (
+            lists,
+            Some(AllValues {
+                raw,
+                normalized,
+                composite,
+            }),
+        )
+    } else {
+        let lists = (0..chunks(count))
+            .into_par_iter()
+            .map(|c| {
+                let (a, b) = chunk_range(c, count);
+                let mut top = TopK::new(k);
+                if progress.stopped() {
+                    return top;
+                }
+                let mut threshold = top.threshold();
+                for (j, rr) in rows(c).enumerate() {
+                    if rr[1].is_nan() {
+                        continue;
+                    }
+                    let mut row = [0.0; N_INDICES];
+                    row.copy_from_slice(rr);
+                    let score = scorer.score(&row);
+                    if score > threshold {
+                        top.push(score, a + j as u64);
+                        threshold = top.threshold();
+                    }
+                }
+                progress.finish(b - a);
+                top
+            })
+            .collect();
+        (lists, None)
+    };
     if progress.stopped() {
         return Err(GraspError::Interrupted);
     }
     let top = TopK::merge(lists, k)
         .into_iter()
-        .map(|(_, i)| candidate(s, &scorer, i))
+        .map(|(_, i)| candidate(kern, &scorer, i))
         .collect();
     Ok(Plan {
         count,
         excluded,
         bounds,
         top,
-        all: Some(AllValues {
-            raw,
-            normalized,
-            composite,
-        }),
+        all,
     })
 }
 

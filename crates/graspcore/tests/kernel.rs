@@ -2,8 +2,8 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop)]
 
+use graspcore::candidates::raw_indices;
 use graspcore::indices::reference_raw;
-use graspcore::search::raw_indices;
 use graspcore::{plan, Dim, Keep, Point, Problem, Region, SearchOptions, Segment, Silent, Task};
 
 /// A small deterministic generator (xorshift) so the tests need no extra crate.
@@ -75,4 +75,12 @@ fn results_do_not_depend_on_thread_count() {
     let best = plan(&problem, &task, &SearchOptions::default().top(25), &Silent).unwrap();
     assert_eq!(best.top, one.top);
     assert_eq!(best.bounds, one.bounds);
+    // The streaming path (no raw table between the passes, pruned pass 2) agrees exactly.
+    for threads in [1, 2] {
+        let opts = SearchOptions::default().top(25).raw_cache_bytes(0).threads(Some(threads));
+        let streamed = plan(&problem, &task, &opts, &Silent).unwrap();
+        assert_eq!(streamed.top, one.top);
+        assert_eq!(streamed.bounds, one.bounds);
+        assert_eq!(streamed.excluded, one.excluded);
+    }
 }

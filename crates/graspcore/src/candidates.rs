@@ -1,0 +1,333 @@
+//! Candidate evaluation: the problem sampled once, and the kernels that turn a candidate's
+//! per-finger sample indices into raw indices or a (pruned) composite score.
+//!
+//! [`Sampled`] holds what every sample contributes (position, uncertainty term). A
+//! [`Kernel`] evaluates candidates from it: [`PlanarKernel`] is monomorphized on the finger
+//! count and runs the exact closed forms of [`crate::planar`]; [`GenericKernel`] covers every
+//! other case through the SVD reference. [`Kernel::score_above`] computes the cheap indices
+//! first and stops as soon as the composite provably cannot beat a threshold, which is what
+//! makes the scoring pass cheap; the score it does return is the same number
+//! [`Scorer::score`] gives for the candidate's raw indices.
+
+use crate::composite::Scorer;
+use crate::error::Result;
+use crate::geometry::{distance, Dim, Point};
+use crate::indices::{
+    ratio, reference_raw, singular_extremes, stability_constants, uncertainty_term, Raw,
+};
+use crate::jacobian::stiffness_matrix;
+use crate::planar::{self, MAX_FINGERS};
+use crate::problem::Problem;
+
+/// Two contacts closer than this (metres) coincide: the candidate is excluded.
+pub const COINCIDENCE_TOLERANCE: f64 = 1e-12;
+
+/// The problem sampled once: what each sample contributes to every candidate.
+#[derive(Debug, Clone)]
+pub struct Sampled {
+    dim: Dim,
+    counts: Vec<usize>,
+    points: Vec<Vec<Point>>,
+    uncertainty: Vec<Vec<f64>>,
+    close_pairs: Vec<(usize, usize)>,
+}
+
+fn boxes_near(a: &(Point, Point), b: &(Point, Point), tol: f64) -> bool {
+    (0..3).all(|k| a.0[k] <= b.1[k] + tol && b.0[k] <= a.1[k] + tol)
+}
+
+impl Sampled {
+    /// Samples every region and precomputes the per-sample uncertainty terms.
+    ///
+    /// # Errors
+    /// As [`crate::geometry::Region::sample`].
+    pub fn new(problem: &Problem) -> Result<Self> {
+        let mut points = Vec::with_capacity(problem.fingers());
+        let mut uncertainty = Vec::with_capacity(problem.fingers());
+        for (region, &n) in problem.regions().iter().zip(problem.samples()) {
+            let pts = region.sample(n)?;
+            let (c, h) = (region.centre(), region.half_extent());
+            uncertainty.push(
+                pts.iter()
+                    .map(|p| uncertainty_term(p, &c, h, problem.uncertainty()))
+                    .collect(),
+            );
+            points.push(pts);
+        }
+        // Only regions whose bounding boxes touch can produce coinciding contacts.
+        let boxes: Vec<_> = problem.regions().iter().map(|r| r.bounding_box()).collect();
+        let mut close_pairs = Vec::new();
+        for a in 0..boxes.len() {
+            for b in a + 1..boxes.len() {
+                if boxes_near(&boxes[a], &boxes[b], COINCIDENCE_TOLERANCE) {
+                    close_pairs.push((a, b));
+                }
+            }
+        }
+        Ok(Sampled {
+            dim: problem.dim(),
+            counts: problem.samples().to_vec(),
+            points,
+            uncertainty,
+            close_pairs,
+        })
+    }
+
+    /// Number of fingers.
+    pub fn fingers(&self) -> usize {
+        self.counts.len()
+    }
+
+    /// Planar or spatial.
+    pub fn dim(&self) -> Dim {
+        self.dim
+    }
+
+    /// Writes the per-finger sample indices of flat candidate `index` into `digits`
+    /// (finger 1 slowest).
+    #[inline]
+    pub fn decode(&self, mut index: u64, digits: &mut [usize]) {
+        for f in (0..self.counts.len()).rev() {
+            let n = self.counts[f] as u64;
+            digits[f] = (index % n) as usize;
+            index /= n;
+        }
+    }
+
+    /// Steps `digits` to the next candidate.
+    #[inline]
+    pub fn advance(&self, digits: &mut [usize]) {
+        for f in (0..self.counts.len()).rev() {
+            digits[f] += 1;
+            if digits[f] < self.counts[f] {
+                return;
+            }
+            digits[f] = 0;
+        }
+    }
+
+    /// Contact positions of the candidate with these sample indices.
+    pub fn positions(&self, digits: &[usize]) -> Vec<Point> {
+        digits
+            .iter()
+            .enumerate()
+            .map(|(f, &d)| self.points[f][d])
+            .collect()
+    }
+
+    #[inline]
+    fn coincide(&self, p: &[Point]) -> bool {
+        self.close_pairs
+            .iter()
+            .any(|&(a, b)| distance(&p[a], &p[b]) < COINCIDENCE_TOLERANCE)
+    }
+}
+
+/// Evaluates candidates given by their per-finger sample indices.
+pub trait Kernel: Sync {
+    /// The sampled problem.
+    fn sampled(&self) -> &Sampled;
+
+    /// Raw indices, `None` for an excluded candidate (coinciding contacts).
+    fn raw(&self, digits: &[usize]) -> Option<Raw>;
+
+    /// The composite score if it is above `threshold`, else `None` (also for an excluded
+    /// candidate). The score equals `scorer.score(&self.raw(digits)?)` exactly.
+    #[inline]
+    fn score_above(&self, digits: &[usize], scorer: &Scorer, threshold: f64) -> Option<f64> {
+        let s = scorer.score(&self.raw(digits)?);
+        (s > threshold).then_some(s)
+    }
+}
+
+/// Raw indices of one contact set: the closed forms where they apply, the SVD reference
+/// elsewhere. `uncertainty` is the averaged uncertainty index.
+#[inline]
+pub fn raw_indices(p: &[Point], dim: Dim, uncertainty: f64) -> Raw {
+    if dim == Dim::Planar {
+        let nf = p.len();
+        let mut xs = [0.0; MAX_FINGERS];
+        let mut ys = [0.0; MAX_FINGERS];
+        for f in 0..nf {
+            xs[f] = p[f][0];
+            ys[f] = p[f][1];
+        }
+        let (x, y) = (&xs[..nf], &ys[..nf]);
+        let (force, task) = planar::grasp_indices(x, y);
+        return [
+            planar_stability(x, y),
+            uncertainty,
+            force,
+            task,
+            planar_stiffness(x, y),
+        ];
+    }
+    reference_raw(p, dim, uncertainty)
+}
+
+/// The planar stiffness isotropy: the closed form, or the SVD of `B` for the configurations
+/// the closed form does not cover (two fingers, contacts on one axis-parallel line).
+#[inline]
+pub fn planar_stiffness(x: &[f64], y: &[f64]) -> f64 {
+    planar::stiffness_isotropy(x, y).unwrap_or_else(|| {
+        let p: Vec<Point> = x.iter().zip(y).map(|(&a, &b)| [a, b, 0.0]).collect();
+        let (lo, hi) = singular_extremes(stiffness_matrix(&p, Dim::Planar));
+        ratio(lo, hi)
+    })
+}
+
+/// The stability index of a planar polygon: the same definition as
+/// [`crate::indices::stability`] (`atan2(|a x b|, a . b)` at each vertex) without the
+/// spatial cross product's square root.
+#[inline]
+pub fn planar_stability(x: &[f64], y: &[f64]) -> f64 {
+    let nf = x.len();
+    if nf < 3 {
+        return f64::NAN;
+    }
+    let (bar, max) = stability_constants(nf);
+    let mut sum = 0.0;
+    for i in 0..nf {
+        let (j, k) = ((i + nf - 1) % nf, (i + 1) % nf);
+        let (ax, ay) = (x[j] - x[i], y[j] - y[i]);
+        let (bx, by) = (x[k] - x[i], y[k] - y[i]);
+        let angle = if (ax == 0.0 && ay == 0.0) || (bx == 0.0 && by == 0.0) {
+            f64::NAN
+        } else {
+            (ax * by - ay * bx)
+                .abs()
+                .atan2(ax * bx + ay * by)
+                .to_degrees()
+        };
+        sum += (angle - bar).abs();
+    }
+    sum / max
+}
+
+/// Any dimension, finger count and contact model: the reference definitions.
+pub struct GenericKernel<'a> {
+    s: &'a Sampled,
+}
+
+impl<'a> GenericKernel<'a> {
+    /// A kernel over `s`.
+    pub fn new(s: &'a Sampled) -> Self {
+        GenericKernel { s }
+    }
+}
+
+impl Kernel for GenericKernel<'_> {
+    fn sampled(&self) -> &Sampled {
+        self.s
+    }
+
+    #[inline]
+    fn raw(&self, digits: &[usize]) -> Option<Raw> {
+        let nf = self.s.fingers();
+        let mut p = [[0.0; 3]; MAX_FINGERS];
+        let mut unc = 0.0;
+        for f in 0..nf {
+            p[f] = self.s.points[f][digits[f]];
+            unc += self.s.uncertainty[f][digits[f]];
+        }
+        if self.s.coincide(&p[..nf]) {
+            return None;
+        }
+        Some(raw_indices(&p[..nf], self.s.dim, unc / nf as f64))
+    }
+}
+
+/// Planar point contacts with friction and `NF` fingers: per-finger coordinate tables and
+/// the closed forms, fully unrolled.
+pub struct PlanarKernel<'a, const NF: usize> {
+    s: &'a Sampled,
+    xs: Vec<Vec<f64>>,
+    ys: Vec<Vec<f64>>,
+}
+
+impl<'a, const NF: usize> PlanarKernel<'a, NF> {
+    /// A kernel over `s`, which must be planar with `NF` fingers (else `None`).
+    pub fn new(s: &'a Sampled) -> Option<Self> {
+        if s.dim != Dim::Planar || s.fingers() != NF {
+            return None;
+        }
+        let xs = s
+            .points
+            .iter()
+            .map(|f| f.iter().map(|p| p[0]).collect())
+            .collect();
+        let ys = s
+            .points
+            .iter()
+            .map(|f| f.iter().map(|p| p[1]).collect())
+            .collect();
+        Some(PlanarKernel { s, xs, ys })
+    }
+
+    #[inline]
+    fn gather(&self, digits: &[usize]) -> Option<([f64; NF], [f64; NF], f64)> {
+        let mut x = [0.0; NF];
+        let mut y = [0.0; NF];
+        let mut unc = 0.0;
+        for f in 0..NF {
+            let d = digits[f];
+            x[f] = self.xs[f][d];
+            y[f] = self.ys[f][d];
+            unc += self.s.uncertainty[f][d];
+        }
+        for &(a, b) in &self.s.close_pairs {
+            let (dx, dy) = (x[a] - x[b], y[a] - y[b]);
+            if (dx * dx + dy * dy).sqrt() < COINCIDENCE_TOLERANCE {
+                return None;
+            }
+        }
+        Some((x, y, unc / NF as f64))
+    }
+}
+
+impl<const NF: usize> Kernel for PlanarKernel<'_, NF> {
+    fn sampled(&self) -> &Sampled {
+        self.s
+    }
+
+    #[inline]
+    fn raw(&self, digits: &[usize]) -> Option<Raw> {
+        let (x, y, unc) = self.gather(digits)?;
+        let (force, task) = planar::grasp_indices(&x, &y);
+        Some([
+            planar_stability(&x, &y),
+            unc,
+            force,
+            task,
+            planar_stiffness(&x, &y),
+        ])
+    }
+
+    #[inline]
+    fn score_above(&self, digits: &[usize], scorer: &Scorer, threshold: f64) -> Option<f64> {
+        let (x, y, unc) = self.gather(digits)?;
+        // Cheapest first; each term is the exact term of the composite's minimum, so the
+        // running minimum only falls and stopping at `<= threshold` is exact.
+        let mut best = f64::INFINITY;
+        let mut take = |k: usize, v: f64| {
+            if scorer.used(k) {
+                best = best.min(scorer.weighted(k, scorer.normalize_one(k, v)));
+            }
+            best > threshold
+        };
+        if !take(1, unc) {
+            return None;
+        }
+        let (force, task) = planar::grasp_indices(&x, &y);
+        if !take(2, force) || !take(3, task) {
+            return None;
+        }
+        if !take(0, planar_stability(&x, &y)) {
+            return None;
+        }
+        if !take(4, planar_stiffness(&x, &y)) {
+            return None;
+        }
+        Some(best)
+    }
+}
