@@ -1,0 +1,37 @@
+"""Type stubs of the native module ``graspidx._core`` (private: use ``graspidx``)."""
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+INDEX_NAMES: list[str]
+CHUNK: int
+__version__: str
+
+RegionSpec = tuple[str, list[list[float]]]
+
+def plan(
+    dim: int,
+    regions: list[RegionSpec],
+    samples: list[int],
+    weights: list[float],
+    *,
+    uncertainty: str = "relative",
+    keep: str = "best",
+    top: int = 10,
+    threads: int | None = None,
+    progress: Callable[[int, int], object] | None = None,
+    poll: float = 0.05,
+    max_all_bytes: int | None = None,
+) -> dict[str, Any]: ...
+def evaluate(
+    dim: int,
+    regions: list[RegionSpec],
+    samples: list[int],
+    positions: npt.NDArray[np.float64],
+    *,
+    uncertainty: str = "relative",
+    threads: int | None = None,
+) -> npt.NDArray[np.float64]: ...

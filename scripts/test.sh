@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# Installs everything the tests need into ./.venv and runs every check: rustfmt, clippy,
+# the Rust tests and the Python tests. Exits non-zero on the first failure.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+python3 -m venv .venv
+.venv/bin/pip install --quiet --upgrade pip
+.venv/bin/pip install --quiet "maturin>=1.7,<2" "numpy>=1.23" "matplotlib>=3.6" "scipy>=1.9" "pytest>=7" "mpmath>=1.3"
+echo "== cargo fmt --check"
+cargo fmt --all --check
+echo "== cargo clippy"
+cargo clippy --workspace --all-targets --quiet -- -D warnings
+echo "== cargo test"
+cargo test --workspace --quiet
+echo "== build the extension (maturin develop --release)"
+VIRTUAL_ENV="$PWD/.venv" PATH="$PWD/.venv/bin:$PATH" .venv/bin/maturin develop --release --quiet
+echo "== pytest"
+.venv/bin/python -m pytest -q

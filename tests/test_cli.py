@@ -1,0 +1,90 @@
+"""The ``graspidx`` command line."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from graspidx import cli
+
+ROOT = Path(__file__).resolve().parent.parent
+EXAMPLES = ROOT / "examples"
+
+
+def run(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "graspidx", *args], capture_output=True,
+                          text=True, timeout=300)
+
+
+def test_plan_default_is_the_seed_peg_in_hole():
+    out = run("plan")
+    assert out.returncode == 0, out.stderr
+    assert "peg-in-hole" in out.stdout
+    assert "optimum: candidate 1149, composite I_G = 0.627989" in out.stdout
+    assert "finger 2: (0.03, -0.055) m" in out.stdout
+    assert "top 5:" in out.stdout and "candidates 1331, excluded 0" in out.stdout
+
+
+def test_plan_json_and_example_files():
+    out = run("plan", str(EXAMPLES / "peg_in_hole_a.toml"), "--json")
+    assert out.returncode == 0, out.stderr
+    doc = json.loads(out.stdout)
+    assert doc["best"]["index"] == 1149 and doc["count"] == 1331
+    assert len(doc["top"]) == 5
+    assert doc["weights"]["uncertainty"] == 1.5
+    b = json.loads(run("plan", str(EXAMPLES / "peg_in_hole_b.toml"), "--json").stdout)
+    assert [[round(c, 3) for c in p] for p in b["best"]["positions"]] == [
+        [-0.03, -0.043], [0.03, -0.06], [0.0, -0.1]]
+
+
+def test_plan_writes_plots(tmp_path):
+    out = run("plan", "--plot", str(tmp_path / "plots"))
+    assert out.returncode == 0, out.stderr
+    for name in ("grasp.png", "composite.png", "radar.png"):
+        data = (tmp_path / "plots" / name).read_bytes()
+        assert data[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_reproduce_exit_code_and_json():
+    out = run("reproduce")
+    assert out.returncode == 0, out.stdout + out.stderr
+    assert "34 of 34 published values reproduced" in out.stdout
+    doc = json.loads(run("reproduce", "--json").stdout)
+    assert doc["all_ok"] is True and len(doc["checks"]) == 34
+
+
+@pytest.mark.parametrize(
+    "text, key",
+    [
+        ("[problem]\nsamples = 3\n", "problem.regions"),
+        ("[problem]\n[[problem.regions]]\nstart = [0, 0]\nend = [1, 'a']\n", "problem.regions[0].end"),
+        ("[problem]\n[[problem.regions]]\nstart = [0, 0]\n", "problem.regions[0].end"),
+        ("[problem]\nsamples = 3\n[[problem.regions]]\nstart = [0,0]\nend = [1,0]\n"
+         "[[problem.regions]]\nstart = [0,1]\nend = [1,1]\n[task]\nweights = [1, 2]\n",
+         "task.weights"),
+        ("[problem]\nsamples = 3\n[[problem.regions]]\nstart = [0,0]\nend = [1,0]\n"
+         "[[problem.regions]]\nstart = [0,1]\nend = [1,1]\n[task]\npreset = 'nope'\n",
+         "task.preset"),
+        ("[problem]\nsampels = 3\n", "sampels"),
+        ("[problem\n", "not valid TOML"),
+    ],
+)
+def test_malformed_task_file_names_the_key(tmp_path, text, key):
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    out = run("plan", str(path))
+    assert out.returncode == 2
+    assert "TaskFileError" in out.stderr and key in out.stderr, out.stderr
+
+
+def test_missing_file_is_a_clear_error(tmp_path):
+    out = run("plan", str(tmp_path / "missing.toml"))
+    assert out.returncode == 2 and "cannot read task file" in out.stderr
+
+
+def test_progress_bar(capsys):
+    assert cli.main(["plan", "--progress", "--top", "3"]) == 0
+    err = capsys.readouterr().err
+    assert "100.0%" in err and "/s" in err and "ETA" in err
