@@ -109,6 +109,23 @@ fn newton_root(mut lo: f64, mut hi: f64, x0: f64, f: impl Fn(f64) -> (f64, f64, 
     x
 }
 
+/// `(sum_k w_k / e_k, sum_k w_k / e_k^2)` for positive `e_k`, as two fractions over the one
+/// product `e_0 e_1 e_2 e_3`: every product and sum has positive terms, so nothing cancels,
+/// and one division replaces eight.
+#[inline]
+fn secular_sums(e: [f64; 4], w: [f64; 4]) -> (f64, f64) {
+    let (p01, p23) = (e[0] * e[1], e[2] * e[3]);
+    let others = [e[1] * p23, e[0] * p23, p01 * e[3], p01 * e[2]];
+    let r = 1.0 / (p01 * p23);
+    let mut num = 0.0;
+    let mut num2 = 0.0;
+    for k in 0..4 {
+        num += w[k] * others[k];
+        num2 += w[k] * others[k] * others[k];
+    }
+    (num * r, num2 * r * r)
+}
+
 /// Residual norm squared of fitting `t^2` by `alpha + beta t` over the samples `t`, given
 /// the centred values `u = t - mean t` and `su2 = sum u^2 > 0`.
 #[inline]
@@ -176,88 +193,74 @@ pub fn stiffness_isotropy(x: &[f64], y: &[f64]) -> Option<f64> {
     let c2 = (sum_x2 / rn, (s3v + 2.0 * xb * sv2) / sv);
     let p1 = triangle_pairs(rn, -yb * rn, su, c1);
     let p2 = triangle_pairs(rn, xb * rn, sv, c2);
-    let pairs = [p1[0], p1[1], p2[0], p2[1]];
+
+    let d = [p1[0].0, p1[1].0, p2[0].0, p2[1].0];
+    let w = [p1[0].1, p1[1].1, p2[0].1, p2[1].1];
+    let live = w.map(|wk| wk > 0.0);
 
     // Smallest eigenvalue: lambda * (1 + sum w / (d - lambda)) = rho^2 on [0, d_min).
+    // Eigenvalues d_k whose w_k vanishes are eigenvalues of B B^T themselves.
     let mut hi = rho2;
-    let mut free_min = f64::INFINITY; // eigenvalues d_k whose w_k vanishes
-    let mut h0 = 1.0;
-    for &(d, w) in &pairs {
-        if w > 0.0 {
-            hi = hi.min(d);
-            h0 += w / d;
+    let mut free_min = f64::INFINITY;
+    for k in 0..4 {
+        if live[k] {
+            hi = hi.min(d[k]);
         } else {
-            free_min = free_min.min(d);
+            free_min = free_min.min(d[k]);
         }
     }
+    let gaps_at = |l: f64| std::array::from_fn(|k| if live[k] { d[k] - l } else { 1.0 });
     let phi = |l: f64| {
-        let (mut h, mut dh) = (1.0, 0.0);
-        for &(d, w) in &pairs {
-            if w > 0.0 {
-                let r = 1.0 / (d - l);
-                let g = w * r;
-                h += g;
-                dh += g * r;
-            }
-        }
-        (l * h - rho2, h + l * dh, l * h + rho2)
+        let (s, ds) = secular_sums(gaps_at(l), w);
+        let h = 1.0 + s;
+        (l * h - rho2, h + l * ds, l * h + rho2)
     };
-    let lower = rho2 / h0;
-    let mut h1 = 1.0;
-    for &(d, w) in &pairs {
-        if w > 0.0 {
-            h1 += w / (d - lower);
+    // rho^2 / h(0) <= root <= rho^2 / h(lower): start at the upper bound, from where Newton
+    // on this convex increasing function descends monotonically.
+    let lower = rho2 / (1.0 + secular_sums(gaps_at(0.0), w).0);
+    let x0 = if lower < hi {
+        let upper = rho2 / (1.0 + secular_sums(gaps_at(lower), w).0);
+        if upper > 0.0 && upper < hi {
+            upper
+        } else {
+            lower
         }
-    }
-    let upper = rho2 / h1;
-    let x0 = if upper > 0.0 && upper < hi {
-        upper
     } else {
-        lower
+        0.5 * hi
     };
     let lmin = newton_root(0.0, hi, x0, phi).min(free_min);
 
     // Largest eigenvalue: lambda = q + sum d w / (lambda - d) on (d_max, trace]. The root
     // sits just above the largest pole d*, so solve for t = lambda - d* with the gaps
     // d* - d_k formed once: the terms keep their accuracy where lambda - d would cancel.
-    let q = pairs.iter().map(|p| p.1).sum::<f64>() + rho2;
-    let mut trace = q;
+    let q = w.iter().sum::<f64>() + rho2;
+    let trace = q + d.iter().sum::<f64>();
     let mut free_max = 0.0_f64;
-    let mut star = (f64::NEG_INFINITY, 0.0);
-    for &(d, w) in &pairs {
-        trace += d;
-        if w > 0.0 {
-            if d > star.0 {
-                star = (d, w);
+    let mut star: Option<usize> = None;
+    for k in 0..4 {
+        if live[k] {
+            if star.is_none_or(|s| d[k] > d[s]) {
+                star = Some(k);
             }
         } else {
-            free_max = free_max.max(d);
+            free_max = free_max.max(d[k]);
         }
     }
-    let lmax = if star.0.is_finite() {
-        let (ds, ws) = star;
-        let mut gaps = [(0.0, 0.0, 0.0); 4];
-        for (g, &(d, w)) in gaps.iter_mut().zip(&pairs) {
-            *g = (ds - d, d * w, w);
+    let lmax = match star {
+        Some(ks) => {
+            let ds = d[ks];
+            let dw: [f64; 4] = std::array::from_fn(|k| d[k] * w[k]);
+            let f = |t: f64| {
+                let e = std::array::from_fn(|k| if live[k] { t + (ds - d[k]) } else { 1.0 });
+                let (g, dg) = secular_sums(e, dw);
+                (t + ds - q - g, 1.0 + dg, t.abs() + ds + q + g)
+            };
+            // The larger eigenvalue of the 2x2 arrowhead [[d*, z], [z, q]] bounds the root
+            // from below (interlacing), and Newton from the left converges monotonically.
+            let x0 = 0.5 * ((q - ds) + ((ds - q) * (ds - q) + 4.0 * dw[ks]).sqrt());
+            ds + newton_root((q - ds).max(0.0), trace - ds, x0, f)
         }
-        let f = |t: f64| {
-            let (mut g, mut dg) = (0.0, 0.0);
-            for &(gap, dw, w) in &gaps {
-                if w > 0.0 {
-                    let r = 1.0 / (t + gap);
-                    let term = dw * r;
-                    g += term;
-                    dg += term * r;
-                }
-            }
-            (t + ds - q - g, 1.0 + dg, t.abs() + ds + q + g)
-        };
-        // The larger eigenvalue of the 2x2 arrowhead [[d*, z], [z, q]] bounds the root
-        // from below (interlacing), and Newton from the left converges monotonically.
-        let x0 = 0.5 * ((q - ds) + ((ds - q) * (ds - q) + 4.0 * ds * ws).sqrt());
-        ds + newton_root((q - ds).max(0.0), trace - ds, x0, f)
-    } else {
-        q
+        None => q,
     };
     let lmax = lmax.max(free_max);
     Some((lmin / lmax).sqrt())

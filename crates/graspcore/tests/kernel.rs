@@ -77,7 +77,10 @@ fn results_do_not_depend_on_thread_count() {
     assert_eq!(best.bounds, one.bounds);
     // The streaming path (no raw table between the passes, pruned pass 2) agrees exactly.
     for threads in [1, 2] {
-        let opts = SearchOptions::default().top(25).raw_cache_bytes(0).threads(Some(threads));
+        let opts = SearchOptions::default()
+            .top(25)
+            .raw_cache_bytes(0)
+            .threads(Some(threads));
         let streamed = plan(&problem, &task, &opts, &Silent).unwrap();
         assert_eq!(streamed.top, one.top);
         assert_eq!(streamed.bounds, one.bounds);
