@@ -186,20 +186,28 @@ pub fn planar_stability(x: &[f64], y: &[f64]) -> f64 {
         return f64::NAN;
     }
     let (bar, max) = stability_constants(nf);
-    let mut sum = 0.0;
-    for i in 0..nf {
+    let angle = |i: usize| {
         let (j, k) = ((i + nf - 1) % nf, (i + 1) % nf);
         let (ax, ay) = (x[j] - x[i], y[j] - y[i]);
         let (bx, by) = (x[k] - x[i], y[k] - y[i]);
-        let angle = if (ax == 0.0 && ay == 0.0) || (bx == 0.0 && by == 0.0) {
+        if (ax == 0.0 && ay == 0.0) || (bx == 0.0 && by == 0.0) {
             f64::NAN
         } else {
             (ax * by - ay * bx)
                 .abs()
                 .atan2(ax * bx + ay * by)
                 .to_degrees()
-        };
-        sum += (angle - bar).abs();
+        }
+    };
+    if nf == 3 {
+        // The angles of a triangle (degenerate ones too) sum to 180 degrees.
+        let (a, b) = (angle(0), angle(1));
+        let c = 180.0 - a - b;
+        return ((a - bar).abs() + (b - bar).abs() + (c - bar).abs()) / max;
+    }
+    let mut sum = 0.0;
+    for i in 0..nf {
+        sum += (angle(i) - bar).abs();
     }
     sum / max
 }

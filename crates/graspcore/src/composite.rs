@@ -62,6 +62,11 @@ pub struct Scorer {
     bounds: Bounds,
     weights: [f64; N_INDICES],
     used: [bool; N_INDICES],
+    /// `max - min`, or 0 for an index constant over the set.
+    span: [f64; N_INDICES],
+    /// The indices in use, those with weight 1 (no `powf`) first.
+    order: [usize; N_INDICES],
+    n_used: usize,
 }
 
 impl Scorer {
@@ -83,10 +88,30 @@ impl Scorer {
                     .into(),
             ));
         }
+        let mut span = [0.0; N_INDICES];
+        for (k, sp) in span.iter_mut().enumerate() {
+            let (lo, hi) = (bounds.min[k], bounds.max[k]);
+            if hi - lo > CONSTANT_RTOL * hi.abs().max(lo.abs()) {
+                *sp = hi - lo;
+            }
+        }
+        let mut order = [0; N_INDICES];
+        let mut n_used = 0;
+        for unit in [true, false] {
+            for k in 0..N_INDICES {
+                if used[k] && (weights[k] == 1.0) == unit {
+                    order[n_used] = k;
+                    n_used += 1;
+                }
+            }
+        }
         Ok(Scorer {
             bounds,
             weights,
             used,
+            span,
+            order,
+            n_used,
         })
     }
 
@@ -107,13 +132,15 @@ impl Scorer {
         if !v.is_finite() {
             return 0.0;
         }
-        let (lo, hi) = (self.bounds.min[k], self.bounds.max[k]);
-        if hi - lo <= CONSTANT_RTOL * hi.abs().max(lo.abs()) {
+        let span = self.span[k];
+        if span == 0.0 {
             return 1.0;
         }
+        // A division, not a multiplication by 1 / span: the extremes normalize to exactly
+        // 0 and 1.
         match DIRECTIONS[k] {
-            Direction::Minimize => (hi - v) / (hi - lo),
-            Direction::Maximize => (v - lo) / (hi - lo),
+            Direction::Minimize => (self.bounds.max[k] - v) / span,
+            Direction::Maximize => (v - self.bounds.min[k]) / span,
         }
     }
 
@@ -154,6 +181,21 @@ impl Scorer {
     #[inline]
     pub fn score(&self, raw: &Raw) -> f64 {
         self.composite(&self.normalize(raw))
+    }
+
+    /// The composite of raw values if it is above `threshold`, else `None`. Equal to
+    /// [`Scorer::score`] (the minimum is exact in any order); the weight-1 indices come first
+    /// and the `powf` terms are skipped once the minimum has fallen to the threshold.
+    #[inline]
+    pub fn score_above(&self, raw: &Raw, threshold: f64) -> Option<f64> {
+        let mut best = f64::INFINITY;
+        for &k in &self.order[..self.n_used] {
+            best = best.min(self.weighted(k, self.normalize_one(k, raw[k])));
+            if best <= threshold {
+                return None;
+            }
+        }
+        Some(best)
     }
 }
 

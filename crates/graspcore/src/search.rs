@@ -642,8 +642,7 @@ fn plan_cached<K: Kernel>(
                     }
                     let mut row = [0.0; N_INDICES];
                     row.copy_from_slice(rr);
-                    let score = scorer.score(&row);
-                    if score > threshold {
+                    if let Some(score) = scorer.score_above(&row, threshold) {
                         top.push(score, a + j as u64);
                         threshold = top.threshold();
                     }
