@@ -1,1 +1,61 @@
-//! The hand emulator (placeholder; being written).
+//! The hand emulator: a three-fingered planar hand with DC motors, gearheads and encoders
+//! executing the seed's hybrid position/force task (Section 5, MODEL.md section 8) under
+//! compliance control, so that a planned grasp can be judged on the task it was planned for.
+//!
+//! Where to start reading:
+//! * [`simulate`] (in `sim.rs`): the fixed-step loop, the [`Trace`] and its [`Metrics`];
+//! * [`HybridTask`] and [`default_block`] (`task.rs`): the task, the object, the frames;
+//! * [`Hand`] (`hand.rs`): the hardware and controller settings and their defaults;
+//! * [`prepare`] (`setup.rs`): contacts, RIFDS, internal forces, bases, initial equilibrium;
+//! * `controller.rs`: the compliance law; `plant.rs`: the physics step;
+//! * [`rifds`], [`rijds`], [`internal_forces`] (`stiffness.rs`); [`Motor`] (`motor.rs`);
+//!   `encoder.rs`, `finger.rs`, `contact.rs`: the component models.
+//!
+//! Numerics: physics step 0.1 ms by default, semi-implicit (symplectic) Euler for the
+//! mechanics and the exact solution of the windings' RL circuits over each step (their
+//! `L/R = 37 us` is below the step, where explicit Euler diverges); control period 1 ms with
+//! zero-order hold. Runs are deterministic: the same inputs give bitwise-identical traces.
+//!
+//! Defaults worth knowing: fingertip friction coefficient 0.5, wall friction coefficient 0.3
+//! ([`Hand`]); 66:1 gearheads at 70 %, 24 V, 1 A current limit; fingers of two 0.07 m links
+//! with a 4 mm fingertip, bases placed for each grasp; the hand works in a horizontal plane
+//! (no gravity).
+//!
+//! ```no_run
+//! use graspcore::control::{simulate, Hand, HybridTask};
+//! let grasp = [[-0.02, -0.01, 0.0], [0.02, -0.01, 0.0], [0.0, -0.24, 0.0]];
+//! let trace = simulate(&grasp, &HybridTask::default(), &Hand::default())?;
+//! println!("mean wall force {:.3} N", trace.metrics.wall_force_mean);
+//! # Ok::<(), graspcore::GraspError>(())
+//! ```
+
+mod contact;
+mod controller;
+mod encoder;
+mod finger;
+mod hand;
+mod motor;
+mod plant;
+mod setup;
+mod sim;
+mod stiffness;
+mod task;
+
+pub use contact::{place_on_block, ContactParams, FacePoint};
+pub use encoder::{EncoderParams, VelocityFilter};
+pub use finger::FingerParams;
+pub use hand::{Hand, HandBuilder};
+pub use motor::{AmplifierParams, Gearhead, Motor, MotorParams, RlStep};
+pub use setup::{prepare, Setup};
+pub use sim::{simulate, Metrics, Trace, MAX_SAMPLES};
+pub use stiffness::{
+    internal_forces, operational_stiffness, rifds, rijds, validate_operational_stiffness,
+    ContactFrame, InternalForceSpec, STIFFNESS_FLOOR,
+};
+pub use task::{default_block, Block, DefaultBlock, HybridTask, HybridTaskBuilder, SEED_STIFFNESS};
+
+/// Shorthand for a [`crate::GraspError::Simulation`] built from a format string.
+macro_rules! sim_err {
+    ($($arg:tt)*) => { $crate::error::GraspError::Simulation(format!($($arg)*)) };
+}
+pub(crate) use sim_err;

@@ -1,0 +1,331 @@
+//! Everything decided before the first step: contacts placed on the block, fingertip
+//! stiffnesses (RIFDS), internal forces, finger bases and elbows, the reachability check, the
+//! damping, and the initial state in static equilibrium. [`prepare`] returns it as a
+//! [`Setup`].
+
+use super::contact::{place_on_block, FacePoint};
+use super::controller::ControllerParams;
+use super::hand::Hand;
+use super::plant::axes;
+use super::sim_err;
+use super::stiffness::{
+    check_grasp, internal_forces, rifds, rijds, ContactFrame, InternalForceSpec,
+};
+use super::task::HybridTask;
+use crate::error::Result;
+use crate::geometry::Point;
+use nalgebra::{Matrix2, Vector2};
+
+/// The resolved grasp: what the controller will use and where the hand is.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Setup {
+    /// RIFDS fingertip stiffnesses `(kx, ky)` per finger, N/m, operational axes.
+    pub fingertip_stiffness: [[f64; 2]; 3],
+    /// Fingertip damping `(dx, dy)` per finger, N s/m, operational axes.
+    pub fingertip_damping: [[f64; 2]; 3],
+    /// Internal forces per finger (force on the object), N, operational axes; they sum to
+    /// zero in `x`, `y` and moment.
+    pub internal_forces: [[f64; 2]; 3],
+    /// Contact points on the block, operational frame, m.
+    pub contact_points: [[f64; 2]; 3],
+    /// Outward normals of the touched faces, operational axes.
+    pub contact_normals: [[f64; 2]; 3],
+    /// Finger bases, world frame, m.
+    pub bases: [[f64; 2]; 3],
+    /// Elbow side per finger (`+1`: `q2 > 0`).
+    pub elbows: [f64; 3],
+    /// Joint angles at `t = 0`, rad.
+    pub initial_joint_angles: [[f64; 2]; 3],
+    /// RIJDS joint stiffness `J_c^T K_tip J_c` per finger at `t = 0` (`J_c` the Jacobian of
+    /// the contact point), N m/rad, row-major 2x2.
+    pub joint_stiffness: [[[f64; 2]; 2]; 3],
+}
+
+/// The initial state found by [`prepare`].
+#[derive(Debug, Clone)]
+pub(crate) struct Initial {
+    pub origin: Vector2<f64>,
+    pub q: [f64; 6],
+    pub tip_slip: [f64; 3],
+}
+
+pub(crate) struct Prepared {
+    pub setup: Setup,
+    pub controller: ControllerParams,
+    pub initial: Initial,
+}
+
+fn v2(a: [f64; 2]) -> Vector2<f64> {
+    Vector2::new(a[0], a[1])
+}
+
+/// Resolves a grasp for a task and a hand without simulating it.
+///
+/// # Errors
+/// [`crate::GraspError::Simulation`] for a bad task or hand, a grasp that is not three points
+/// on the block's left, right or far faces, a `K_o` not achievable at the grasp, internal
+/// forces that cannot keep the contacts in their cones, or a contact the fingers cannot reach
+/// over the whole trajectory.
+pub fn prepare(grasp: &[Point], task: &HybridTask, hand: &Hand) -> Result<Setup> {
+    Ok(prepare_full(grasp, task, hand)?.setup)
+}
+
+pub(crate) fn prepare_full(grasp: &[Point], task: &HybridTask, hand: &Hand) -> Result<Prepared> {
+    task.validate()?;
+    hand.validate()?;
+    check_grasp(grasp)?;
+    let block = task.object();
+    let mut faces = [FacePoint {
+        point: [0.0; 2],
+        normal: [0.0; 2],
+    }; 3];
+    for (j, p) in grasp.iter().enumerate() {
+        faces[j] = place_on_block(&block, j, [p[0], p[1]])?;
+    }
+    let positions: Vec<Point> = faces
+        .iter()
+        .map(|f| [f.point[0], f.point[1], 0.0])
+        .collect();
+    let k_tip = rifds(&positions, &task.stiffness())?;
+    let ko = task.stiffness();
+    let phi = task.orientation();
+    let rot = axes(phi);
+    // World-frame stiffness of the whole grasp, for the virtual depth and the loads.
+    let kw = rot * Matrix2::new(ko[0][0], ko[0][1], ko[1][0], ko[1][1]) * rot.transpose();
+    let depth = task.force() / kw[(1, 1)];
+    let friction_shift = hand.wall_friction * task.force() / kw[(0, 0)];
+    let loads: Vec<[[f64; 2]; 3]> = [-1.0, 0.0, 1.0]
+        .iter()
+        .map(|&s| {
+            let d = rot.transpose() * Vector2::new(s * friction_shift, depth);
+            // K_i G_i dX with dX = (d, 0): no rotation (the wall holds it).
+            std::array::from_fn(|j| [k_tip[j][0] * d[0], k_tip[j][1] * d[1]])
+        })
+        .collect();
+    let frames: [ContactFrame; 3] = std::array::from_fn(|j| ContactFrame {
+        position: faces[j].point,
+        normal: [-faces[j].normal[0], -faces[j].normal[1]],
+    });
+    let spec = InternalForceSpec {
+        mu: hand.finger_friction,
+        cone_safety: hand.cone_safety,
+        min_normal_force: hand.min_normal_force,
+    };
+    let f_int = internal_forces(&frames, &loads, &spec)?;
+
+    let fp = hand.finger;
+    let r = fp.tip_radius;
+    let tip_local: [Vector2<f64>; 3] =
+        std::array::from_fn(|j| v2(faces[j].point) + v2(faces[j].normal) * r);
+    let normals_w: [Vector2<f64>; 3] = std::array::from_fn(|j| rot * v2(faces[j].normal));
+    let start_v = Vector2::new(task.start_x(), task.wall_y() + depth);
+    let end_v = start_v + Vector2::new(task.speed() * task.duration(), 0.0);
+
+    // Initial object pose: on the wall, its corners loaded by the fingers' push.
+    let hw = 0.5 * block.width;
+    let corners = [
+        [-hw, 0.0],
+        [hw, 0.0],
+        [hw, -block.height],
+        [-hw, -block.height],
+    ];
+    let ys: Vec<f64> = corners.iter().map(|c| (rot * v2(*c))[1]).collect();
+    let top = ys.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let n_top = ys.iter().filter(|&&y| y > top - 1e-9).count() as f64;
+    let pen0 = task.force() / (n_top * hand.contact.wall_stiffness + kw[(1, 1)]);
+    let origin0 = Vector2::new(task.start_x(), task.wall_y() - top + pen0);
+
+    // Bases: given, or placed for the middle of the trajectory.
+    let reach = (fp.link1 * fp.link1 + fp.link2 * fp.link2).sqrt();
+    let mid = Vector2::new(
+        task.start_x() + 0.5 * task.speed() * task.duration(),
+        origin0[1],
+    );
+    let bases: [Vector2<f64>; 3] = match hand.bases {
+        Some(b) => std::array::from_fn(|j| v2(b[j])),
+        None => std::array::from_fn(|j| {
+            let n = normals_w[j];
+            let u = n + Vector2::new(0.0, -1.0);
+            let u = if u.norm() > 0.5 { u.normalize() } else { n };
+            mid + rot * tip_local[j] + u * reach
+        }),
+    };
+    let com_body = v2(block.center_of_mass());
+    let mut elbows = [1.0; 3];
+    for j in 0..3 {
+        let tip_mid = mid + rot * tip_local[j];
+        let centre = mid + rot * com_body;
+        let mut best = f64::NEG_INFINITY;
+        for e in [1.0, -1.0] {
+            if let Some(q) = fp.inverse(tip_mid - bases[j], e) {
+                let elbow = bases[j] + Vector2::new(q[0].cos(), q[0].sin()) * fp.link1;
+                let d = (elbow - centre).norm();
+                if d > best {
+                    best = d;
+                    elbows[j] = e;
+                }
+            }
+        }
+    }
+    // Reachability along the virtual trajectory and at the start.
+    let (lo, hi) = fp.workspace(0.02);
+    for j in 0..3 {
+        let a = start_v + rot * tip_local[j] - bases[j];
+        let b = end_v + rot * tip_local[j] - bases[j];
+        let s = origin0 + rot * tip_local[j] - bases[j];
+        let ab = b - a;
+        let t = if ab.norm_squared() > 0.0 {
+            (-a.dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let dmin = (a + ab * t).norm().min(s.norm());
+        let dmax = a.norm().max(b.norm()).max(s.norm());
+        if dmin < lo || dmax > hi {
+            let bad = if dmax > hi { dmax } else { dmin };
+            let pos = bases[j]
+                + if dmax > hi {
+                    if a.norm() > b.norm() {
+                        a
+                    } else {
+                        b
+                    }
+                } else {
+                    s
+                };
+            return Err(sim_err!(
+                "unreachable grasp: finger {} cannot reach its contact at ({:.4}, {:.4}) \
+                 (object frame): the fingertip must reach ({:.4}, {:.4}) m, {:.4} m from its \
+                 base at ({:.4}, {:.4}), outside the reachable [{:.4}, {:.4}] m of its {} + {} m \
+                 links",
+                j + 1,
+                faces[j].point[0],
+                faces[j].point[1],
+                pos[0],
+                pos[1],
+                bad,
+                bases[j][0],
+                bases[j][1],
+                lo,
+                hi,
+                fp.link1,
+                fp.link2
+            ));
+        }
+    }
+
+    // Controller constants.
+    let m_obj = block.mass;
+    let zeta = hand.damping_ratio;
+    let kc = hand.contact.finger_stiffness;
+    let mut stiffness = [Matrix2::zeros(); 3];
+    let mut damping = [Matrix2::zeros(); 3];
+    let mut damping_o = [[0.0; 2]; 3];
+    let mut internal = [Vector2::zeros(); 3];
+    let mut q0 = [0.0; 6];
+    let mut slip = [0.0; 3];
+    let mut joint_k = [[[0.0; 2]; 2]; 3];
+    let mut q_init = [[0.0; 2]; 3];
+    let k_axes = [ko[0][0], ko[1][1]];
+    let reflected = hand.gear.ratio * hand.gear.ratio * hand.motor.rotor_inertia;
+    for j in 0..3 {
+        let kd = Matrix2::new(k_tip[j][0], 0.0, 0.0, k_tip[j][1]);
+        stiffness[j] = rot * kd * rot.transpose();
+        internal[j] = rot * v2(f_int[j]);
+        // Static equilibrium of the fingertip on the block at t = 0.
+        let n = normals_w[j];
+        let t = Vector2::new(-n[1], n[0]);
+        let p_d = start_v + rot * tip_local[j];
+        let mut pen = 0.0;
+        let mut p = origin0 + rot * tip_local[j];
+        let mut f = Vector2::zeros();
+        for _ in 0..50 {
+            p = origin0 + rot * (v2(faces[j].point) + v2(faces[j].normal) * (r - pen));
+            f = stiffness[j] * (p_d - p) + internal[j];
+            pen = -n.dot(&f) / kc;
+        }
+        if pen <= 0.0 {
+            return Err(sim_err!(
+                "finger {} would not press on the object at t = 0 (normal force {:.3} N)",
+                j + 1,
+                -n.dot(&f)
+            ));
+        }
+        slip[j] = t.dot(&f) / kc;
+        let Some(q) = fp.inverse(p - bases[j], elbows[j]) else {
+            return Err(sim_err!(
+                "unreachable grasp: finger {} cannot reach its contact",
+                j + 1
+            ));
+        };
+        q0[2 * j] = q[0];
+        q0[2 * j + 1] = q[1];
+        q_init[j] = q;
+        let (_, jt) = fp.forward(q);
+        // Jacobian of the contact point on the fingertip disc.
+        let rho = -n * r;
+        let jac = Matrix2::new(
+            jt[(0, 0)] - rho[1],
+            jt[(0, 1)] - rho[1],
+            jt[(1, 0)] + rho[0],
+            jt[(1, 1)] + rho[0],
+        );
+        let kj = rijds(&jac, &stiffness[j]);
+        joint_k[j] = [[kj[(0, 0)], kj[(0, 1)]], [kj[(1, 0)], kj[(1, 1)]]];
+        // Damping from the apparent mass (finger at the tip plus a third of the object).
+        let (ml, _) = fp.dynamics(q[1], [0.0, 0.0]);
+        let m = ml + Matrix2::identity() * reflected;
+        let lambda = m
+            .try_inverse()
+            .map(|mi| jac * mi * jac.transpose())
+            .and_then(|x| x.try_inverse())
+            .unwrap_or_else(Matrix2::zeros);
+        let lam_o = rot.transpose() * lambda * rot;
+        let mut d = [0.0; 2];
+        for (ax, dv) in d.iter_mut().enumerate() {
+            let k_eff = k_tip[j][ax].max(0.1 * k_axes[ax] / 3.0);
+            *dv = 2.0 * zeta * (k_eff * (lam_o[(ax, ax)] + m_obj / 3.0)).sqrt();
+        }
+        damping_o[j] = d;
+        damping[j] = rot * Matrix2::new(d[0], 0.0, 0.0, d[1]) * rot.transpose();
+    }
+
+    let setup = Setup {
+        fingertip_stiffness: k_tip,
+        fingertip_damping: damping_o,
+        internal_forces: f_int,
+        contact_points: std::array::from_fn(|j| faces[j].point),
+        contact_normals: std::array::from_fn(|j| faces[j].normal),
+        bases: std::array::from_fn(|j| [bases[j][0], bases[j][1]]),
+        elbows,
+        initial_joint_angles: q_init,
+        joint_stiffness: joint_k,
+    };
+    let controller = ControllerParams {
+        period: hand.control_period,
+        encoder: hand.encoder,
+        ratio: hand.gear.ratio,
+        efficiency: hand.gear.efficiency,
+        motor: hand.motor,
+        finger: fp,
+        bases,
+        stiffness,
+        damping,
+        internal,
+        contact_local: std::array::from_fn(|j| rot * v2(faces[j].point)),
+        contact_offset: std::array::from_fn(|j| -normals_w[j] * r),
+        start: start_v,
+        speed: task.speed(),
+        current_limit: hand.amplifier.current_limit,
+        friction_feedforward: hand.friction_feedforward,
+    };
+    Ok(Prepared {
+        setup,
+        controller,
+        initial: Initial {
+            origin: origin0,
+            q: q0,
+            tip_slip: slip,
+        },
+    })
+}

@@ -1,0 +1,329 @@
+//! The stiffness side of the compliance controller: checking the desired operational
+//! stiffness `K_o`, resolving it to fingertip stiffnesses ([`rifds`]), to joint stiffnesses
+//! ([`rijds`]), and sizing the internal forces ([`internal_forces`], seed eqs. 22-25).
+//!
+//! Start with [`rifds`]: with diagonal fingertip stiffness `K_f = diag(kx_1, ky_1, ...)`,
+//! `K_o = G^T K_f G` and its five elements that can be non-zero are `K_oo = B K_ff`
+//! ([`crate::jacobian::stiffness_matrix`]). Three fingers give six unknowns for five
+//! equations: one degree of freedom is left, and [`rifds`] takes the least-norm solution on the
+//! segment of that line where every stiffness is positive.
+
+use super::sim_err;
+use crate::error::Result;
+use crate::geometry::{Dim, Point};
+use crate::jacobian::{grasp_matrix, stiffness_matrix};
+use nalgebra::{Matrix2, Matrix3, SMatrix, SVector, Vector2, Vector3};
+
+/// Fingertip stiffnesses are kept at or above this fraction of `min(Kxx, Kyy)`: "positive"
+/// in [`rifds`] means `k >= STIFFNESS_FLOOR * min(Kxx, Kyy)`.
+pub const STIFFNESS_FLOOR: f64 = 1e-3;
+
+/// Checks a desired operational stiffness: finite, symmetric, positive definite, `Kxy = 0`.
+///
+/// # Errors
+/// [`crate::GraspError::Simulation`]: "not symmetric" (with the offending pair), "not positive
+/// definite" (with its smallest eigenvalue), or "Kxy is not achievable with diagonal
+/// fingertip stiffness".
+pub fn validate_operational_stiffness(k: &[[f64; 3]; 3]) -> Result<Matrix3<f64>> {
+    let m = Matrix3::from_fn(|r, c| k[r][c]);
+    if m.iter().any(|v| !v.is_finite()) {
+        return Err(sim_err!("K_o must be finite, got {k:?}"));
+    }
+    let scale = m.amax().max(f64::MIN_POSITIVE);
+    for r in 0..3 {
+        for c in (r + 1)..3 {
+            if (m[(r, c)] - m[(c, r)]).abs() > 1e-9 * scale {
+                return Err(sim_err!(
+                    "K_o is not symmetric: K[{r}][{c}] = {} but K[{c}][{r}] = {}",
+                    m[(r, c)],
+                    m[(c, r)]
+                ));
+            }
+        }
+    }
+    let eig = m.symmetric_eigenvalues();
+    let min_eig = eig.min();
+    if min_eig <= 1e-12 * scale {
+        return Err(sim_err!(
+            "K_o is not positive definite: its smallest eigenvalue is {min_eig:.6e}"
+        ));
+    }
+    if m[(0, 1)].abs() > 1e-12 * scale {
+        return Err(sim_err!(
+            "Kxy = {} is not achievable with diagonal fingertip stiffness: G^T K_f G has \
+             Kxy = 0 identically, so K_o[0][1] must be 0",
+            m[(0, 1)]
+        ));
+    }
+    Ok(m)
+}
+
+/// RIFDS: the fingertip stiffnesses `(kx_i, ky_i)` (N/m, in the operational axes) of three
+/// fingers at `positions` (operational frame) that realise `K_o` exactly in its five
+/// achievable elements `(Kxx, Kyy, Kpp, Kxp, Kyp)`.
+///
+/// The solutions form a line `k_p + s n` (`k_p` the least-norm solution, `n` spanning the
+/// null space of `B`); the one returned is the least-norm point of that line with every
+/// stiffness at least [`STIFFNESS_FLOOR`]` * min(Kxx, Kyy)`.
+///
+/// # Errors
+/// [`crate::GraspError::Simulation`] for a bad `K_o` (see [`validate_operational_stiffness`]),
+/// a grasp that is not three planar points, a degenerate grasp (`B` of rank below 5), or a
+/// `K_o` that needs a negative fingertip stiffness at this grasp.
+pub fn rifds(positions: &[Point], k_o: &[[f64; 3]; 3]) -> Result<[[f64; 2]; 3]> {
+    let m = validate_operational_stiffness(k_o)?;
+    check_grasp(positions)?;
+    let b = stiffness_matrix(positions, Dim::Planar);
+    let rhs = [m[(0, 0)], m[(1, 1)], m[(2, 2)], m[(0, 2)], m[(1, 2)]];
+    // Row-scaled B padded with a zero row to 6x6: the solution set of B k = rhs does not
+    // change with row scaling, and the padded SVD gives the null vector.
+    let mut a = SMatrix::<f64, 6, 6>::zeros();
+    let mut r = SVector::<f64, 6>::zeros();
+    for row in 0..5 {
+        let norm = (0..6)
+            .map(|c| b[(row, c)] * b[(row, c)])
+            .sum::<f64>()
+            .sqrt();
+        if norm == 0.0 {
+            return Err(sim_err!("degenerate grasp: row {row} of B is zero"));
+        }
+        for c in 0..6 {
+            a[(row, c)] = b[(row, c)] / norm;
+        }
+        r[row] = rhs[row] / norm;
+    }
+    let svd = a.svd(true, true);
+    let (Some(u), Some(vt)) = (svd.u, svd.v_t) else {
+        return Err(sim_err!("SVD of the stiffness mapping failed"));
+    };
+    let sigma = svd.singular_values;
+    let smax = sigma.max();
+    let tol = 1e-9 * smax;
+    let rank = sigma.iter().filter(|&&s| s > tol).count();
+    if rank < 5 {
+        return Err(sim_err!(
+            "degenerate grasp for stiffness resolution: B has rank {rank} < 5 (contacts \
+             aligned?), K_o cannot be resolved"
+        ));
+    }
+    let mut kp = SVector::<f64, 6>::zeros();
+    let mut null_idx = 0;
+    let mut smin = f64::INFINITY;
+    for j in 0..6 {
+        if sigma[j] > tol {
+            let coef = u.column(j).dot(&r) / sigma[j];
+            kp += vt.row(j).transpose() * coef;
+        }
+        if sigma[j] < smin {
+            smin = sigma[j];
+            null_idx = j;
+        }
+    }
+    let n: SVector<f64, 6> = vt.row(null_idx).transpose();
+    let floor = STIFFNESS_FLOOR * m[(0, 0)].min(m[(1, 1)]);
+    let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+    for j in 0..6 {
+        if n[j].abs() < 1e-14 {
+            if kp[j] < floor {
+                return Err(not_achievable(positions, &kp));
+            }
+        } else {
+            let s = (floor - kp[j]) / n[j];
+            if n[j] > 0.0 {
+                lo = lo.max(s);
+            } else {
+                hi = hi.min(s);
+            }
+        }
+    }
+    if lo > hi {
+        return Err(not_achievable(positions, &kp));
+    }
+    let s = 0.0f64.clamp(lo, hi);
+    let k = kp + n * s;
+    Ok([[k[0], k[1]], [k[2], k[3]], [k[4], k[5]]])
+}
+
+fn not_achievable(positions: &[Point], kp: &SVector<f64, 6>) -> crate::GraspError {
+    let pts: Vec<String> = positions
+        .iter()
+        .map(|p| format!("({:.4}, {:.4})", p[0], p[1]))
+        .collect();
+    sim_err!(
+        "K_o is not achievable with positive diagonal fingertip stiffness at the grasp {}: \
+         every solution of B k = K_oo has a negative stiffness (least-norm solution {:?} N/m); \
+         the contacts do not spread enough for the requested rotational stiffness",
+        pts.join(", "),
+        kp.iter()
+            .map(|v| (v * 10.0).round() / 10.0)
+            .collect::<Vec<_>>()
+    )
+}
+
+pub(crate) fn check_grasp(positions: &[Point]) -> Result<()> {
+    if positions.len() != 3 {
+        return Err(sim_err!(
+            "the emulated hand has 3 fingers, the grasp has {} positions",
+            positions.len()
+        ));
+    }
+    for (i, p) in positions.iter().enumerate() {
+        if p.iter().any(|v| !v.is_finite()) || p[2] != 0.0 {
+            return Err(sim_err!(
+                "grasp position {i} must be finite and planar (z = 0), got {p:?}"
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// `K_o = G^T K_f G` rebuilt from fingertip stiffnesses (an independent check of [`rifds`]).
+pub fn operational_stiffness(positions: &[Point], k_tip: &[[f64; 2]]) -> [[f64; 3]; 3] {
+    let g = grasp_matrix(positions, Dim::Planar);
+    let kf = nalgebra::DMatrix::from_fn(g.nrows(), g.nrows(), |r, c| {
+        if r == c {
+            k_tip[r / 2][r % 2]
+        } else {
+            0.0
+        }
+    });
+    let ko = g.transpose() * kf * &g;
+    let mut out = [[0.0; 3]; 3];
+    for (r, row) in out.iter_mut().enumerate() {
+        for (c, v) in row.iter_mut().enumerate() {
+            *v = ko[(r, c)];
+        }
+    }
+    out
+}
+
+/// RIJDS: the joint stiffness `K_joint = J^T K_tip J` of a finger with Jacobian `j` (2x2,
+/// fingertip velocity per joint rate, world axes) and fingertip stiffness `k_tip` (2x2,
+/// world axes). The controller applies `tau = J^T K_tip (p_d - p)`, whose joint stiffness is
+/// this matrix to first order.
+pub fn rijds(j: &Matrix2<f64>, k_tip: &Matrix2<f64>) -> Matrix2<f64> {
+    j.transpose() * k_tip * j
+}
+
+/// How internal forces are sized by [`internal_forces`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InternalForceSpec {
+    /// Fingertip friction coefficient.
+    pub mu: f64,
+    /// Safety factor on `mu`: contacts are planned to use at most `1 / cone_safety` of their
+    /// friction cone under the expected load.
+    pub cone_safety: f64,
+    /// Smallest planned normal force, N.
+    pub min_normal_force: f64,
+}
+
+/// A contact as the planner of internal forces sees it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactFrame {
+    /// Contact position, operational frame, m.
+    pub position: [f64; 2],
+    /// Inward unit normal (from the finger into the object), operational axes.
+    pub normal: [f64; 2],
+}
+
+/// Internal forces `f_int,i` (N, operational axes, force of finger `i` on the object) that sum
+/// to zero in `x` and in `y` (seed eqs. 22-25) and in moment, sized so that every contact stays
+/// inside `mu / cone_safety` of its friction cone with at least `min_normal_force` of normal
+/// force under each of the `loads` (fingertip load forces, N, one `[f; 3]` per load case).
+///
+/// Solves `min |f_int|` over the three-dimensional null space of `G^T` subject to those linear
+/// constraints (exactly, by enumerating active sets).
+///
+/// # Errors
+/// [`crate::GraspError::Simulation`] if no internal force satisfies the constraints (the
+/// friction is too low for this grasp and load).
+pub fn internal_forces(
+    contacts: &[ContactFrame; 3],
+    loads: &[[[f64; 2]; 3]],
+    spec: &InternalForceSpec,
+) -> Result<[[f64; 2]; 3]> {
+    let pts: Vec<Point> = contacts
+        .iter()
+        .map(|c| [c.position[0], c.position[1], 0.0])
+        .collect();
+    let g = grasp_matrix(&pts, Dim::Planar);
+    let ggt = SMatrix::<f64, 6, 6>::from_fn(|r, c| (0..3).map(|k| g[(r, k)] * g[(c, k)]).sum());
+    let eig = ggt.symmetric_eigen();
+    let mut order: Vec<usize> = (0..6).collect();
+    order.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
+    let basis = SMatrix::<f64, 6, 3>::from_fn(|r, c| eig.eigenvectors[(r, order[c])]);
+    let mu_d = spec.mu / spec.cone_safety;
+    // Constraints a . alpha >= b.
+    let mut rows: Vec<(Vector3<f64>, f64)> = Vec::new();
+    for load in loads {
+        for (i, c) in contacts.iter().enumerate() {
+            let nu = Vector2::new(c.normal[0], c.normal[1]);
+            let tau = Vector2::new(-nu[1], nu[0]);
+            let nb = SMatrix::<f64, 2, 3>::from_fn(|r, k| basis[(2 * i + r, k)]);
+            let fl = Vector2::new(load[i][0], load[i][1]);
+            let dirs = [
+                (nu, spec.min_normal_force),
+                (nu * mu_d - tau, 0.0),
+                (nu * mu_d + tau, 0.0),
+            ];
+            for (d, bound) in dirs {
+                let a = nb.transpose() * d;
+                rows.push((a, bound - d.dot(&fl)));
+            }
+        }
+    }
+    let feasible = |x: &Vector3<f64>| rows.iter().all(|(a, b)| a.dot(x) >= b - 1e-9);
+    let mut best: Option<(f64, Vector3<f64>)> = None;
+    let mut consider = |x: Vector3<f64>| {
+        if feasible(&x) && best.is_none_or(|(n, _)| x.norm_squared() < n) {
+            best = Some((x.norm_squared(), x));
+        }
+    };
+    consider(Vector3::zeros());
+    let nr = rows.len();
+    for i in 0..nr {
+        let a = rows[i].0;
+        if a.norm_squared() > 1e-24 {
+            consider(a * (rows[i].1 / a.norm_squared()));
+        }
+        for j in (i + 1)..nr {
+            let m =
+                SMatrix::<f64, 2, 3>::from_rows(&[rows[i].0.transpose(), rows[j].0.transpose()]);
+            if let Some(x) = min_norm(&m, &Vector2::new(rows[i].1, rows[j].1)) {
+                consider(x);
+            }
+            for k in (j + 1)..nr {
+                let m3 = Matrix3::from_rows(&[
+                    rows[i].0.transpose(),
+                    rows[j].0.transpose(),
+                    rows[k].0.transpose(),
+                ]);
+                if m3.determinant().abs() > 1e-12 {
+                    if let Some(x) = m3.try_inverse() {
+                        consider(x * Vector3::new(rows[i].1, rows[j].1, rows[k].1));
+                    }
+                }
+            }
+        }
+    }
+    let Some((_, alpha)) = best else {
+        return Err(sim_err!(
+            "no internal force keeps every contact inside its friction cone (mu = {}, safety \
+             {}) with at least {} N of normal force under the task load: the grasp needs more \
+             friction",
+            spec.mu,
+            spec.cone_safety,
+            spec.min_normal_force
+        ));
+    };
+    let f = basis * alpha;
+    Ok([[f[0], f[1]], [f[2], f[3]], [f[4], f[5]]])
+}
+
+fn min_norm(m: &SMatrix<f64, 2, 3>, b: &Vector2<f64>) -> Option<Vector3<f64>> {
+    let mmt = m * m.transpose();
+    if mmt.determinant().abs() < 1e-18 * (mmt.norm_squared() + 1e-300) {
+        return None;
+    }
+    mmt.try_inverse().map(|inv| m.transpose() * (inv * b))
+}
