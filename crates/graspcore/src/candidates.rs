@@ -123,6 +123,17 @@ impl Sampled {
     }
 }
 
+/// The outcome of [`Kernel::score_above`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Scored {
+    /// Two contacts coincide: not a grasp.
+    Excluded,
+    /// Scored, and not above the threshold.
+    Below,
+    /// Scored above the threshold, with this composite.
+    Above(f64),
+}
+
 /// Evaluates candidates given by their per-finger sample indices.
 pub trait Kernel: Sync {
     /// The sampled problem.
@@ -131,12 +142,17 @@ pub trait Kernel: Sync {
     /// Raw indices, `None` for an excluded candidate (coinciding contacts).
     fn raw(&self, digits: &[usize]) -> Option<Raw>;
 
-    /// The composite score if it is above `threshold`, else `None` (also for an excluded
-    /// candidate). The score equals `scorer.score(&self.raw(digits)?)` exactly.
+    /// The composite score if it is above `threshold`. The score equals
+    /// `scorer.score(&self.raw(digits)?)` exactly.
     #[inline]
-    fn score_above(&self, digits: &[usize], scorer: &Scorer, threshold: f64) -> Option<f64> {
-        let s = scorer.score(&self.raw(digits)?);
-        (s > threshold).then_some(s)
+    fn score_above(&self, digits: &[usize], scorer: &Scorer, threshold: f64) -> Scored {
+        match self.raw(digits) {
+            None => Scored::Excluded,
+            Some(raw) => match scorer.score_above(&raw, threshold) {
+                Some(s) => Scored::Above(s),
+                None => Scored::Below,
+            },
+        }
     }
 }
 
@@ -312,8 +328,10 @@ impl<const NF: usize> Kernel for PlanarKernel<'_, NF> {
     }
 
     #[inline]
-    fn score_above(&self, digits: &[usize], scorer: &Scorer, threshold: f64) -> Option<f64> {
-        let (x, y, unc) = self.gather(digits)?;
+    fn score_above(&self, digits: &[usize], scorer: &Scorer, threshold: f64) -> Scored {
+        let Some((x, y, unc)) = self.gather(digits) else {
+            return Scored::Excluded;
+        };
         // Cheapest first; each term is the exact term of the composite's minimum, so the
         // running minimum only falls and stopping at `<= threshold` is exact.
         let mut best = f64::INFINITY;
@@ -324,18 +342,18 @@ impl<const NF: usize> Kernel for PlanarKernel<'_, NF> {
             best > threshold
         };
         if !take(1, unc) {
-            return None;
+            return Scored::Below;
         }
         let (force, task) = planar::grasp_indices(&x, &y);
         if !take(2, force) || !take(3, task) {
-            return None;
+            return Scored::Below;
         }
         if !take(0, planar_stability(&x, &y)) {
-            return None;
+            return Scored::Below;
         }
         if !take(4, planar_stiffness(&x, &y)) {
-            return None;
+            return Scored::Below;
         }
-        Some(best)
+        Scored::Above(best)
     }
 }

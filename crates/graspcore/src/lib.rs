@@ -10,7 +10,8 @@
 //! * [`planar`]: the exact fast kernel the planar search runs on;
 //! * [`candidates`]: the sampled problem and the kernels that evaluate candidates;
 //! * [`composite`]: normalization over the candidate set and the weighted-min composite;
-//! * [`search`]: the parallel two-pass exhaustive search, [`plan`] and [`evaluate`].
+//! * [`search`]: the parallel two-pass exhaustive search, [`plan`] and [`evaluate`];
+//! * [`ranges`]: the two passes over explicit index ranges, for distributed planning.
 //!
 //! The conventions are those of the project's MODEL.md; they reproduce the seed's Tables 2
 //! and 3 to every printed digit.
@@ -24,6 +25,7 @@ pub mod indices;
 pub mod jacobian;
 pub mod planar;
 pub mod problem;
+pub mod ranges;
 pub mod search;
 
 pub use composite::{Bounds, Scorer};

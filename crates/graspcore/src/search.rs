@@ -9,7 +9,7 @@
 //! Memory is O(k) unless [`Keep::All`] asks for every candidate's values.
 
 pub use crate::candidates::COINCIDENCE_TOLERANCE;
-use crate::candidates::{raw_indices, GenericKernel, Kernel, PlanarKernel, Sampled};
+use crate::candidates::{raw_indices, GenericKernel, Kernel, PlanarKernel, Sampled, Scored};
 use crate::composite::{Bounds, Scorer};
 use crate::error::{problem_err, GraspError, Result};
 use crate::geometry::Point;
@@ -21,6 +21,27 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 /// Candidates per chunk: the unit of parallel work, progress and cancellation.
 pub const CHUNK: u64 = 1 << 15;
+
+/// Runs `$body` with `$k` bound to the fastest kernel for the sampled problem: one
+/// monomorphized copy per planar finger count (unrolled code), the generic kernel otherwise.
+macro_rules! with_kernel {
+    ($sampled:expr, |$k:ident| $body:expr) => {{
+        let sampled = $sampled;
+        if let Some($k) = PlanarKernel::<3>::new(sampled) {
+            $body
+        } else if let Some($k) = PlanarKernel::<4>::new(sampled) {
+            $body
+        } else if let Some($k) = PlanarKernel::<5>::new(sampled) {
+            $body
+        } else if let Some($k) = PlanarKernel::<6>::new(sampled) {
+            $body
+        } else {
+            let $k = GenericKernel::new(sampled);
+            $body
+        }
+    }};
+}
+pub(crate) use with_kernel;
 
 /// [`Keep::Best`] keeps pass 1's raw indices for pass 2 while they fit this many bytes
 /// (256 MiB, about 6.7 million candidates); larger searches recompute them in pass 2, with
@@ -260,7 +281,7 @@ pub(crate) fn with_threads<T: Send>(
 }
 
 /// Shared progress accounting of one pass.
-struct Progress<'a> {
+pub(crate) struct Progress<'a> {
     observer: &'a dyn Observer,
     done: AtomicU64,
     total: u64,
@@ -268,7 +289,7 @@ struct Progress<'a> {
 }
 
 impl<'a> Progress<'a> {
-    fn new(observer: &'a dyn Observer, total: u64) -> Self {
+    pub(crate) fn new(observer: &'a dyn Observer, total: u64) -> Self {
         Progress {
             observer,
             done: AtomicU64::new(0),
@@ -277,7 +298,7 @@ impl<'a> Progress<'a> {
         }
     }
 
-    fn stopped(&self) -> bool {
+    pub(crate) fn stopped(&self) -> bool {
         self.stop.load(Ordering::Relaxed)
     }
 
@@ -317,24 +338,36 @@ fn bounds_of_range<K: Kernel>(kern: &K, start: u64, end: u64) -> (Bounds, u64) {
 }
 
 /// Pass 2 over one range: the top-k of the range.
-fn top_of_range<K: Kernel>(kern: &K, scorer: &Scorer, start: u64, end: u64, k: usize) -> TopK {
+fn top_of_range<K: Kernel>(
+    kern: &K,
+    scorer: &Scorer,
+    start: u64,
+    end: u64,
+    k: usize,
+) -> (TopK, u64) {
     let s = kern.sampled();
     let mut digits = [0usize; MAX_FINGERS];
     let digits = &mut digits[..s.fingers()];
     s.decode(start, digits);
     let mut top = TopK::new(k);
     let mut threshold = top.threshold();
+    let mut excluded = 0;
     for index in start..end {
-        if let Some(score) = kern.score_above(digits, scorer, threshold) {
-            top.push(score, index);
-            threshold = top.threshold();
+        match kern.score_above(digits, scorer, threshold) {
+            Scored::Above(score) => {
+                top.push(score, index);
+                threshold = top.threshold();
+            }
+            Scored::Below => {}
+            Scored::Excluded => excluded += 1,
         }
         s.advance(digits);
     }
-    top
+    (top, end - start - excluded)
 }
 
-fn candidate<K: Kernel>(kern: &K, scorer: &Scorer, index: u64) -> Candidate {
+/// The full record of one candidate under `scorer`.
+pub(crate) fn candidate_of<K: Kernel>(kern: &K, scorer: &Scorer, index: u64) -> Candidate {
     let s = kern.sampled();
     let mut digits = vec![0usize; s.fingers()];
     s.decode(index, &mut digits);
@@ -391,30 +424,16 @@ pub fn plan(
     if options.keep == Keep::All {
         check_all_size(count, options)?;
     }
-    // One monomorphized search per kernel: the planar finger counts get unrolled code.
-    macro_rules! run {
-        ($kern:expr) => {{
-            let kern = $kern;
-            with_threads(options.threads, || match options.keep {
-                Keep::Best if count.saturating_mul(RAW_ROW_BYTES) <= options.raw_cache_bytes => {
-                    plan_cached(&kern, task, count, k, observer, false)
-                }
-                Keep::Best => plan_best(&kern, task, count, k, observer),
-                Keep::All => plan_cached(&kern, task, count, k, observer, true),
-            })?
-        }};
-    }
-    if let Some(kern) = PlanarKernel::<3>::new(&sampled) {
-        run!(kern)
-    } else if let Some(kern) = PlanarKernel::<4>::new(&sampled) {
-        run!(kern)
-    } else if let Some(kern) = PlanarKernel::<5>::new(&sampled) {
-        run!(kern)
-    } else if let Some(kern) = PlanarKernel::<6>::new(&sampled) {
-        run!(kern)
-    } else {
-        run!(GenericKernel::new(&sampled))
-    }
+    with_kernel!(&sampled, |kern| with_threads(
+        options.threads,
+        || match options.keep {
+            Keep::Best if count.saturating_mul(RAW_ROW_BYTES) <= options.raw_cache_bytes => {
+                plan_cached(&kern, task, count, k, observer, false)
+            }
+            Keep::Best => plan_best(&kern, task, count, k, observer),
+            Keep::All => plan_cached(&kern, task, count, k, observer, true),
+        }
+    )?)
 }
 
 fn check_all_size(count: u64, options: &SearchOptions) -> Result<()> {
@@ -449,6 +468,58 @@ fn finish_plan(
     Scorer::new(bounds, task, s.fingers())
 }
 
+/// Pass 1 over `start..end`, in parallel chunks.
+pub(crate) fn range_bounds<K: Kernel>(
+    kern: &K,
+    start: u64,
+    end: u64,
+    progress: &Progress,
+) -> (Bounds, u64) {
+    (0..chunks(end - start))
+        .into_par_iter()
+        .map(|c| {
+            if progress.stopped() {
+                return (Bounds::default(), 0);
+            }
+            let (a, b) = chunk_range(c, end - start);
+            let out = bounds_of_range(kern, start + a, start + b);
+            progress.finish(b - a);
+            out
+        })
+        .reduce(
+            || (Bounds::default(), 0),
+            |x, y| (x.0.merge(&y.0), x.1 + y.1),
+        )
+}
+
+/// Pass 2 over `start..end`, in parallel chunks: the merged top-k and the number scored.
+pub(crate) fn range_top<K: Kernel>(
+    kern: &K,
+    scorer: &Scorer,
+    start: u64,
+    end: u64,
+    k: usize,
+    progress: &Progress,
+) -> (Vec<(f64, u64)>, u64) {
+    let lists: Vec<(TopK, u64)> = (0..chunks(end - start))
+        .into_par_iter()
+        .map(|c| {
+            if progress.stopped() {
+                return (TopK::new(k), 0);
+            }
+            let (a, b) = chunk_range(c, end - start);
+            let out = top_of_range(kern, scorer, start + a, start + b, k);
+            progress.finish(b - a);
+            out
+        })
+        .collect();
+    let scored = lists.iter().map(|l| l.1).sum();
+    (
+        TopK::merge(lists.into_iter().map(|l| l.0).collect(), k),
+        scored,
+    )
+}
+
 fn plan_best<K: Kernel>(
     kern: &K,
     task: &Task,
@@ -457,45 +528,19 @@ fn plan_best<K: Kernel>(
     obs: &dyn Observer,
 ) -> Result<Plan> {
     let s = kern.sampled();
-    let n = chunks(count);
     let progress = Progress::new(obs, 2 * count);
-    let (bounds, excluded) = (0..n)
-        .into_par_iter()
-        .map(|c| {
-            if progress.stopped() {
-                return (Bounds::default(), 0);
-            }
-            let (a, b) = chunk_range(c, count);
-            let out = bounds_of_range(kern, a, b);
-            progress.finish(b - a);
-            out
-        })
-        .reduce(
-            || (Bounds::default(), 0),
-            |x, y| (x.0.merge(&y.0), x.1 + y.1),
-        );
+    let (bounds, excluded) = range_bounds(kern, 0, count, &progress);
     if progress.stopped() {
         return Err(GraspError::Interrupted);
     }
     let scorer = finish_plan(s, task, count, bounds, excluded)?;
-    let lists: Vec<TopK> = (0..n)
-        .into_par_iter()
-        .map(|c| {
-            if progress.stopped() {
-                return TopK::new(k);
-            }
-            let (a, b) = chunk_range(c, count);
-            let out = top_of_range(kern, &scorer, a, b, k);
-            progress.finish(b - a);
-            out
-        })
-        .collect();
+    let (top, _) = range_top(kern, &scorer, 0, count, k, &progress);
     if progress.stopped() {
         return Err(GraspError::Interrupted);
     }
-    let top = TopK::merge(lists, k)
+    let top = top
         .into_iter()
-        .map(|(_, i)| candidate(kern, &scorer, i))
+        .map(|(_, i)| candidate_of(kern, &scorer, i))
         .collect();
     Ok(Plan {
         count,
@@ -658,7 +703,7 @@ fn plan_cached<K: Kernel>(
     }
     let top = TopK::merge(lists, k)
         .into_iter()
-        .map(|(_, i)| candidate(kern, &scorer, i))
+        .map(|(_, i)| candidate_of(kern, &scorer, i))
         .collect();
     Ok(Plan {
         count,

@@ -87,3 +87,47 @@ fn results_do_not_depend_on_thread_count() {
         assert_eq!(streamed.excluded, one.excluded);
     }
 }
+
+#[test]
+fn ranges_cut_anywhere_reassemble_the_local_plan() {
+    use graspcore::ranges::{assemble, bounds_in_range, top_in_range};
+    let seg = |a: [f64; 2], b: [f64; 2]| {
+        Region::Segment(Segment::new([a[0], a[1], 0.0], [b[0], b[1], 0.0]))
+    };
+    // Two regions share an end point, so some candidates are excluded.
+    let problem = Problem::new(
+        Dim::Planar,
+        vec![
+            seg([-0.05, -0.03], [-0.05, 0.03]),
+            seg([-0.05, 0.03], [0.03, 0.04]),
+            seg([0.05, 0.03], [0.05, -0.03]),
+            seg([0.03, -0.04], [-0.03, -0.04]),
+        ],
+        vec![9, 8, 7, 11],
+    )
+    .unwrap();
+    let task = Task::new(&[1.0, 1.5, 1.0, 2.0, 1.0]).unwrap();
+    let local = plan(&problem, &task, &SearchOptions::default().top(7), &Silent).unwrap();
+    assert!(local.excluded > 0);
+    let count = problem.candidate_count().unwrap();
+    let cuts = [0, 1, 17, 500, 3001, count - 1, count];
+    let mut bounds = graspcore::Bounds::default();
+    let mut excluded = 0;
+    for w in cuts.windows(2) {
+        let rb = bounds_in_range(&problem, w[0], w[1], Some(1), &Silent).unwrap();
+        bounds = bounds.merge(&rb.bounds);
+        excluded += rb.excluded;
+    }
+    let mut tops = Vec::new();
+    let mut scored = 0;
+    for w in cuts.windows(2).rev() {
+        let rt = top_in_range(&problem, &task, &bounds, w[0], w[1], 7, Some(2), &Silent).unwrap();
+        scored += rt.scored;
+        tops.push(rt.top);
+    }
+    assert_eq!(scored + excluded, count);
+    let distributed = assemble(&problem, &task, bounds, excluded, tops, 7).unwrap();
+    assert_eq!(distributed, local);
+    assert!(bounds_in_range(&problem, 5, 4, None, &Silent).is_err());
+    assert!(bounds_in_range(&problem, 0, count + 1, None, &Silent).is_err());
+}

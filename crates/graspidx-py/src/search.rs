@@ -46,7 +46,8 @@ fn candidate_dict<'py>(py: Python<'py>, c: &Candidate, dim: usize) -> PyResult<B
     Ok(d)
 }
 
-fn plan_dict<'py>(py: Python<'py>, plan: Plan, dim: usize) -> PyResult<Bound<'py, PyDict>> {
+/// The Python form of a plan.
+pub fn plan_dict<'py>(py: Python<'py>, plan: Plan, dim: usize) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("count", plan.count)?;
     d.set_item("excluded", plan.excluded)?;
