@@ -8,6 +8,7 @@ Usage::
 
     python benches/bench_plan.py            # full run (well under 3 minutes on 2 cores)
     python benches/bench_plan.py --quick    # small problems, a few seconds
+    python benches/bench_plan.py --billion  # 1e9 planar candidates, bounded memory, progress
 
 The NumPy reference is timed on the first ``--numpy-limit`` candidates of the large
 problems and its rate extrapolated to the whole problem (marked ``*`` in the table).
@@ -42,11 +43,14 @@ BOX_W = (1.0, 1.0, 2.0, 1.0, 0.5)
 CUBE = [((-0.05, -0.03, -0.02), (-0.05, 0.031, 0.017)), ((0.05, -0.026, 0.02), (0.05, 0.03, -0.013)),
         ((-0.018, 0.05, -0.03), (0.024, 0.05, 0.029))]
 CUBE_W = (1.0, 1.0, 1.0, 1.0, 1.0)
+# four segments on four faces of the cube (spatial, point contacts with friction)
+CUBE4 = CUBE + [((0.02, -0.05, -0.027), (-0.021, -0.05, 0.026))]
 
 PROBLEMS = {
     "seed peg-in-hole 3f": (SEED_A, SEED_W),
     "box 4f": (BOX, BOX_W),
     "cube 3f spatial": (CUBE, CUBE_W),
+    "cube 4f spatial": (CUBE4, CUBE_W),
 }
 
 
@@ -85,17 +89,19 @@ def worker(spec: dict) -> dict:
     times = []
     for _ in range(repeat):
         t0 = time.perf_counter()
-        res = gi.plan(problem, task, keep="best", top=10, threads=spec.get("threads"))
+        res = gi.plan(problem, task, keep="best", top=10, threads=spec.get("threads"),
+                      progress=spec.get("progress"))
         times.append(time.perf_counter() - t0)
     return dict(seconds=min(times), timed=res.count, best=res.best.index,
                 composite=res.best.composite, peak=maxrss_bytes() - base)
 
 
-def run(spec: dict, timeout: float = 170) -> dict:
+def run(spec: dict, timeout: float = 170, show_stderr: bool = False) -> dict:
     proc = subprocess.run([sys.executable, __file__, "--worker", json.dumps(spec)],
-                          capture_output=True, text=True, timeout=timeout)
+                          stdout=subprocess.PIPE, stderr=None if show_stderr else subprocess.PIPE,
+                          text=True, timeout=timeout)
     if proc.returncode != 0:
-        raise RuntimeError(f"worker {spec} failed:\n{proc.stderr[-3000:]}")
+        raise RuntimeError(f"worker {spec} failed:\n{(proc.stderr or '')[-3000:]}")
     return json.loads(proc.stdout.strip().splitlines()[-1])
 
 
@@ -128,17 +134,29 @@ def main() -> None:
     ap.add_argument("--numpy-limit", type=int, default=None,
                     help="candidates the NumPy reference is timed on (default 200000; "
                          "quick: all)")
+    ap.add_argument("--billion", action="store_true",
+                    help="only the scale run: 1001^3 ~ 1e9 planar candidates, keep='best', "
+                         "with the progress bar (several minutes)")
     ap.add_argument("--worker", help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.worker:
         print(json.dumps(worker(json.loads(args.worker))))
         return
+    if args.billion:
+        r = run(dict(impl="graspidx", problem="seed peg-in-hole 3f", samples=1001,
+                     progress=True), timeout=3600, show_stderr=True)
+        print(f"1001^3 = {r['timed']} candidates in {r['seconds']:.1f} s: "
+              f"{r['timed'] / r['seconds']:.3g} candidates/s, best {r['best']} "
+              f"(I_G {r['composite']:.6f}), peak memory increase {r['peak'] / 2**20:.1f} MiB")
+        return
 
     if args.quick:
-        sizes = {"seed peg-in-hole 3f": 31, "box 4f": 11, "cube 3f spatial": 15}
+        sizes = {"seed peg-in-hole 3f": 31, "box 4f": 11, "cube 3f spatial": 15,
+                 "cube 4f spatial": 7}
         limit, repeat = args.numpy_limit, 1
     else:
-        sizes = {"seed peg-in-hole 3f": 101, "box 4f": 31, "cube 3f spatial": 41}
+        sizes = {"seed peg-in-hole 3f": 101, "box 4f": 31, "cube 3f spatial": 41,
+                 "cube 4f spatial": 15}
         limit, repeat = args.numpy_limit or 200_000, 3
 
     import graspidx as gi

@@ -30,11 +30,14 @@ from .exceptions import (
     SimulationError,
     TaskFileError,
     TooManyCandidatesError,
+    GraspWarning,
 )
-from .problem import Problem, Region, Segment
+from .problem import CONTACT_MODELS, Patch, Points, Polyline, Problem, Region, Segment
 from .progress import ProgressBar
 from .results import Grasp, Result
 from .tasks import INDEX_NAMES, PRESETS, Task
+from .distributed import BatchItem, plan_many
+from .simulate import Hand, HybridTask, Simulation, simulate
 
 __version__ = _core.__version__
 
@@ -44,11 +47,17 @@ __all__ = [
     "Problem",
     "Region",
     "Segment",
+    "Polyline",
+    "Patch",
+    "Points",
+    "CONTACT_MODELS",
     "Task",
     "Result",
     "Grasp",
     "plan",
     "evaluate",
+    "plan_many",
+    "BatchItem",
     "scenarios",
     "exceptions",
     "ProgressBar",
@@ -60,6 +69,10 @@ __all__ = [
     "ResultTooLargeError",
     "InvalidArgumentError",
     "SimulationError",
+    "Hand",
+    "HybridTask",
+    "Simulation",
+    "simulate",
 ]
 
 ProgressCallback = Callable[[int, int], object]
@@ -82,6 +95,7 @@ def plan(
     threads: int | None = None,
     progress: ProgressCallback | bool | None = None,
     max_all_bytes: int | None = None,
+    client: object | None = None,
 ) -> Result:
     """Plan the optimal grasp: evaluate every candidate of ``problem`` and rank them by the
     composite index of ``task`` (default: equal weights).
@@ -94,6 +108,10 @@ def plan(
     ``progress(done, total)`` called from the calling thread about 20 times a second
     (``total`` counts both passes, twice the candidates), or ``True`` for a text bar on
     stderr. Ctrl-C stops the search within a fraction of a second with ``KeyboardInterrupt``.
+
+    ``client`` (a ``dask.distributed.Client``) plans on that Dask cluster instead, in chunks,
+    with the same answer bit for bit (see :func:`graspidx.distributed.plan_distributed`;
+    ``threads`` is then the core threads per Dask task; ``keep="all"`` is refused).
     """
     if not isinstance(problem, Problem):
         raise InvalidProblemError(f"problem must be a graspidx.Problem, got {type(problem).__name__}")
@@ -112,6 +130,18 @@ def plan(
         progress = None
     if progress is not None and not callable(progress):
         raise InvalidArgumentError("progress must be a callable progress(done, total) or a bool")
+    if client is not None:
+        if keep == "all":
+            raise InvalidArgumentError(
+                'keep="all" cannot run on a Dask cluster (it materializes every candidate); '
+                'use keep="best"'
+            )
+        from .distributed import plan_distributed
+
+        return plan_distributed(
+            problem, task, client, top=top, progress=progress,
+            **({} if threads is None else {"threads_per_task": threads}),
+        )
     dim, regions, samples, uncertainty = problem._native()
     t0 = time.perf_counter()
     out = _core.plan(
@@ -120,6 +150,7 @@ def plan(
         samples,
         list(task.weights),
         uncertainty=uncertainty,
+        **problem._options(),
         keep=keep,
         top=top,
         threads=threads,
@@ -147,11 +178,16 @@ def plan(
 
 
 def evaluate(
-    problem: Problem, positions: np.ndarray, *, threads: int | None = None
+    problem: Problem,
+    positions: np.ndarray,
+    *,
+    normals: np.ndarray | None = None,
+    threads: int | None = None,
 ) -> np.ndarray:
     """Raw indices of arbitrary contact sets: ``positions`` of shape ``(M, nf, dim)`` give an
     ``(M, 5)`` array, one grasp ``(nf, dim)`` gives ``(5,)``. The problem's regions supply the
-    centres and extents the uncertainty index measures from (metres)."""
+    centres and extents the uncertainty index measures from (metres); contact models other
+    than point contact with friction need ``normals`` of the same shape (inward, unit)."""
     if not isinstance(problem, Problem):
         raise InvalidProblemError(f"problem must be a graspidx.Problem, got {type(problem).__name__}")
     try:
@@ -169,7 +205,21 @@ def evaluate(
     if threads is not None:
         threads = _check_int("threads", threads, 1)
     dim, regions, samples, uncertainty = problem._native()
+    nrm = None
+    if normals is not None:
+        try:
+            nrm = np.asarray(normals, dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise InvalidProblemError(f"normals must be a numeric array: {exc}") from exc
+        if single:
+            nrm = nrm[None]
+        if nrm.shape != arr.shape:
+            raise InvalidProblemError(
+                f"normals must have the shape of positions {arr.shape}, got {np.shape(normals)}"
+            )
+        nrm = np.ascontiguousarray(nrm)
     raw = _core.evaluate(
-        dim, regions, samples, np.ascontiguousarray(arr), uncertainty=uncertainty, threads=threads
+        dim, regions, samples, np.ascontiguousarray(arr), uncertainty=uncertainty,
+        **problem._options(), normals=nrm, threads=threads,
     )
     return raw[0] if single else raw

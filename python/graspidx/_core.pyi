@@ -35,3 +35,18 @@ def evaluate(
     uncertainty: str = "relative",
     threads: int | None = None,
 ) -> npt.NDArray[np.float64]: ...
+def simulate(
+    grasp: npt.NDArray[np.float64],
+    *,
+    speed: float | None = None,
+    force: float | None = None,
+    stiffness: list[list[float]] | None = None,
+    orientation: float | None = None,
+    duration: float | None = None,
+    start_x: float | None = None,
+    wall_y: float | None = None,
+    transient: float | None = None,
+    block: tuple[float, float, float, float] | None = None,
+    hand: dict[str, Any] | None = None,
+) -> dict[str, Any]: ...
+def default_block() -> dict[str, Any]: ...

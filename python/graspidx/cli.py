@@ -2,6 +2,8 @@
 
 ``graspidx plan [TASK.toml]``   plan a task file (no file: the seed's Fig. 6(a) peg in hole)
 ``graspidx reproduce``          the seed's Tables 2 and 3 and optima beside graspidx's values
+``graspidx plan --scheduler ADDRESS``  plan on a Dask cluster (``pip install graspidx[distributed]``)
+``graspidx plan-many DIR``      plan every ``*.toml`` in DIR (local threads, or ``--scheduler``)
 """
 
 from __future__ import annotations
@@ -58,11 +60,20 @@ def cmd_plan(args: argparse.Namespace) -> int:
         title = f"graspidx plan: {args.task}"
     top = args.top if args.top is not None else int(search.get("top", 5))
     keep = search.get("keep", "best")
-    if args.plot and problem.count <= PLOT_ALL_LIMIT:
+    if args.plot and problem.count <= PLOT_ALL_LIMIT and not args.scheduler:
         keep = "all"
     threads = args.threads if args.threads is not None else search.get("threads")
     show = args.progress if args.progress is not None else (sys.stderr.isatty() and not args.json)
-    res = plan(problem, task, keep=keep, top=max(top, 5), threads=threads, progress=bool(show))
+    client = _connect(args.scheduler) if args.scheduler else None
+    if client is not None:
+        title += f" (on the Dask scheduler {args.scheduler})"
+        threads = args.threads  # with a scheduler: core threads per Dask task
+    try:
+        res = plan(problem, task, keep=keep, top=max(top, 5), threads=threads,
+                   progress=bool(show), client=client)
+    finally:
+        if client is not None:
+            client.close()
     if args.json:
         json.dump(res.to_dict(top=top), sys.stdout, indent=2)
         sys.stdout.write("\n")
@@ -75,6 +86,69 @@ def cmd_plan(args: argparse.Namespace) -> int:
         if not args.json:
             sys.stdout.write("\nplots: " + ", ".join(str(p) for p in paths) + "\n")
     return 0
+
+
+def _connect(address: str, timeout: float = 20.0):  # -> dask.distributed.Client
+    """A Dask client connected to the scheduler at ``address`` (``tcp://host:8786``)."""
+    from .distributed import _require_dask
+    from .exceptions import DistributedError
+
+    dd = _require_dask()
+    try:
+        return dd.Client(address, timeout=timeout)
+    except (OSError, TimeoutError) as exc:
+        raise DistributedError(f"cannot connect to the Dask scheduler at {address!r}: {exc}") from exc
+
+
+def cmd_plan_many(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from .distributed import plan_many
+    from .exceptions import TaskFileError
+
+    folder = Path(args.dir)
+    if not folder.is_dir():
+        raise TaskFileError(f"{args.dir!r} is not a directory")
+    files = sorted(folder.glob("*.toml"))
+    if not files:
+        raise TaskFileError(f"no *.toml task files in {args.dir!r}")
+    outcome: dict[int, object] = {}
+    loaded = []
+    for i, path in enumerate(files):
+        try:
+            loaded.append((i, taskfile.load(path)))
+        except GraspError as exc:
+            outcome[i] = exc
+    top = args.top if args.top is not None else 5
+    client = _connect(args.scheduler) if args.scheduler else None
+    try:
+        items = plan_many([tf.problem for _, tf in loaded], [tf.task for _, tf in loaded],
+                          client=client, top=top, threads=args.threads)
+    finally:
+        if client is not None:
+            client.close()
+    for (i, _), item in zip(loaded, items):
+        outcome[i] = item.result if item.ok else item.error
+    rows = []
+    for i, path in enumerate(files):
+        got = outcome[i]
+        if isinstance(got, Result):
+            rows.append({"file": path.name, "ok": True, "result": got.to_dict(top=top)})
+            if not args.json:
+                b = got.best
+                sys.stdout.write(f"{path.name}: optimum candidate {b.index}, "
+                                 f"I_G = {b.composite:.6f} ({got.count} candidates)\n")
+        else:
+            rows.append({"file": path.name, "ok": False,
+                         "error": {"type": type(got).__name__, "message": str(got)}})
+            if not args.json:
+                sys.stdout.write(f"{path.name}: error: {type(got).__name__}: {got}\n")
+    failed = sum(not r["ok"] for r in rows)
+    if args.json:
+        json.dump({"results": rows, "planned": len(rows) - failed, "failed": failed},
+                  sys.stdout, indent=2)
+        sys.stdout.write("\n")
+    return 1 if failed else 0
 
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
@@ -113,10 +187,25 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--progress", dest="progress", action="store_true", default=None,
                    help="show a progress bar (default: when stderr is a terminal)")
     p.add_argument("--no-progress", dest="progress", action="store_false")
+    p.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                   help="plan on the Dask scheduler at ADDRESS (tcp://host:8786); "
+                        "needs pip install graspidx[distributed]")
     p.set_defaults(func=cmd_plan)
+    m = sub.add_parser("plan-many", help="plan every *.toml task file in a directory "
+                                         "(exit status 1 if any failed)")
+    m.add_argument("dir", metavar="DIR", help="directory of task files (TOML), sorted by name")
+    m.add_argument("--top", type=int, default=None, help="grasps kept per problem (default 5)")
+    m.add_argument("--threads", type=int, default=None,
+                   help="problems planned at once (default: one per core); with --scheduler: "
+                        "core threads per Dask task")
+    m.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                   help="plan on the Dask scheduler at ADDRESS (tcp://host:8786)")
+    m.add_argument("--json", action="store_true", help="machine-readable output")
+    m.set_defaults(func=cmd_plan_many)
     r = sub.add_parser("reproduce", help="the seed's Tables 2 and 3 beside graspidx's values")
     r.add_argument("--json", action="store_true", help="machine-readable output")
     r.set_defaults(func=cmd_reproduce)
+    from .simulate_cli import register; register(sub)
     return parser
 
 

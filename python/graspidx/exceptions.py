@@ -15,6 +15,8 @@ __all__ = [
     "ResultTooLargeError",
     "InvalidArgumentError",
     "SimulationError",
+    "DistributedError",
+    "MissingDependencyError",
 ]
 
 
@@ -48,3 +50,16 @@ class InvalidArgumentError(GraspError, ValueError):
 
 class SimulationError(GraspError):
     """The hand emulator was given bad input or went unstable."""
+
+
+class DistributedError(GraspError):
+    """Planning on a Dask cluster failed: the scheduler cannot be reached, or the chunks'
+    results do not add up to the whole candidate range (a lost chunk is never dropped)."""
+
+
+class MissingDependencyError(GraspError, ImportError):
+    """An optional dependency is not installed; the message says what to ``pip install``."""
+
+
+class GraspWarning(UserWarning):
+    """Something was fixed up rather than rejected (e.g. normals normalized to unit length)."""

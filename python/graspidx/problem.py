@@ -3,15 +3,15 @@
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Sequence
-from dataclasses import dataclass
 from typing import Union
 
 import numpy as np
 
-from .exceptions import InvalidProblemError, TooManyCandidatesError
+from .exceptions import GraspWarning, InvalidProblemError, TooManyCandidatesError
 
-__all__ = ["Segment", "Region", "Problem"]
+__all__ = ["Segment", "Polyline", "Patch", "Points", "Region", "Problem", "CONTACT_MODELS"]
 
 #: Two contacts closer than this (metres) coincide; such candidates are excluded.
 COINCIDENCE_TOLERANCE = 1e-12
@@ -32,32 +32,96 @@ def _point(value: object, what: str) -> np.ndarray:
     return arr
 
 
-@dataclass(frozen=True, eq=False)
-class Segment:
+def _normal(value: object, what: str, dim: int | None = None) -> np.ndarray:
+    arr = _point(value, what)
+    if dim is not None and arr.shape[0] != dim:
+        raise InvalidProblemError(f"{what} has {arr.shape[0]} coordinates, expected {dim}")
+    length = float(np.linalg.norm(arr))
+    if length == 0.0:
+        raise InvalidProblemError(f"{what} is the zero vector")
+    if abs(length - 1.0) > 1e-9:
+        raise InvalidProblemError(f"{what} must be a unit vector, got length {length:.6g}")
+    return arr
+
+
+def _points(value: object, what: str) -> np.ndarray:
+    try:
+        arr = np.array(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InvalidProblemError(f"{what} must be an array of points: {exc}") from exc
+    if arr.ndim != 2 or arr.shape[1] not in (2, 3) or arr.shape[0] == 0:
+        raise InvalidProblemError(
+            f"{what} must have shape (k, 2) or (k, 3) with k >= 1, got {arr.shape}"
+        )
+    if not np.all(np.isfinite(arr)):
+        raise InvalidProblemError(f"{what} has a non-finite coordinate")
+    arr.setflags(write=False)
+    return arr
+
+
+class _Region:
+    """What every region kind shares: sampling through the core, so Python and Rust agree
+    to the bit."""
+
+    kind: str
+
+    @property
+    def dim(self) -> int:
+        """2 (planar) or 3 (spatial)."""
+        raise NotImplementedError
+
+    def spec(self) -> tuple[str, list[list[float]], list[list[float]] | None]:
+        """The form the native core takes: kind, defining points, normals."""
+        raise NotImplementedError
+
+    def points(self, n: int) -> np.ndarray:
+        """The samples of this region with sampling parameter ``n``, shape ``(k, dim)``."""
+        from . import _core
+
+        return _core.sample_region(self.dim, self.spec(), int(n))[0]
+
+    def normals(self, n: int) -> np.ndarray | None:
+        """The inward unit normal at each sample, or None where the region has none."""
+        from . import _core
+
+        return _core.sample_region(self.dim, self.spec(), int(n))[1]
+
+    def sample_count(self, n: int) -> int:
+        """How many samples the region has with sampling parameter ``n``."""
+        return n
+
+    def __eq__(self, other: object) -> bool:
+        return type(self) is type(other) and self.to_dict() == other.to_dict()  # type: ignore[attr-defined]
+
+    def __hash__(self) -> int:
+        return hash(repr(self.to_dict()))  # type: ignore[attr-defined]
+
+
+class Segment(_Region):
     """A straight feasible grasp region from ``start`` to ``end`` (metres, object frame).
 
-    Sampled at ``n`` points ``start + (end - start) * j / (n - 1)``, both ends included;
-    one sample is the centre.
+    Sampled at ``n`` points ``start + (end - start) * j / (n - 1)``, both ends included; one
+    sample is the centre. ``normal`` is the inward unit contact normal; by default a planar
+    segment takes the perpendicular on the side of the origin ``O_o`` (inside the object) and
+    a spatial segment has none (give one when a contact model or measure needs it).
     """
-
-    start: np.ndarray
-    end: np.ndarray
 
     kind = "segment"
 
-    def __init__(self, start: Sequence[float], end: Sequence[float]) -> None:
+    def __init__(self, start: Sequence[float], end: Sequence[float],
+                 normal: Sequence[float] | None = None) -> None:
         s = _point(start, "segment start")
         e = _point(end, "segment end")
         if s.shape != e.shape:
             raise InvalidProblemError(
                 f"segment start and end differ in dimension: {s.shape[0]} vs {e.shape[0]}"
             )
-        object.__setattr__(self, "start", s)
-        object.__setattr__(self, "end", e)
+        self.start = s
+        self.end = e
+        self.normal = None if normal is None else _normal(normal, "segment normal", s.shape[0])
 
     @property
     def dim(self) -> int:
-        """2 (planar) or 3 (spatial)."""
         return int(self.start.shape[0])
 
     @property
@@ -70,39 +134,188 @@ class Segment:
         """Half the length, metres."""
         return 0.5 * float(np.linalg.norm(self.end - self.start))
 
-    def points(self, n: int) -> np.ndarray:
-        """The ``n`` sample points, shape ``(n, dim)``."""
-        if n == 1:
-            return self.centre[None, :]
-        t = np.arange(n, dtype=float) / (n - 1)
-        return self.start + (self.end - self.start) * t[:, None]
-
-    def spec(self) -> tuple[str, list[list[float]]]:
-        """The form the native core takes."""
-        return ("segment", [self.start.tolist(), self.end.tolist()])
+    def spec(self):
+        n = None if self.normal is None else [self.normal.tolist()]
+        return ("segment", [self.start.tolist(), self.end.tolist()], n)
 
     def to_dict(self) -> dict:
         """A plain dict (the TOML form)."""
-        return {"kind": "segment", "start": self.start.tolist(), "end": self.end.tolist()}
-
-    def __eq__(self, other: object) -> bool:
-        return (
-            isinstance(other, Segment)
-            and np.array_equal(self.start, other.start)
-            and np.array_equal(self.end, other.end)
-        )
-
-    def __hash__(self) -> int:
-        return hash((tuple(self.start), tuple(self.end)))
+        d = {"kind": "segment", "start": self.start.tolist(), "end": self.end.tolist()}
+        if self.normal is not None:
+            d["normal"] = self.normal.tolist()
+        return d
 
     def __repr__(self) -> str:
-        return f"Segment(start={self.start.tolist()}, end={self.end.tolist()})"
+        extra = "" if self.normal is None else f", normal={self.normal.tolist()}"
+        return f"Segment(start={self.start.tolist()}, end={self.end.tolist()}{extra})"
 
     def __reduce__(self):
-        return (Segment, (self.start.tolist(), self.end.tolist()))
+        return (Segment, (self.start.tolist(), self.end.tolist(),
+                          None if self.normal is None else self.normal.tolist()))
 
 
-Region = Union[Segment]
+class Polyline(_Region):
+    """A region along a polyline through ``points`` (k >= 2 vertices, no repeats), sampled
+    evenly by arc length, both ends included. Its centre is the arc-length midpoint, its
+    half-extent the largest distance from there to a vertex. In the plane each sample's
+    normal is its edge's perpendicular on the side of the origin."""
+
+    kind = "polyline"
+
+    def __init__(self, points: Sequence[Sequence[float]]) -> None:
+        pts = _points(points, "polyline points")
+        if pts.shape[0] < 2:
+            raise InvalidProblemError(f"a polyline needs at least 2 points, got {pts.shape[0]}")
+        steps = np.linalg.norm(np.diff(pts, axis=0), axis=1)
+        if np.any(steps == 0):
+            i = int(np.argmax(steps == 0))
+            raise InvalidProblemError(
+                f"polyline points {i} and {i + 1} repeat {pts[i].tolist()}: every edge needs a length"
+            )
+        self.vertices = pts
+
+    @property
+    def dim(self) -> int:
+        return int(self.vertices.shape[1])
+
+    def spec(self):
+        return ("polyline", self.vertices.tolist(), None)
+
+    def to_dict(self) -> dict:
+        return {"kind": "polyline", "points": self.vertices.tolist()}
+
+    def __repr__(self) -> str:
+        return f"Polyline({self.vertices.tolist()})"
+
+    def __reduce__(self):
+        return (Polyline, (self.vertices.tolist(),))
+
+
+class Patch(_Region):
+    """A flat patch of a face (spatial): the rectangle ``centre + a u + b v`` (``a, b`` in
+    [-1, 1], ``u`` and ``v`` perpendicular half-axes) sampled on an ``n x n`` grid, or the disc
+    of radius ``|u|`` in the plane of ``u, v`` sampled at its centre and on ``n - 1`` rings of
+    ``6 k`` points. The normal defaults to the plane normal on the side of the origin.
+    """
+
+    kind = "patch"
+
+    def __init__(self, centre: Sequence[float], u: Sequence[float], v: Sequence[float],
+                 shape: str = "rectangle", normal: Sequence[float] | None = None) -> None:
+        c, uu, vv = _point(centre, "patch centre"), _point(u, "patch axis u"), _point(v, "patch axis v")
+        if c.shape[0] != 3 or uu.shape[0] != 3 or vv.shape[0] != 3:
+            raise InvalidProblemError("a patch is spatial: centre, u and v need 3 coordinates")
+        if shape not in ("rectangle", "disc"):
+            raise InvalidProblemError(f'patch shape must be "rectangle" or "disc", got {shape!r}')
+        lu, lv = float(np.linalg.norm(uu)), float(np.linalg.norm(vv))
+        if lu == 0.0 or lv == 0.0:
+            raise InvalidProblemError(
+                f"a patch needs non-zero axes (its size), got |u| = {lu:g}, |v| = {lv:g}"
+            )
+        if abs(float(uu @ vv)) > 1e-9 * lu * lv:
+            raise InvalidProblemError("patch axes u and v must be perpendicular")
+        self.centre, self.u, self.v, self.shape = c, uu, vv, shape
+        self.normal = None if normal is None else _normal(normal, "patch normal", 3)
+        if self.normal is not None:
+            plane = np.cross(uu, vv) / (lu * lv)
+            if abs(abs(float(plane @ self.normal)) - 1.0) > 1e-9:
+                raise InvalidProblemError("the patch normal must be perpendicular to the patch")
+
+    @classmethod
+    def rectangle(cls, centre, u, v, normal=None) -> "Patch":
+        """A rectangle with half-axes ``u`` and ``v``."""
+        return cls(centre, u, v, "rectangle", normal)
+
+    @classmethod
+    def disc(cls, centre, u, v, normal=None) -> "Patch":
+        """A disc of radius ``|u|`` in the plane of ``u`` and ``v``."""
+        return cls(centre, u, v, "disc", normal)
+
+    @property
+    def dim(self) -> int:
+        return 3
+
+    def sample_count(self, n: int) -> int:
+        return n * n if self.shape == "rectangle" else 1 + 3 * n * (n - 1)
+
+    def spec(self):
+        n = None if self.normal is None else [self.normal.tolist()]
+        return (self.shape, [self.centre.tolist(), self.u.tolist(), self.v.tolist()], n)
+
+    def to_dict(self) -> dict:
+        d = {"kind": "patch", "shape": self.shape, "centre": self.centre.tolist(),
+             "u": self.u.tolist(), "v": self.v.tolist()}
+        if self.normal is not None:
+            d["normal"] = self.normal.tolist()
+        return d
+
+    def __repr__(self) -> str:
+        return (f"Patch(centre={self.centre.tolist()}, u={self.u.tolist()}, v={self.v.tolist()}, "
+                f"shape={self.shape!r})")
+
+    def __reduce__(self):
+        return (Patch, (self.centre.tolist(), self.u.tolist(), self.v.tolist(), self.shape,
+                        None if self.normal is None else self.normal.tolist()))
+
+
+class Points(_Region):
+    """An explicit set of candidate contact points ``(k, dim)`` (e.g. sampled from a mesh),
+    with optional inward normals ``(k, dim)``. Every point is a sample, whatever the
+    problem's sample count. Normals that are not unit length are normalized with a
+    :class:`GraspWarning`; a zero normal is an error."""
+
+    kind = "points"
+
+    def __init__(self, points, normals=None) -> None:
+        pts = _points(points, "points")
+        self.coords = pts
+        self.normal_vectors = None
+        if normals is not None:
+            ns = _points(normals, "normals")
+            if ns.shape != pts.shape:
+                raise InvalidProblemError(
+                    f"a point set has {pts.shape[0]} points of dimension {pts.shape[1]} but "
+                    f"normals of shape {ns.shape}"
+                )
+            lengths = np.linalg.norm(ns, axis=1)
+            if np.any(lengths == 0):
+                raise InvalidProblemError(f"normal {int(np.argmax(lengths == 0))} is the zero vector")
+            if np.any(np.abs(lengths - 1.0) > 1e-9):
+                bad = int(np.count_nonzero(np.abs(lengths - 1.0) > 1e-9))
+                warnings.warn(f"{bad} of {len(lengths)} normals were not unit vectors and were "
+                              "normalized", GraspWarning, stacklevel=2)
+                ns = ns / lengths[:, None]
+                ns.setflags(write=False)
+            self.normal_vectors = ns
+
+    @property
+    def dim(self) -> int:
+        return int(self.coords.shape[1])
+
+    def sample_count(self, n: int) -> int:
+        return int(self.coords.shape[0])
+
+    def spec(self):
+        n = None if self.normal_vectors is None else self.normal_vectors.tolist()
+        return ("points", self.coords.tolist(), n)
+
+    def to_dict(self) -> dict:
+        d = {"kind": "points", "points": self.coords.tolist()}
+        if self.normal_vectors is not None:
+            d["normals"] = self.normal_vectors.tolist()
+        return d
+
+    def __repr__(self) -> str:
+        return f"Points({self.coords.shape[0]} points)"
+
+    def __reduce__(self):
+        return (Points, (self.coords.tolist(),
+                         None if self.normal_vectors is None else self.normal_vectors.tolist()))
+
+
+Region = Union[Segment, Polyline, Patch, Points]
+REGION_TYPES = (Segment, Polyline, Patch, Points)
+CONTACT_MODELS = ("point_friction", "frictionless", "soft_finger")
 
 
 class Problem:
@@ -119,6 +332,7 @@ class Problem:
         regions: Sequence[Region],
         samples: int | Sequence[int] = 11,
         uncertainty: str = "relative",
+        contact: str = "point_friction",
     ) -> None:
         regions = tuple(regions)
         if len(regions) < 2:
@@ -130,9 +344,10 @@ class Problem:
                 f"at most {MAX_FINGERS} fingers are supported, got {len(regions)}"
             )
         for i, r in enumerate(regions):
-            if not isinstance(r, Segment):
+            if not isinstance(r, REGION_TYPES):
                 raise InvalidProblemError(
-                    f"region {i} must be a graspidx region (Segment), got {type(r).__name__}"
+                    f"region {i} must be a graspidx region (Segment, Polyline, Patch or "
+                    f"Points), got {type(r).__name__}"
                 )
         dims = {r.dim for r in regions}
         if len(dims) != 1:
@@ -140,7 +355,7 @@ class Problem:
             raise InvalidProblemError(f"regions mix 2-D and 3-D coordinates ({kinds})")
         counts = self._counts(samples, len(regions))
         for i, (r, n) in enumerate(zip(regions, counts)):
-            if n > 1 and r.half_extent == 0.0:
+            if isinstance(r, Segment) and n > 1 and r.half_extent == 0.0:
                 raise InvalidProblemError(
                     f"region {i}: zero-length segment at {r.start.tolist()} cannot hold "
                     f"{n} distinct samples"
@@ -149,7 +364,16 @@ class Problem:
             raise InvalidProblemError(
                 f'uncertainty must be "relative" or "absolute", got {uncertainty!r}'
             )
-        total = math.prod(counts)
+        if contact not in CONTACT_MODELS:
+            raise InvalidProblemError(
+                f"contact must be one of {', '.join(CONTACT_MODELS)}, got {contact!r}"
+            )
+        if contact == "soft_finger" and dims == {2}:
+            raise InvalidProblemError(
+                "the soft-finger model is spatial: torsion about an in-plane normal has no "
+                "planar twist"
+            )
+        total = math.prod(r.sample_count(n) for r, n in zip(regions, counts))
         if total >= 2**64:
             raise TooManyCandidatesError(
                 f"the product of the sample counts {list(counts)} is {total}, "
@@ -159,6 +383,14 @@ class Problem:
         self._samples = counts
         self._dim = dims.pop()
         self._uncertainty = uncertainty
+        self._contact = contact
+        if contact != "point_friction":
+            for i, (r, n) in enumerate(zip(regions, counts)):
+                if r.normals(n) is None:
+                    raise InvalidProblemError(
+                        f"region {i} ({r.kind}) has no contact normals, which the {contact} "
+                        "contact model needs: give it an explicit normal"
+                    )
 
     @staticmethod
     def _counts(samples: int | Sequence[int], nf: int) -> tuple[int, ...]:
@@ -209,9 +441,19 @@ class Problem:
         return self._uncertainty
 
     @property
+    def contact(self) -> str:
+        """The contact model: ``"point_friction"``, ``"frictionless"`` or ``"soft_finger"``."""
+        return self._contact
+
+    @property
+    def sample_counts(self) -> tuple[int, ...]:
+        """Samples per finger as the regions take them (a rectangle patch ``n**2``, ...)."""
+        return tuple(r.sample_count(n) for r, n in zip(self._regions, self._samples))
+
+    @property
     def count(self) -> int:
         """Number of candidates (the product of the sample counts)."""
-        return math.prod(self._samples)
+        return math.prod(self.sample_counts)
 
     def sample_points(self) -> list[np.ndarray]:
         """Each finger's sample points, shapes ``(n_i, dim)``."""
@@ -222,7 +464,7 @@ class Problem:
         if not 0 <= index < self.count:
             raise InvalidProblemError(f"candidate index {index} outside 0..{self.count - 1}")
         digits = []
-        for n in reversed(self._samples):
+        for n in reversed(self.sample_counts):
             digits.append(index % n)
             index //= n
         digits.reverse()
@@ -230,14 +472,21 @@ class Problem:
         return np.array([pts[f][d] for f, d in enumerate(digits)])
 
     def _native(self) -> tuple[int, list, list[int], str]:
+        """``(dim, regions, samples, uncertainty)`` for the native calls; pass
+        :meth:`_options` as keyword arguments too."""
         return (self._dim, [r.spec() for r in self._regions], list(self._samples),
                 self._uncertainty)
+
+    def _options(self) -> dict[str, str]:
+        """Keyword arguments of the native calls beyond ``_native()``."""
+        return {"contact": self._contact}
 
     def to_dict(self) -> dict:
         """A plain dict (the ``[problem]`` table of a task file)."""
         return {
             "samples": list(self._samples),
             "uncertainty": self._uncertainty,
+            "contact": self._contact,
             "regions": [r.to_dict() for r in self._regions],
         }
 
@@ -247,8 +496,9 @@ class Problem:
     def __repr__(self) -> str:
         return (
             f"Problem(regions={list(self._regions)!r}, samples={list(self._samples)}, "
-            f"uncertainty={self._uncertainty!r})"
+            f"uncertainty={self._uncertainty!r}, contact={self._contact!r})"
         )
 
     def __reduce__(self):
-        return (Problem, (list(self._regions), list(self._samples), self._uncertainty))
+        return (Problem, (list(self._regions), list(self._samples), self._uncertainty,
+                          self._contact))

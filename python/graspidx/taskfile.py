@@ -5,10 +5,17 @@
 samples = 11                  # an int for every finger, or one per region
 uncertainty = "relative"      # or "absolute"
 
+contact = "point_friction"    # or "frictionless", "soft_finger" (these need normals)
+
 [[problem.regions]]           # one table per finger, in finger order
 kind = "segment"              # the region kind (default "segment")
 start = [-0.03, -0.07]        # metres, 2 (planar) or 3 (spatial) numbers
 end = [-0.03, -0.03]
+# normal = [1.0, 0.0]         # optional inward unit normal
+
+# kind = "polyline": points = [[x, y], ...]
+# kind = "patch": shape = "rectangle" | "disc", centre, u, v (half-axes), normal (optional)
+# kind = "points": points = [[x, y, z], ...], normals = [[...], ...] (optional)
 
 [task]
 weights = [1.0, 1.5, 1.0, 1.0, 1.0]   # or: preset = "hybrid"
@@ -28,13 +35,18 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from .exceptions import GraspError, TaskFileError
-from .problem import Problem, Segment
+from .problem import Patch, Points, Polyline, Problem, Region, Segment
 from .tasks import Task
 
 __all__ = ["TaskFile", "load", "loads", "dumps"]
 
-_PROBLEM_KEYS = {"samples", "uncertainty", "regions"}
-_REGION_KEYS = {"kind", "start", "end", "samples"}
+_PROBLEM_KEYS = {"samples", "uncertainty", "contact", "regions"}
+_REGION_KEYS = {
+    "segment": {"kind", "start", "end", "normal", "samples"},
+    "polyline": {"kind", "points", "samples"},
+    "patch": {"kind", "shape", "centre", "u", "v", "normal", "samples"},
+    "points": {"kind", "points", "normals", "samples"},
+}
 _TASK_KEYS = {"weights", "preset"}
 _SEARCH_KEYS = {"top", "keep", "threads"}
 
@@ -76,28 +88,62 @@ def _numbers(value: Any, key: str) -> list[float]:
     return [float(v) for v in value]
 
 
-def _region(i: int, table: Any) -> tuple[Segment, int | None]:
+def _vector(table: dict, name: str, key: str, required: bool = True) -> list[float] | None:
+    if name not in table:
+        if required:
+            raise TaskFileError(f"{key}.{name} is missing")
+        return None
+    v = _numbers(table[name], f"{key}.{name}")
+    if len(v) not in (2, 3):
+        raise TaskFileError(f"{key}.{name} must have 2 or 3 numbers, got {len(v)}")
+    return v
+
+
+def _point_list(table: dict, name: str, key: str, required: bool = True) -> list | None:
+    if name not in table:
+        if required:
+            raise TaskFileError(f"{key}.{name} is missing")
+        return None
+    value = table[name]
+    if not isinstance(value, list) or not value:
+        raise TaskFileError(f"{key}.{name} must be a non-empty list of points")
+    return [_numbers(p, f"{key}.{name}[{j}]") for j, p in enumerate(value)]
+
+
+def _region(i: int, table: Any) -> tuple[Region, int | None]:
     key = f"problem.regions[{i}]"
     if not isinstance(table, dict):
         raise TaskFileError(f"{key} must be a table")
-    _unknown(table, _REGION_KEYS, key)
     kind = table.get("kind", "segment")
-    if kind != "segment":
-        raise TaskFileError(f"{key}.kind: unknown region kind {kind!r} (known: segment)")
-    pts = {}
-    for end in ("start", "end"):
-        if end not in table:
-            raise TaskFileError(f"{key}.{end} is missing")
-        pts[end] = _numbers(table[end], f"{key}.{end}")
-        if len(pts[end]) not in (2, 3):
-            raise TaskFileError(f"{key}.{end} must have 2 or 3 numbers, got {len(pts[end])}")
+    if kind not in _REGION_KEYS:
+        raise TaskFileError(
+            f"{key}.kind: unknown region kind {kind!r} (known: {', '.join(_REGION_KEYS)})"
+        )
+    _unknown(table, _REGION_KEYS[kind], key)
     n = table.get("samples")
     if n is not None and (isinstance(n, bool) or not isinstance(n, int)):
         raise TaskFileError(f"{key}.samples must be an integer, got {n!r}")
     try:
-        return Segment(pts["start"], pts["end"]), n
+        if kind == "segment":
+            region: Region = Segment(_vector(table, "start", key), _vector(table, "end", key),
+                                     _vector(table, "normal", key, required=False))
+        elif kind == "polyline":
+            region = Polyline(_point_list(table, "points", key))
+        elif kind == "patch":
+            shape = table.get("shape", "rectangle")
+            if shape not in ("rectangle", "disc"):
+                raise TaskFileError(f'{key}.shape must be "rectangle" or "disc", got {shape!r}')
+            region = Patch(_vector(table, "centre", key), _vector(table, "u", key),
+                           _vector(table, "v", key), shape,
+                           _vector(table, "normal", key, required=False))
+        else:
+            region = Points(_point_list(table, "points", key),
+                            _point_list(table, "normals", key, required=False))
+    except TaskFileError:
+        raise
     except GraspError as exc:
         raise TaskFileError(f"{key}: {exc}") from exc
+    return region, n
 
 
 def from_dict(doc: dict) -> TaskFile:
@@ -120,8 +166,10 @@ def from_dict(doc: dict) -> TaskFile:
                 break
             samples[i] = n
     uncertainty = p.get("uncertainty", "relative")
+    contact = p.get("contact", "point_friction")
     try:
-        problem = Problem([r for r, _ in parsed], samples=samples, uncertainty=uncertainty)
+        problem = Problem([r for r, _ in parsed], samples=samples, uncertainty=uncertainty,
+                          contact=contact)
     except GraspError as exc:
         raise TaskFileError(f"[problem]: {exc}") from exc
 
@@ -189,7 +237,8 @@ def dumps(problem: Problem, task: Task, search: dict[str, Any] | None = None) ->
     """The task-file text of a problem and a task (round-trips through :func:`loads`)."""
     p = problem.to_dict()
     lines = ["[problem]", f"samples = {_toml_value(p['samples'])}",
-             f"uncertainty = {_toml_value(p['uncertainty'])}", ""]
+             f"uncertainty = {_toml_value(p['uncertainty'])}",
+             f"contact = {_toml_value(p['contact'])}", ""]
     for r in p["regions"]:
         lines.append("[[problem.regions]]")
         lines.extend(f"{k} = {_toml_value(v)}" for k, v in r.items())

@@ -41,12 +41,35 @@ fn four_finger(samples: usize) -> Problem {
     .expect("valid problem")
 }
 
+fn seg3(a: [f64; 3], b: [f64; 3]) -> Region {
+    Region::Segment(Segment::new(a, b))
+}
+
+/// Four segments on four faces of a 0.1 m cube (spatial, point contacts with friction).
+fn spatial_four(samples: usize) -> Problem {
+    Problem::new(
+        Dim::Spatial,
+        vec![
+            seg3([-0.05, -0.03, -0.02], [-0.05, 0.031, 0.017]),
+            seg3([0.05, -0.026, 0.02], [0.05, 0.03, -0.013]),
+            seg3([-0.018, 0.05, -0.03], [0.024, 0.05, 0.029]),
+            seg3([0.02, -0.05, -0.027], [-0.021, -0.05, 0.026]),
+        ],
+        vec![samples; 4],
+    )
+    .expect("valid problem")
+}
+
 fn bench(c: &mut Criterion) {
     let task = Task::new(&[1.0, 1.5, 1.0, 1.0, 1.0]).expect("valid task");
     let opts = SearchOptions::default();
     let mut group = c.benchmark_group("plan");
     group.sample_size(10);
-    for (name, problem) in [("planar3_101", peg(101)), ("planar4_31", four_finger(31))] {
+    for (name, problem) in [
+        ("planar3_101", peg(101)),
+        ("planar4_31", four_finger(31)),
+        ("spatial4_9", spatial_four(9)),
+    ] {
         group.throughput(Throughput::Elements(
             problem.candidate_count().expect("count"),
         ));

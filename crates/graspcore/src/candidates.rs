@@ -9,15 +9,16 @@
 //! makes the scoring pass cheap; the score it does return is the same number
 //! [`Scorer::score`] gives for the candidate's raw indices.
 
-use crate::composite::Scorer;
+use crate::composite::{Bounds, Scorer};
 use crate::error::Result;
 use crate::geometry::{distance, Dim, Point};
 use crate::indices::{
-    ratio, reference_raw, singular_extremes, stability_constants, uncertainty_term, Raw,
+    ratio, reference_raw, reference_raw_model, singular_extremes, stability_constants,
+    uncertainty_term, Raw,
 };
 use crate::jacobian::stiffness_matrix;
 use crate::planar::{self, MAX_FINGERS};
-use crate::problem::Problem;
+use crate::problem::{ContactModel, Problem};
 
 /// Two contacts closer than this (metres) coincide: the candidate is excluded.
 pub const COINCIDENCE_TOLERANCE: f64 = 1e-12;
@@ -26,8 +27,10 @@ pub const COINCIDENCE_TOLERANCE: f64 = 1e-12;
 #[derive(Debug, Clone)]
 pub struct Sampled {
     dim: Dim,
+    contact: ContactModel,
     counts: Vec<usize>,
     points: Vec<Vec<Point>>,
+    normals: Option<Vec<Vec<Point>>>,
     uncertainty: Vec<Vec<f64>>,
     close_pairs: Vec<(usize, usize)>,
 }
@@ -44,8 +47,15 @@ impl Sampled {
     pub fn new(problem: &Problem) -> Result<Self> {
         let mut points = Vec::with_capacity(problem.fingers());
         let mut uncertainty = Vec::with_capacity(problem.fingers());
-        for (region, &n) in problem.regions().iter().zip(problem.samples()) {
+        let planar = problem.dim() == Dim::Planar;
+        let mut normals = Vec::new();
+        for (i, (region, &n)) in problem.regions().iter().zip(problem.samples()).enumerate() {
             let pts = region.sample(n)?;
+            if problem.contact().needs_normals() {
+                normals.push(region.normals(n, planar)?.ok_or_else(|| {
+                    crate::error::problem_err!("region {i} has no contact normals")
+                })?);
+            }
             let (c, h) = (region.centre(), region.half_extent());
             uncertainty.push(
                 pts.iter()
@@ -66,8 +76,10 @@ impl Sampled {
         }
         Ok(Sampled {
             dim: problem.dim(),
-            counts: problem.samples().to_vec(),
+            contact: problem.contact(),
+            counts: problem.sample_counts(),
             points,
+            normals: problem.contact().needs_normals().then_some(normals),
             uncertainty,
             close_pairs,
         })
@@ -141,6 +153,20 @@ pub trait Kernel: Sync {
 
     /// Raw indices, `None` for an excluded candidate (coinciding contacts).
     fn raw(&self, digits: &[usize]) -> Option<Raw>;
+
+    /// Pass 1's step: takes the candidate into `bounds`, `false` when it is excluded.
+    /// Equivalent to including [`Kernel::raw`]; kernels may skip exact work that provably
+    /// cannot move the bounds.
+    #[inline]
+    fn include(&self, digits: &[usize], bounds: &mut Bounds) -> bool {
+        match self.raw(digits) {
+            Some(raw) => {
+                bounds.include(&raw);
+                true
+            }
+            None => false,
+        }
+    }
 
     /// The composite score if it is above `threshold`. The score equals
     /// `scorer.score(&self.raw(digits)?)` exactly.
@@ -257,7 +283,22 @@ impl Kernel for GenericKernel<'_> {
         if self.s.coincide(&p[..nf]) {
             return None;
         }
-        Some(raw_indices(&p[..nf], self.s.dim, unc / nf as f64))
+        let unc = unc / nf as f64;
+        if let Some(all) = &self.s.normals {
+            let mut n = [[0.0; 3]; MAX_FINGERS];
+            for f in 0..nf {
+                n[f] = all[f][digits[f]];
+            }
+            let (p, n) = (&p[..nf], &n[..nf]);
+            return Some(reference_raw_model(
+                p,
+                Some(n),
+                self.s.dim,
+                self.s.contact,
+                unc,
+            ));
+        }
+        Some(raw_indices(&p[..nf], self.s.dim, unc))
     }
 }
 
@@ -272,7 +313,7 @@ pub struct PlanarKernel<'a, const NF: usize> {
 impl<'a, const NF: usize> PlanarKernel<'a, NF> {
     /// A kernel over `s`, which must be planar with `NF` fingers (else `None`).
     pub fn new(s: &'a Sampled) -> Option<Self> {
-        if s.dim != Dim::Planar || s.fingers() != NF {
+        if s.dim != Dim::Planar || s.fingers() != NF || s.contact != ContactModel::PointFriction {
             return None;
         }
         let xs = s
@@ -325,6 +366,28 @@ impl<const NF: usize> Kernel for PlanarKernel<'_, NF> {
             task,
             planar_stiffness(&x, &y),
         ])
+    }
+
+    #[inline]
+    fn include(&self, digits: &[usize], bounds: &mut Bounds) -> bool {
+        let Some((x, y, unc)) = self.gather(digits) else {
+            return false;
+        };
+        let (force, task) = planar::grasp_indices(&x, &y);
+        bounds.include_one(0, planar_stability(&x, &y));
+        bounds.include_one(1, unc);
+        bounds.include_one(2, force);
+        bounds.include_one(3, task);
+        match planar::stiffness_secular(&x, &y) {
+            Some(sec) => {
+                let (lo, hi) = sec.bounds();
+                if !bounds.strictly_contains(4, lo, hi) {
+                    bounds.include_one(4, sec.solve());
+                }
+            }
+            None => bounds.include_one(4, planar_stiffness(&x, &y)),
+        }
+        true
     }
 
     #[inline]

@@ -45,6 +45,22 @@ impl Bounds {
         }
     }
 
+    /// Takes one value of index `k` into account; a non-finite value is skipped.
+    #[inline]
+    pub fn include_one(&mut self, k: usize, v: f64) {
+        if v.is_finite() {
+            self.min[k] = self.min[k].min(v);
+            self.max[k] = self.max[k].max(v);
+        }
+    }
+
+    /// Whether every value in `[lo, hi]` lies strictly inside index `k`'s bounds, so that
+    /// including it could not change them.
+    #[inline]
+    pub fn strictly_contains(&self, k: usize, lo: f64, hi: f64) -> bool {
+        lo > self.min[k] && hi < self.max[k]
+    }
+
     /// The bounds of the union of two sets. Exact and order-independent.
     #[must_use]
     pub fn merge(mut self, other: &Bounds) -> Bounds {

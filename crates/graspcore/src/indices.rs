@@ -6,7 +6,8 @@
 //! uses the faster, equally exact kernel of [`crate::planar`] where it applies.
 
 use crate::geometry::{distance, Dim, Point};
-use crate::jacobian::{grasp_matrix, stiffness_matrix};
+use crate::jacobian::{grasp_matrix, grasp_matrix_model, stiffness_matrix, stiffness_matrix_model};
+use crate::problem::ContactModel;
 use nalgebra::DMatrix;
 
 /// Number of raw indices.
@@ -163,6 +164,29 @@ pub fn reference_raw(positions: &[Point], dim: Dim, uncertainty: f64) -> Raw {
     let (gmin, gmax) = singular_extremes(grasp_matrix(positions, dim));
     let (force, task) = force_and_task(gmin, gmax);
     let (bmin, bmax) = singular_extremes(stiffness_matrix(positions, dim));
+    [
+        stability(positions),
+        uncertainty,
+        force,
+        task,
+        ratio(bmin, bmax),
+    ]
+}
+
+/// All five raw indices of one grasp under a contact model (normals as the model needs).
+pub fn reference_raw_model(
+    positions: &[Point],
+    normals: Option<&[Point]>,
+    dim: Dim,
+    model: ContactModel,
+    uncertainty: f64,
+) -> Raw {
+    if model == ContactModel::PointFriction {
+        return reference_raw(positions, dim, uncertainty);
+    }
+    let (gmin, gmax) = singular_extremes(grasp_matrix_model(positions, normals, dim, model));
+    let (force, task) = force_and_task(gmin, gmax);
+    let (bmin, bmax) = singular_extremes(stiffness_matrix_model(positions, normals, dim, model));
     [
         stability(positions),
         uncertainty,

@@ -5,7 +5,8 @@
 //! problems the specialised kernels do not cover and by the tests as the thing the fast
 //! kernels must agree with. The search never builds them per candidate on its fast path.
 
-use crate::geometry::{Dim, Point};
+use crate::geometry::{cross, Dim, Point};
+use crate::problem::ContactModel;
 use nalgebra::DMatrix;
 
 /// The grasp Jacobian of point contacts with friction, `(m nf) x 3` planar or
@@ -106,6 +107,103 @@ pub fn spatial_stiffness_pairs() -> Vec<(usize, usize)> {
         }
     }
     pairs
+}
+
+/// The rows of one contact's `G_i` under a contact model: 3-vectors planar, 6-vectors
+/// spatial (only the first 3 or 6 entries are used). `normal` is the inward unit normal,
+/// required by every model but [`ContactModel::PointFriction`].
+pub fn contact_rows(
+    p: &Point,
+    normal: Option<&Point>,
+    dim: Dim,
+    model: ContactModel,
+) -> Vec<[f64; 6]> {
+    let point_rows = || -> Vec<[f64; 6]> {
+        let g = grasp_matrix(std::slice::from_ref(p), dim);
+        (0..g.nrows())
+            .map(|r| {
+                let mut row = [0.0; 6];
+                for c in 0..g.ncols() {
+                    row[c] = g[(r, c)];
+                }
+                row
+            })
+            .collect()
+    };
+    match (model, normal) {
+        (ContactModel::PointFriction, _) => point_rows(),
+        (_, None) => Vec::new(),
+        (ContactModel::Frictionless, Some(n)) => match dim {
+            Dim::Planar => vec![[n[0], n[1], p[0] * n[1] - p[1] * n[0], 0.0, 0.0, 0.0]],
+            Dim::Spatial => {
+                let m = cross(p, n);
+                vec![[n[0], n[1], n[2], m[0], m[1], m[2]]]
+            }
+        },
+        (ContactModel::SoftFinger, Some(n)) => {
+            let mut rows = point_rows();
+            rows.push([0.0, 0.0, 0.0, n[0], n[1], n[2]]);
+            rows
+        }
+    }
+}
+
+fn twist_dim(dim: Dim) -> usize {
+    match dim {
+        Dim::Planar => 3,
+        Dim::Spatial => 6,
+    }
+}
+
+/// The grasp Jacobian under a contact model: the stacked [`contact_rows`] of every contact.
+/// With [`ContactModel::PointFriction`] this is [`grasp_matrix`].
+pub fn grasp_matrix_model(
+    positions: &[Point],
+    normals: Option<&[Point]>,
+    dim: Dim,
+    model: ContactModel,
+) -> DMatrix<f64> {
+    if model == ContactModel::PointFriction {
+        return grasp_matrix(positions, dim);
+    }
+    let t = twist_dim(dim);
+    let rows: Vec<[f64; 6]> = positions
+        .iter()
+        .enumerate()
+        .flat_map(|(i, p)| contact_rows(p, normals.map(|n| &n[i]), dim, model))
+        .collect();
+    DMatrix::from_fn(rows.len(), t, |r, c| rows[r][c])
+}
+
+/// The stiffness mapping under a contact model: one column per stiffness channel (a row
+/// `g` of some `G_i`), holding the upper triangle of `g g^T`, the channel's unit contribution
+/// to `K_o = G^T K_f G`; the rows are the upper-triangle elements the model can make
+/// non-zero. With [`ContactModel::PointFriction`] this is [`stiffness_matrix`]. Frictionless
+/// contacts can reach every element (6 planar rows, 21 spatial); the soft finger's torsion
+/// channel only adds rotation-block elements, so it keeps the point contact's 15 rows.
+pub fn stiffness_matrix_model(
+    positions: &[Point],
+    normals: Option<&[Point]>,
+    dim: Dim,
+    model: ContactModel,
+) -> DMatrix<f64> {
+    if model == ContactModel::PointFriction {
+        return stiffness_matrix(positions, dim);
+    }
+    let t = twist_dim(dim);
+    let pairs: Vec<(usize, usize)> = match model {
+        ContactModel::SoftFinger => spatial_stiffness_pairs(),
+        _ => (0..t).flat_map(|r| (r..t).map(move |c| (r, c))).collect(),
+    };
+    let channels: Vec<[f64; 6]> = positions
+        .iter()
+        .enumerate()
+        .flat_map(|(i, p)| contact_rows(p, normals.map(|n| &n[i]), dim, model))
+        .collect();
+    DMatrix::from_fn(pairs.len(), channels.len(), |row, col| {
+        let (r, c) = pairs[row];
+        channels[col][r] * channels[col][c]
+    })
 }
 
 #[cfg(test)]

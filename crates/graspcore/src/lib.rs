@@ -30,7 +30,7 @@ pub mod search;
 
 pub use composite::{Bounds, Scorer};
 pub use error::{GraspError, Result};
-pub use geometry::{Dim, Point, Region, Segment};
+pub use geometry::{Dim, Patch, PatchShape, Point, Region, Segment};
 pub use indices::{Direction, Raw, UncertaintyMode, DIRECTIONS, INDEX_NAMES, N_INDICES};
-pub use problem::{Problem, Task};
+pub use problem::{ContactModel, Problem, Task};
 pub use search::{evaluate, plan, Candidate, Keep, Observer, Plan, SearchOptions, Silent};

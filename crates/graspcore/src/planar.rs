@@ -165,10 +165,34 @@ fn centred(t: &[f64], u: &mut [f64]) -> (f64, f64, f64) {
 /// Largest number of fingers the kernel's stack buffers hold.
 pub const MAX_FINGERS: usize = 16;
 
-/// `sigma_min(B) / sigma_max(B)` of the planar stiffness mapping, or `None` for the
+/// The secular equations of one grasp's stiffness mapping, set up and bracketed: what
+/// [`stiffness_isotropy`] solves. [`Secular::bounds`] brackets the answer from the set-up
+/// alone, so a search that only needs to know whether a candidate can move the running
+/// minimum or maximum skips [`Secular::solve`] most of the time.
+#[derive(Debug, Clone, Copy)]
+pub struct Secular {
+    d: [f64; 4],
+    w: [f64; 4],
+    live: [bool; 4],
+    rho2: f64,
+    /// Bracket and start of the smallest eigenvalue.
+    min_lo: f64,
+    min_hi: f64,
+    min_x0: f64,
+    free_min: f64,
+    /// Largest eigenvalue: `lambda = star + t`, bracket and start of `t`.
+    star: Option<usize>,
+    q: f64,
+    trace: f64,
+    max_lo: f64,
+    max_hi: f64,
+    free_max: f64,
+}
+
+/// Sets up the secular equations of the planar stiffness mapping, or `None` for the
 /// degenerate configurations listed in the module docs (and for more than [`MAX_FINGERS`]).
 #[inline]
-pub fn stiffness_isotropy(x: &[f64], y: &[f64]) -> Option<f64> {
+pub fn stiffness_secular(x: &[f64], y: &[f64]) -> Option<Secular> {
     let nf = x.len();
     if !(3..=MAX_FINGERS).contains(&nf) {
         return None;
@@ -193,46 +217,40 @@ pub fn stiffness_isotropy(x: &[f64], y: &[f64]) -> Option<f64> {
     let c2 = (sum_x2 / rn, (s3v + 2.0 * xb * sv2) / sv);
     let p1 = triangle_pairs(rn, -yb * rn, su, c1);
     let p2 = triangle_pairs(rn, xb * rn, sv, c2);
-
     let d = [p1[0].0, p1[1].0, p2[0].0, p2[1].0];
     let w = [p1[0].1, p1[1].1, p2[0].1, p2[1].1];
     let live = w.map(|wk| wk > 0.0);
 
-    // Smallest eigenvalue: lambda * (1 + sum w / (d - lambda)) = rho^2 on [0, d_min).
-    // Eigenvalues d_k whose w_k vanishes are eigenvalues of B B^T themselves.
-    let mut hi = rho2;
+    // Smallest eigenvalue: lambda h(lambda) = rho^2, h = 1 + sum w / (d - lambda), on
+    // [0, d_min). h increases, so A = rho^2 / h(0) >= root and rho^2 / h(A) <= root.
+    let mut pole = f64::INFINITY;
     let mut free_min = f64::INFINITY;
     for k in 0..4 {
         if live[k] {
-            hi = hi.min(d[k]);
+            pole = pole.min(d[k]);
         } else {
             free_min = free_min.min(d[k]);
         }
     }
-    let gaps_at = |l: f64| std::array::from_fn(|k| if live[k] { d[k] - l } else { 1.0 });
-    let phi = |l: f64| {
-        let (s, ds) = secular_sums(gaps_at(l), w);
-        let h = 1.0 + s;
-        (l * h - rho2, h + l * ds, l * h + rho2)
-    };
-    // rho^2 / h(0) <= root <= rho^2 / h(lower): start at the upper bound, from where Newton
-    // on this convex increasing function descends monotonically.
-    let lower = rho2 / (1.0 + secular_sums(gaps_at(0.0), w).0);
-    let x0 = if lower < hi {
-        let upper = rho2 / (1.0 + secular_sums(gaps_at(lower), w).0);
-        if upper > 0.0 && upper < hi {
-            upper
+    let gaps = |l: f64| std::array::from_fn(|k| if live[k] { d[k] - l } else { 1.0 });
+    let upper = rho2 / (1.0 + secular_sums(gaps(0.0), w).0);
+    let (min_lo, min_hi, min_x0) = if upper < pole {
+        // Near the pole d - upper cancels and h(upper) loses digits: no lower bound there.
+        let lo = if pole - upper > 1e-3 * pole {
+            rho2 / (1.0 + secular_sums(gaps(upper), w).0)
         } else {
-            lower
-        }
+            0.0
+        };
+        (lo, upper, upper)
     } else {
-        0.5 * hi
+        let hi = rho2.min(pole);
+        (0.0, hi, 0.5 * hi)
     };
-    let lmin = newton_root(0.0, hi, x0, phi).min(free_min);
 
-    // Largest eigenvalue: lambda = q + sum d w / (lambda - d) on (d_max, trace]. The root
-    // sits just above the largest pole d*, so solve for t = lambda - d* with the gaps
-    // d* - d_k formed once: the terms keep their accuracy where lambda - d would cancel.
+    // Largest eigenvalue: lambda = q + sum d w / (lambda - d) on (d_max, trace]; with
+    // lambda = d* + t: t = q - d* + g(t), g decreasing. The larger eigenvalue of the 2x2
+    // arrowhead [[d*, z], [z, q]] bounds the root from below (interlacing), and then
+    // q - d* + g(lower) bounds it from above.
     let q = w.iter().sum::<f64>() + rho2;
     let trace = q + d.iter().sum::<f64>();
     let mut free_max = 0.0_f64;
@@ -246,24 +264,97 @@ pub fn stiffness_isotropy(x: &[f64], y: &[f64]) -> Option<f64> {
             free_max = free_max.max(d[k]);
         }
     }
-    let lmax = match star {
+    let (max_lo, max_hi) = match star {
         Some(ks) => {
             let ds = d[ks];
-            let dw: [f64; 4] = std::array::from_fn(|k| d[k] * w[k]);
-            let f = |t: f64| {
-                let e = std::array::from_fn(|k| if live[k] { t + (ds - d[k]) } else { 1.0 });
-                let (g, dg) = secular_sums(e, dw);
-                (t + ds - q - g, 1.0 + dg, t.abs() + ds + q + g)
+            // The larger root of t^2 - (q - d*) t - z^2 = 0, z^2 = d* w*, in the form that
+            // does not cancel: via the product of the roots when q < d*.
+            let z2 = d[ks] * w[ks];
+            let root = ((ds - q) * (ds - q) + 4.0 * z2).sqrt();
+            let lo = if q >= ds {
+                0.5 * ((q - ds) + root)
+            } else {
+                2.0 * z2 / (root + (ds - q))
             };
-            // The larger eigenvalue of the 2x2 arrowhead [[d*, z], [z, q]] bounds the root
-            // from below (interlacing), and Newton from the left converges monotonically.
-            let x0 = 0.5 * ((q - ds) + ((ds - q) * (ds - q) + 4.0 * dw[ks]).sqrt());
-            ds + newton_root((q - ds).max(0.0), trace - ds, x0, f)
+            let e = std::array::from_fn(|k| if live[k] { lo + (ds - d[k]) } else { 1.0 });
+            let dw = std::array::from_fn(|k| d[k] * w[k]);
+            (lo, (q - ds + secular_sums(e, dw).0).min(trace - ds))
         }
-        None => q,
+        None => (0.0, 0.0),
     };
-    let lmax = lmax.max(free_max);
-    Some((lmin / lmax).sqrt())
+    Some(Secular {
+        d,
+        w,
+        live,
+        rho2,
+        min_lo,
+        min_hi,
+        min_x0,
+        free_min,
+        star,
+        q,
+        trace,
+        max_lo,
+        max_hi,
+        free_max,
+    })
+}
+
+impl Secular {
+    /// A bracket `[lo, hi]` of [`Secular::solve`]'s value, widened by 1e-9 relative to cover
+    /// rounding.
+    #[inline]
+    pub fn bounds(&self) -> (f64, f64) {
+        let (min_lo, min_hi) = (
+            self.min_lo.min(self.free_min),
+            self.min_hi.min(self.free_min),
+        );
+        let (max_lo, max_hi) = match self.star {
+            Some(k) => (self.d[k] + self.max_lo.max(0.0), self.d[k] + self.max_hi),
+            None => (self.q, self.q),
+        };
+        let (max_lo, max_hi) = (max_lo.max(self.free_max), max_hi.max(self.free_max));
+        (
+            (min_lo / max_hi).sqrt() * (1.0 - 1e-9),
+            (min_hi / max_lo).sqrt() * (1.0 + 1e-9),
+        )
+    }
+
+    /// `sigma_min(B) / sigma_max(B)`, solving both secular equations to full accuracy.
+    #[inline]
+    pub fn solve(&self) -> f64 {
+        let (d, w, live, rho2) = (self.d, self.w, self.live, self.rho2);
+        let phi = |l: f64| {
+            let e = std::array::from_fn(|k| if live[k] { d[k] - l } else { 1.0 });
+            let (s, ds) = secular_sums(e, w);
+            let h = 1.0 + s;
+            (l * h - rho2, h + l * ds, l * h + rho2)
+        };
+        // Newton from the upper bound descends monotonically on this convex function.
+        let lmin = newton_root(0.0, self.min_hi, self.min_x0, phi).min(self.free_min);
+        let lmax = match self.star {
+            Some(ks) => {
+                let (ds, q) = (d[ks], self.q);
+                let dw: [f64; 4] = std::array::from_fn(|k| d[k] * w[k]);
+                let f = |t: f64| {
+                    let e = std::array::from_fn(|k| if live[k] { t + (ds - d[k]) } else { 1.0 });
+                    let (g, dg) = secular_sums(e, dw);
+                    (t + ds - q - g, 1.0 + dg, t.abs() + ds + q + g)
+                };
+                // Newton from the lower bound ascends monotonically on this concave one.
+                ds + newton_root((q - ds).max(0.0), self.trace - ds, self.max_lo, f)
+            }
+            None => self.q,
+        };
+        (lmin / lmax.max(self.free_max)).sqrt()
+    }
+}
+
+/// `sigma_min(B) / sigma_max(B)` of the planar stiffness mapping, or `None` for the
+/// degenerate configurations listed in the module docs (and for more than [`MAX_FINGERS`]).
+#[inline]
+pub fn stiffness_isotropy(x: &[f64], y: &[f64]) -> Option<f64> {
+    stiffness_secular(x, y).map(|s| s.solve())
 }
 
 /// `(force_ratio, task_isotropy, stiffness_isotropy)` of planar point contacts with friction,

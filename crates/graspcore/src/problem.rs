@@ -14,6 +14,36 @@ pub struct Problem {
     regions: Vec<Region>,
     samples: Vec<usize>,
     uncertainty: UncertaintyMode,
+    contact: ContactModel,
+}
+
+/// How a fingertip touches the object (MODEL.md section 2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ContactModel {
+    /// Point contact with friction: `m = 2` planar, `3` spatial (the seed's model).
+    #[default]
+    PointFriction,
+    /// Frictionless point contact: `m = 1`, the normal row `n^T G_i`. Needs normals.
+    Frictionless,
+    /// Soft finger (spatial): the three point-contact rows and `[0, 0, 0, n^T]` for torsion
+    /// about the normal, `m = 4`. Needs normals.
+    SoftFinger,
+}
+
+impl ContactModel {
+    /// Whether the model needs each contact's normal.
+    pub fn needs_normals(self) -> bool {
+        self != ContactModel::PointFriction
+    }
+
+    /// The model's name as the Python layer spells it.
+    pub fn name(self) -> &'static str {
+        match self {
+            ContactModel::PointFriction => "point_friction",
+            ContactModel::Frictionless => "frictionless",
+            ContactModel::SoftFinger => "soft_finger",
+        }
+    }
 }
 
 impl Problem {
@@ -56,6 +86,7 @@ impl Problem {
             regions,
             samples,
             uncertainty: UncertaintyMode::Relative,
+            contact: ContactModel::PointFriction,
         };
         problem.candidate_count()?;
         Ok(problem)
@@ -68,6 +99,47 @@ impl Problem {
         self
     }
 
+    /// The same problem with another contact model.
+    ///
+    /// # Errors
+    /// [`GraspError::InvalidProblem`] when the model needs contact normals and a region has
+    /// none (naming the region), or for a soft finger in the plane.
+    pub fn with_contact(mut self, contact: ContactModel) -> Result<Self> {
+        if contact == ContactModel::SoftFinger && self.dim == Dim::Planar {
+            return Err(problem_err!(
+                "the soft-finger model is spatial: torsion about an in-plane normal has no planar twist"
+            ));
+        }
+        if contact.needs_normals() {
+            for (i, (r, &n)) in self.regions.iter().zip(&self.samples).enumerate() {
+                if r.normals(n, self.dim == Dim::Planar)?.is_none() {
+                    return Err(problem_err!(
+                        "region {i} has no contact normals, which the {} contact model needs: \
+                         give the region an explicit normal",
+                        contact.name()
+                    ));
+                }
+            }
+        }
+        self.contact = contact;
+        Ok(self)
+    }
+
+    /// The contact model.
+    pub fn contact(&self) -> ContactModel {
+        self.contact
+    }
+
+    /// Samples of each finger: the sample count its region takes from the sampling parameter
+    /// (a rectangle patch `n^2`, a point set all its points, ...).
+    pub fn sample_counts(&self) -> Vec<usize> {
+        self.regions
+            .iter()
+            .zip(&self.samples)
+            .map(|(r, &n)| r.sample_count(n))
+            .collect()
+    }
+
     /// Planar or spatial.
     pub fn dim(&self) -> Dim {
         self.dim
@@ -78,7 +150,7 @@ impl Problem {
         &self.regions
     }
 
-    /// Samples per finger.
+    /// The sampling parameter per finger, as given.
     pub fn samples(&self) -> &[usize] {
         &self.samples
     }
@@ -99,11 +171,11 @@ impl Problem {
     /// [`GraspError::TooManyCandidates`] when the product overflows 64 bits.
     pub fn candidate_count(&self) -> Result<u64> {
         let mut total: u64 = 1;
-        for &n in &self.samples {
+        for n in self.sample_counts() {
             total = total.checked_mul(n as u64).ok_or_else(|| {
                 GraspError::TooManyCandidates(format!(
                     "the product of the sample counts {:?} overflows 64 bits",
-                    self.samples
+                    self.sample_counts()
                 ))
             })?;
         }

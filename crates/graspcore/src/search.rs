@@ -13,7 +13,7 @@ use crate::candidates::{raw_indices, GenericKernel, Kernel, PlanarKernel, Sample
 use crate::composite::{Bounds, Scorer};
 use crate::error::{problem_err, GraspError, Result};
 use crate::geometry::Point;
-use crate::indices::{uncertainty_term, Raw, N_INDICES};
+use crate::indices::{reference_raw_model, uncertainty_term, Raw, N_INDICES};
 use crate::planar::MAX_FINGERS;
 use crate::problem::{Problem, Task};
 use rayon::prelude::*;
@@ -328,9 +328,8 @@ fn bounds_of_range<K: Kernel>(kern: &K, start: u64, end: u64) -> (Bounds, u64) {
     let mut bounds = Bounds::default();
     let mut excluded = 0;
     for _ in start..end {
-        match kern.raw(digits) {
-            Some(raw) => bounds.include(&raw),
-            None => excluded += 1,
+        if !kern.include(digits, &mut bounds) {
+            excluded += 1;
         }
         s.advance(digits);
     }
@@ -716,14 +715,17 @@ fn plan_cached<K: Kernel>(
 
 /// Raw indices of arbitrary contact sets, `positions.len() / fingers` grasps of `fingers`
 /// contacts each, against the regions of `problem` (their centres and extents give the
-/// uncertainty index). Runs in parallel.
+/// uncertainty index) under its contact model. Models that need normals take them from
+/// `normals`, one per position. Runs in parallel.
 ///
 /// # Errors
 /// [`GraspError::InvalidProblem`] when the positions do not split into grasps of the
-/// problem's finger count, or hold a non-finite coordinate.
+/// problem's finger count, hold a non-finite coordinate, or the model needs normals that are
+/// missing, misshapen or not unit vectors.
 pub fn evaluate(
     problem: &Problem,
     positions: &[Point],
+    normals: Option<&[Point]>,
     threads: Option<usize>,
 ) -> Result<Vec<Raw>> {
     let nf = problem.fingers();
@@ -743,6 +745,35 @@ pub fn evaluate(
             i % nf
         ));
     }
+    let model = problem.contact();
+    let normals = if model.needs_normals() {
+        let n = normals.ok_or_else(|| {
+            problem_err!(
+                "the {} contact model needs a normal for every contact",
+                model.name()
+            )
+        })?;
+        if n.len() != positions.len() {
+            return Err(problem_err!(
+                "{} normals for {} contacts",
+                n.len(),
+                positions.len()
+            ));
+        }
+        if let Some(i) = n.iter().position(|v| {
+            let len = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+            (len - 1.0).abs() > 1e-9 || len.is_nan()
+        }) {
+            return Err(problem_err!(
+                "grasp {}, finger {}: the normal is not a unit vector",
+                i / nf,
+                i % nf
+            ));
+        }
+        Some(n)
+    } else {
+        None
+    };
     let geo: Vec<(Point, f64)> = problem
         .regions()
         .iter()
@@ -753,14 +784,20 @@ pub fn evaluate(
     with_threads(threads, || {
         positions
             .par_chunks(nf)
-            .map(|g| {
-                let unc = g
+            .enumerate()
+            .map(|(g, pts)| {
+                let unc = pts
                     .iter()
                     .zip(&geo)
                     .map(|(p, (c, h))| uncertainty_term(p, c, *h, mode))
                     .sum::<f64>()
                     / nf as f64;
-                raw_indices(g, dim, unc)
+                match normals {
+                    Some(n) => {
+                        reference_raw_model(pts, Some(&n[g * nf..(g + 1) * nf]), dim, model, unc)
+                    }
+                    None => raw_indices(pts, dim, unc),
+                }
             })
             .collect()
     })

@@ -131,3 +131,22 @@ fn ranges_cut_anywhere_reassemble_the_local_plan() {
     assert!(bounds_in_range(&problem, 5, 4, None, &Silent).is_err());
     assert!(bounds_in_range(&problem, 0, count + 1, None, &Silent).is_err());
 }
+
+#[test]
+fn secular_bounds_bracket_the_solution() {
+    let mut rng = Rng(0x2545f4914f6cdd1d);
+    let mut checked = 0;
+    for t in 0..200000 {
+        let nf = 3 + t % 4;
+        let scale = 10f64.powf(rng.uniform(-2.5, 0.5));
+        let x: Vec<f64> = (0..nf).map(|_| rng.uniform(-0.1, 0.1) * scale).collect();
+        let y: Vec<f64> = (0..nf).map(|_| rng.uniform(-0.1, 0.1) * scale).collect();
+        if let Some(sec) = graspcore::planar::stiffness_secular(&x, &y) {
+            let (lo, hi) = sec.bounds();
+            let v = sec.solve();
+            assert!(lo <= v && v <= hi, "{lo} <= {v} <= {hi} for {x:?} {y:?}");
+            checked += 1;
+        }
+    }
+    assert!(checked > 190000);
+}

@@ -1,11 +1,16 @@
 //! Python values to core values: regions, problems and tasks.
 
 use crate::error::{problem, to_py};
-use graspcore::{Dim, Point, Problem, Region, Segment, Task, UncertaintyMode};
+use graspcore::{
+    ContactModel, Dim, Patch, PatchShape, Point, Problem, Region, Segment, Task, UncertaintyMode,
+};
 use pyo3::prelude::*;
 
-/// One region as the Python layer sends it: a kind and its defining points.
-pub type RegionSpec = (String, Vec<Vec<f64>>);
+/// One region as the Python layer sends it: a kind, its defining points and its normals.
+/// `segment`: `[start, end]`, normals `[n]` or none; `polyline`: its vertices;
+/// `rectangle` / `disc`: `[centre, u, v]`, normals `[n]` or none; `points`: the points,
+/// normals one per point or none.
+pub type RegionSpec = (String, Vec<Vec<f64>>, Option<Vec<Vec<f64>>>);
 
 fn point(py: Python<'_>, dim: Dim, v: &[f64], what: &str) -> PyResult<Point> {
     if v.len() != dim.coords() {
@@ -28,24 +33,98 @@ pub fn dim_of(py: Python<'_>, dim: usize) -> PyResult<Dim> {
     Dim::from_coords(dim).ok_or_else(|| problem(py, format!("dim must be 2 or 3, got {dim}")))
 }
 
+fn points(py: Python<'_>, dim: Dim, pts: &[Vec<f64>], what: &str) -> PyResult<Vec<Point>> {
+    pts.iter()
+        .enumerate()
+        .map(|(j, v)| point(py, dim, v, &format!("{what} {j}")))
+        .collect()
+}
+
+fn one_normal(
+    py: Python<'_>,
+    dim: Dim,
+    normals: &Option<Vec<Vec<f64>>>,
+    what: &str,
+) -> PyResult<Option<Point>> {
+    match normals {
+        None => Ok(None),
+        Some(ns) if ns.len() == 1 => Ok(Some(point(py, dim, &ns[0], what)?)),
+        Some(ns) => Err(problem(
+            py,
+            format!("{what}: expected one normal, got {}", ns.len()),
+        )),
+    }
+}
+
 /// Builds a core region from its Python form.
 pub fn region(py: Python<'_>, dim: Dim, i: usize, spec: &RegionSpec) -> PyResult<Region> {
-    let (kind, pts) = spec;
+    let (kind, pts, normals) = spec;
+    let what = |s: &str| format!("region {i} {s}");
+    let need = |n: usize| -> PyResult<()> {
+        if pts.len() == n {
+            Ok(())
+        } else {
+            Err(problem(
+                py,
+                format!("region {i}: a {kind} takes {n} points, got {}", pts.len()),
+            ))
+        }
+    };
     match kind.as_str() {
         "segment" => {
-            if pts.len() != 2 {
+            need(2)?;
+            let a = point(py, dim, &pts[0], &what("start"))?;
+            let b = point(py, dim, &pts[1], &what("end"))?;
+            let mut seg = Segment::new(a, b);
+            seg.normal = one_normal(py, dim, normals, &what("normal"))?;
+            Ok(Region::Segment(seg))
+        }
+        "polyline" => Ok(Region::Polyline(points(py, dim, pts, &what("point"))?)),
+        "rectangle" | "disc" => {
+            need(3)?;
+            if dim == Dim::Planar {
                 return Err(problem(
                     py,
-                    format!("region {i}: a segment has 2 end points"),
+                    format!("region {i}: a patch is spatial (3-D) only"),
                 ));
             }
-            let a = point(py, dim, &pts[0], &format!("region {i} start"))?;
-            let b = point(py, dim, &pts[1], &format!("region {i} end"))?;
-            Ok(Region::Segment(Segment::new(a, b)))
+            Ok(Region::Patch(Patch {
+                centre: point(py, dim, &pts[0], &what("centre"))?,
+                u: point(py, dim, &pts[1], &what("u"))?,
+                v: point(py, dim, &pts[2], &what("v"))?,
+                shape: if kind == "disc" {
+                    PatchShape::Disc
+                } else {
+                    PatchShape::Rectangle
+                },
+                normal: one_normal(py, dim, normals, &what("normal"))?,
+            }))
         }
+        "points" => Ok(Region::Points {
+            points: points(py, dim, pts, &what("point"))?,
+            normals: match normals {
+                None => None,
+                Some(ns) => Some(points(py, dim, ns, &what("normal"))?),
+            },
+        }),
         other => Err(problem(
             py,
             format!("region {i}: unknown region kind {other:?}"),
+        )),
+    }
+}
+
+/// The contact model named by the Python layer.
+pub fn contact_of(py: Python<'_>, name: &str) -> PyResult<ContactModel> {
+    match name {
+        "point_friction" => Ok(ContactModel::PointFriction),
+        "frictionless" => Ok(ContactModel::Frictionless),
+        "soft_finger" => Ok(ContactModel::SoftFinger),
+        other => Err(problem(
+            py,
+            format!(
+                "contact must be \"point_friction\", \"frictionless\" or \"soft_finger\", got {other:?}"
+            ),
         )),
     }
 }
@@ -57,7 +136,9 @@ pub fn problem_of(
     regions: &[RegionSpec],
     samples: Vec<usize>,
     uncertainty: &str,
+    contact: &str,
 ) -> PyResult<Problem> {
+    let contact = contact_of(py, contact)?;
     let dim = dim_of(py, dim)?;
     let regions = regions
         .iter()
@@ -75,11 +156,33 @@ pub fn problem_of(
         }
     };
     Problem::new(dim, regions, samples)
-        .map(|p| p.with_uncertainty(mode))
+        .and_then(|p| p.with_uncertainty(mode).with_contact(contact))
         .map_err(|e| to_py(py, e))
 }
 
 /// Builds and validates a core task.
 pub fn task_of(py: Python<'_>, weights: &[f64]) -> PyResult<Task> {
     Task::new(weights).map_err(|e| to_py(py, e))
+}
+
+/// The samples of one region, and their inward normals where the region has them:
+/// `(points (k, dim), normals (k, dim) or None)`.
+#[pyfunction]
+#[pyo3(signature = (dim, spec, n))]
+pub fn sample_region<'py>(
+    py: Python<'py>,
+    dim: usize,
+    spec: RegionSpec,
+    n: usize,
+) -> PyResult<(Bound<'py, PyAny>, Option<Bound<'py, PyAny>>)> {
+    use numpy::{IntoPyArray, PyArrayMethods};
+    let d = dim_of(py, dim)?;
+    let r = region(py, d, 0, &spec)?;
+    let pts = r.sample(n).map_err(|e| to_py(py, e))?;
+    let nrm = r.normals(n, d == Dim::Planar).map_err(|e| to_py(py, e))?;
+    let to_array = |v: &[Point]| -> PyResult<Bound<'py, PyAny>> {
+        let flat: Vec<f64> = v.iter().flat_map(|p| p[..dim].to_vec()).collect();
+        Ok(flat.into_pyarray(py).reshape([v.len(), dim])?.into_any())
+    };
+    Ok((to_array(&pts)?, nrm.as_deref().map(to_array).transpose()?))
 }

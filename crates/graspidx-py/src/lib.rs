@@ -7,7 +7,9 @@
 
 mod convert;
 mod error;
+mod ranges;
 mod search;
+mod simulate;
 
 use pyo3::prelude::*;
 
@@ -15,9 +17,21 @@ use pyo3::prelude::*;
 #[pymodule]
 mod _core {
     #[pymodule_export]
+    use crate::convert::sample_region;
+    #[pymodule_export]
+    use crate::ranges::assemble;
+    #[pymodule_export]
+    use crate::ranges::bounds_range;
+    #[pymodule_export]
+    use crate::ranges::top_range;
+    #[pymodule_export]
     use crate::search::evaluate;
     #[pymodule_export]
     use crate::search::plan;
+    #[pymodule_export]
+    use crate::simulate::default_block;
+    #[pymodule_export]
+    use crate::simulate::simulate;
 
     use pyo3::prelude::*;
 

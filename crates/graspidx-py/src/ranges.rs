@@ -29,7 +29,7 @@ fn bounds_of(py: Python<'_>, arr: &PyReadonlyArray2<'_, f64>) -> PyResult<Bounds
 
 /// Pass 1 over `start..end`: `{"bounds": (2, 5) array, "excluded": int}`.
 #[pyfunction]
-#[pyo3(signature = (dim, regions, samples, start, end, *, uncertainty="relative", threads=None))]
+#[pyo3(signature = (dim, regions, samples, start, end, *, uncertainty="relative", contact="point_friction", threads=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn bounds_range<'py>(
     py: Python<'py>,
@@ -39,9 +39,10 @@ pub fn bounds_range<'py>(
     start: u64,
     end: u64,
     uncertainty: &str,
+    contact: &str,
     threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let problem = problem_of(py, dim, &regions, samples, uncertainty)?;
+    let problem = problem_of(py, dim, &regions, samples, uncertainty, contact)?;
     let out = py
         .detach(|| ranges::bounds_in_range(&problem, start, end, threads, &Silent))
         .map_err(|e| to_py(py, e))?;
@@ -55,7 +56,7 @@ pub fn bounds_range<'py>(
 
 /// Pass 2 over `start..end` under global `bounds`: `{"scores", "indices", "scored"}`.
 #[pyfunction]
-#[pyo3(signature = (dim, regions, samples, weights, bounds, start, end, top, *, uncertainty="relative", threads=None))]
+#[pyo3(signature = (dim, regions, samples, weights, bounds, start, end, top, *, uncertainty="relative", contact="point_friction", threads=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn top_range<'py>(
     py: Python<'py>,
@@ -68,9 +69,10 @@ pub fn top_range<'py>(
     end: u64,
     top: usize,
     uncertainty: &str,
+    contact: &str,
     threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let problem = problem_of(py, dim, &regions, samples, uncertainty)?;
+    let problem = problem_of(py, dim, &regions, samples, uncertainty, contact)?;
     let task = task_of(py, &weights)?;
     let b = bounds_of(py, &bounds)?;
     let out = py
@@ -87,7 +89,7 @@ pub fn top_range<'py>(
 
 /// Merges range results into the dict `plan` returns with `keep="best"`.
 #[pyfunction]
-#[pyo3(signature = (dim, regions, samples, weights, bounds, excluded, scores, indices, top, *, uncertainty="relative"))]
+#[pyo3(signature = (dim, regions, samples, weights, bounds, excluded, scores, indices, top, *, uncertainty="relative", contact="point_friction"))]
 #[allow(clippy::too_many_arguments)]
 pub fn assemble<'py>(
     py: Python<'py>,
@@ -101,8 +103,9 @@ pub fn assemble<'py>(
     indices: Vec<u64>,
     top: usize,
     uncertainty: &str,
+    contact: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let problem = problem_of(py, dim, &regions, samples, uncertainty)?;
+    let problem = problem_of(py, dim, &regions, samples, uncertainty, contact)?;
     let task = task_of(py, &weights)?;
     let b = bounds_of(py, &bounds)?;
     if scores.len() != indices.len() {

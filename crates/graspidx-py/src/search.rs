@@ -142,7 +142,7 @@ fn run_interruptible<T: Send + 'static>(
 /// list of dicts: `index`, `samples`, `positions`, `raw`, `normalized`, `composite`) and,
 /// with `keep="all"`, `raw`, `normalized`, `composite`.
 #[pyfunction]
-#[pyo3(signature = (dim, regions, samples, weights, *, uncertainty="relative", keep="best", top=10, threads=None, progress=None, poll=0.05, max_all_bytes=None))]
+#[pyo3(signature = (dim, regions, samples, weights, *, uncertainty="relative", contact="point_friction", keep="best", top=10, threads=None, progress=None, poll=0.05, max_all_bytes=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn plan<'py>(
     py: Python<'py>,
@@ -151,6 +151,7 @@ pub fn plan<'py>(
     samples: Vec<usize>,
     weights: Vec<f64>,
     uncertainty: &str,
+    contact: &str,
     keep: &str,
     top: usize,
     threads: Option<usize>,
@@ -158,7 +159,7 @@ pub fn plan<'py>(
     poll: f64,
     max_all_bytes: Option<u64>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let problem_ = problem_of(py, dim, &regions, samples, uncertainty)?;
+    let problem_ = problem_of(py, dim, &regions, samples, uncertainty, contact)?;
     let task = task_of(py, &weights)?;
     let keep = match keep {
         "best" => Keep::Best,
@@ -185,7 +186,8 @@ pub fn plan<'py>(
 
 /// Raw indices `(M, 5)` of `M` contact sets `positions` of shape `(M, nf, dim)`.
 #[pyfunction]
-#[pyo3(signature = (dim, regions, samples, positions, *, uncertainty="relative", threads=None))]
+#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (dim, regions, samples, positions, *, uncertainty="relative", contact="point_friction", normals=None, threads=None))]
 pub fn evaluate<'py>(
     py: Python<'py>,
     dim: usize,
@@ -193,9 +195,11 @@ pub fn evaluate<'py>(
     samples: Vec<usize>,
     positions: PyReadonlyArray3<'py, f64>,
     uncertainty: &str,
+    contact: &str,
+    normals: Option<PyReadonlyArray3<'py, f64>>,
     threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let problem_ = problem_of(py, dim, &regions, samples, uncertainty)?;
+    let problem_ = problem_of(py, dim, &regions, samples, uncertainty, contact)?;
     let shape = positions.shape();
     let (m, nf, d) = (shape[0], shape[1], shape[2]);
     if nf != problem_.fingers() || d != dim {
@@ -216,8 +220,32 @@ pub fn evaluate<'py>(
             p
         })
         .collect();
+    let normals: Option<Vec<graspcore::Point>> = match normals {
+        None => None,
+        Some(n) => {
+            if n.shape() != shape {
+                return Err(problem(
+                    py,
+                    format!(
+                        "normals must have the shape of positions {shape:?}, got {:?}",
+                        n.shape()
+                    ),
+                ));
+            }
+            let flat: Vec<f64> = n.as_array().iter().copied().collect();
+            Some(
+                flat.chunks_exact(d)
+                    .map(|c| {
+                        let mut p = [0.0; 3];
+                        p[..d].copy_from_slice(c);
+                        p
+                    })
+                    .collect(),
+            )
+        }
+    };
     let raw = py
-        .detach(|| search::evaluate(&problem_, &points, threads))
+        .detach(|| search::evaluate(&problem_, &points, normals.as_deref(), threads))
         .map_err(|e| to_py(py, e))?;
     let flat: Vec<f64> = raw.into_iter().flatten().collect();
     Ok(PyArray1::from_vec(py, flat)

@@ -1,0 +1,146 @@
+"""Planning on Dask: candidates/s locally and on a LocalCluster with 1 and 2 workers, and the
+overhead per chunk.
+
+    python benches/bench_distributed.py                   # 2e7 candidates (a minute or so)
+    python benches/bench_distributed.py --candidates 1e8  # scaled to ~1e8
+    python benches/bench_distributed.py --full            # the issue's 1e9 (peg-in-hole,
+                                                          # 1001 samples per finger)
+
+The problem is the seed's peg-in-hole (Fig. 6(a)) with ``round(N ** (1/3))`` samples per
+finger. Every configuration's answer is checked against the local plan (bit-identical top
+list and bounds). Workers are ``LocalCluster(n_workers=w, threads_per_worker=1)`` processes;
+each Dask task runs the core on one thread.
+
+Overhead per chunk: the same problem is planned on one worker with 1, 4, 16, 64 and 256
+chunks; a least-squares line ``T = T0 + c * chunks`` gives ``c``, the cost of one chunk's two
+Dask tasks beyond their computation. With ``r`` the single-thread rate (candidates/s for both
+passes), a chunk of ``n`` candidates spends the fraction ``c / (c + n / r)`` on overhead,
+under 5% once ``n >= 19 c r``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import math
+import sys
+import time
+
+import numpy as np
+
+import graspidx as gi
+from graspidx.distributed import _bounds_chunk, plan_distributed
+
+
+def same(a: gi.Result, b: gi.Result) -> bool:
+    return a.top() == b.top() and np.array_equal(a.bounds, b.bounds, equal_nan=True)
+
+
+def cluster(workers: int):
+    from dask.distributed import Client, LocalCluster
+
+    cl = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                      dashboard_address=None, silence_logs=logging.ERROR)
+    client = Client(cl)
+    client.wait_for_workers(workers)
+    # Warm up: import graspidx on every worker.
+    small, task = gi.scenarios.peg_in_hole("a")
+    plan_distributed(small, task, client, chunk=200)
+    return cl, client
+
+
+def timed(fn):
+    t0 = time.perf_counter()
+    out = fn()
+    return out, time.perf_counter() - t0
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--candidates", type=float, default=2e7,
+                    help="about how many candidates (default 2e7)")
+    ap.add_argument("--full", action="store_true", help="the issue's 1e9 (1001 samples per finger)")
+    ap.add_argument("--workers", type=int, nargs="+", default=[1, 2],
+                    help="LocalCluster sizes to time (default: 1 2)")
+    ap.add_argument("--overhead-candidates", type=float, default=4e6,
+                    help="problem size of the overhead fit (default 4e6)")
+    ap.add_argument("--json", action="store_true", help="print the figures as JSON too")
+    args = ap.parse_args(argv)
+
+    samples = 1001 if args.full else max(2, round(args.candidates ** (1 / 3)))
+    problem, task = gi.scenarios.peg_in_hole("a", samples=samples)
+    n = problem.count
+    print(f"peg-in-hole, {samples} samples per finger: {n:.4g} candidates")
+    rows = []
+
+    local1, t = timed(lambda: gi.plan(problem, task, threads=1))
+    rows.append(("local, 1 thread", t))
+    rate1 = n / t
+    local, t = timed(lambda: gi.plan(problem, task))
+    rows.append(("local, all cores", t))
+    assert same(local, local1)
+
+    overhead = None
+    for w in args.workers:
+        cl, client = cluster(w)
+        try:
+            res, t = timed(lambda: plan_distributed(problem, task, client))
+            if not same(res, local) or res.scored + res.excluded != n:
+                print(f"MISMATCH with {w} workers", file=sys.stderr)
+                return 1
+            chunks = math.ceil(n / gi.distributed.chunk_size(n, w))
+            rows.append((f"LocalCluster {w} worker{'s' if w > 1 else ''} ({chunks} chunks)", t))
+            if w == 1:
+                overhead = measure_overhead(client, args.overhead_candidates)
+        finally:
+            client.close()
+            cl.close()
+
+    print(f"\n{'configuration':<36}{'time (s)':>10}{'candidates/s':>16}{'vs local 1 thr':>16}")
+    for name, t in rows:
+        print(f"{name:<36}{t:>10.2f}{n / t:>16.4g}{rows[0][1] / t:>15.2f}x")
+    figures = {"candidates": n, "samples": samples,
+               "configurations": {name: {"seconds": t, "candidates_per_s": n / t}
+                                  for name, t in rows}}
+    if overhead is not None:
+        c, t0, latency, fit = overhead
+        n5 = 19 * c * rate1
+        print(f"\noverhead fit on 1 worker ({fit['candidates']:.3g} candidates):")
+        for k, tk in zip(fit["chunks"], fit["seconds"]):
+            print(f"  {k:>4} chunks: {tk:.3f} s")
+        print(f"overhead per chunk (two Dask tasks): {1e3 * c:.2f} ms  (fit T = {t0:.3f} s + "
+              f"{1e3 * c:.2f} ms x chunks)")
+        print(f"round trip of one empty-ish task (1-candidate chunk): {1e3 * latency:.2f} ms")
+        print(f"single-thread rate {rate1:.4g} candidates/s: overhead under 5% for chunks of "
+              f">= {n5:.3g} candidates (under 1%: >= {99 * c * rate1:.3g})")
+        figures["overhead"] = {"per_chunk_s": c, "empty_task_s": latency,
+                               "chunk_for_5pct": n5, "chunk_for_1pct": 99 * c * rate1, **fit}
+    if args.json:
+        print(json.dumps(figures, indent=2))
+    return 0
+
+
+def measure_overhead(client, candidates: float):
+    samples = max(2, round(candidates ** (1 / 3)))
+    problem, task = gi.scenarios.peg_in_hole("a", samples=samples)
+    n = problem.count
+    ks = [1, 4, 16, 64, 256]
+    ts = []
+    for k in ks:
+        _, t = timed(lambda: plan_distributed(problem, task, client, chunk=math.ceil(n / k)))
+        ts.append(t)
+    slope, intercept = np.polyfit(np.array(ks, float), np.array(ts), 1)
+    # An empty-ish task: pass 1 of a one-candidate range, 200 of them, one at a time.
+    native, options = problem._native(), problem._options()
+    lat = []
+    for i in range(200):
+        t0 = time.perf_counter()
+        client.submit(_bounds_chunk, native, options, i, i + 1, 1, pure=False).result()
+        lat.append(time.perf_counter() - t0)
+    return (max(float(slope), 0.0), float(intercept), float(np.median(lat)),
+            {"candidates": n, "chunks": ks, "seconds": ts})
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,476 @@
+"""Planning beyond one machine: the chunked search and batches of problems on Dask.
+
+``plan_distributed(problem, task, client)`` (what ``gi.plan(..., client=client)`` calls)
+cuts the flat candidate range ``0..count`` into chunks and runs the core's two passes on
+the cluster as Dask tasks:
+
+1. pass 1, one task per chunk: :func:`graspidx._core.bounds_range` gives the chunk's raw-index
+   bounds and excluded count; the client reduces them (elementwise min of the minima, max of
+   the maxima: exact in any order);
+2. pass 2, one task per chunk: :func:`graspidx._core.top_range` gives the chunk's top ``k``
+   under the global bounds;
+3. :func:`graspidx._core.assemble` merges the lists (score, then lowest index) and builds the
+   plan. However the range is cut, the answer is bit-identical to the local :func:`plan`.
+
+Every chunk is a pure function of (problem, task, range) with a result of a few hundred
+bytes. A chunk whose worker dies is rescheduled by Dask (and retried ``retries`` times on
+other failures); none is ever dropped: the chunks' scored and excluded counts must add up to
+the candidate count, or :class:`~graspidx.exceptions.DistributedError` is raised.
+
+``plan_many(problems, tasks, client=None)`` plans a batch of independent problems, on local
+threads or on Dask, and returns one :class:`BatchItem` per problem, in input order; a
+problem that fails is reported in its item (``.error``, with ``.index``) and the others
+complete.
+
+Dask is an optional dependency: ``pip install graspidx[distributed]``.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from . import _core
+from .exceptions import (
+    DistributedError,
+    GraspError,
+    InvalidArgumentError,
+    InvalidProblemError,
+    InvalidTaskError,
+    MissingDependencyError,
+)
+from .problem import Problem
+from .progress import ProgressBar
+from .results import Grasp, Result
+from .tasks import Task
+
+__all__ = [
+    "BatchItem",
+    "CHUNKS_PER_THREAD",
+    "MIN_CHUNK",
+    "chunk_size",
+    "plan_distributed",
+    "plan_many",
+]
+
+#: Default chunking: about this many chunks per worker thread of the cluster (load balance,
+#: progress granularity, little work lost with a worker) ...
+CHUNKS_PER_THREAD = 8
+#: ... but never fewer candidates per chunk than this: the overhead of a chunk's two Dask
+#: tasks, measured at about 8 ms on a LocalCluster (``benches/bench_distributed.py``), is
+#: then about 2% of the ~0.36 s a single thread spends on 1e6 candidates (under 5% from
+#: about 4e5 candidates per chunk).
+MIN_CHUNK = 1_000_000
+#: Refuse to submit more tasks per pass than this (a chunk size far too small).
+MAX_CHUNKS = 1_000_000
+
+INSTALL_HINT = 'pip install graspidx[distributed]  (or: pip install "dask[distributed]")'
+
+ProgressCallback = Callable[[int, int], object]
+
+
+def _require_dask() -> Any:
+    """``dask.distributed``, or a :class:`MissingDependencyError` saying what to install."""
+    try:
+        import dask.distributed as dd
+    except ImportError as exc:
+        raise MissingDependencyError(
+            f"planning on a Dask cluster needs dask.distributed, which is not installed: "
+            f"{INSTALL_HINT}"
+        ) from exc
+    return dd
+
+
+def _check_client(client: object) -> Any:
+    dd = _require_dask()
+    if not isinstance(client, dd.Client):
+        raise InvalidArgumentError(
+            f"client must be a dask.distributed.Client, got {type(client).__name__}"
+        )
+    return dd
+
+
+def _cluster_threads(client: Any) -> int:
+    try:
+        return max(1, sum(int(n) for n in client.nthreads().values()))
+    except Exception:  # noqa: BLE001 - a scheduler that cannot say: assume one thread
+        return 1
+
+
+def chunk_size(count: int, threads: int) -> int:
+    """The default chunk for ``count`` candidates on a cluster of ``threads`` worker
+    threads: ``ceil(count / (CHUNKS_PER_THREAD * threads))``, at least :data:`MIN_CHUNK`
+    (or the whole range when it is smaller)."""
+    per = math.ceil(count / (CHUNKS_PER_THREAD * max(1, threads)))
+    return max(1, min(count, max(per, MIN_CHUNK)))
+
+
+def _ranges(count: int, chunk: int) -> list[tuple[int, int]]:
+    return [(s, min(s + chunk, count)) for s in range(0, count, chunk)]
+
+
+# --- the Dask tasks: module-level pure functions (pickled by reference) --------------------
+
+
+def _bounds_chunk(
+    native: tuple, options: dict, start: int, end: int, threads: int | None
+) -> dict:
+    """Pass 1 of ``start..end`` on a worker (``native``, ``options``: the problem's
+    ``_native()`` and ``_options()``). A graspidx error is returned, not raised (it is
+    deterministic: retrying it would only repeat it)."""
+    dim, regions, samples, uncertainty = native
+    try:
+        out = _core.bounds_range(
+            dim, regions, samples, start, end, uncertainty=uncertainty, threads=threads,
+            **options,
+        )
+    except GraspError as exc:
+        return {"start": start, "end": end, "error": exc}
+    return {
+        "start": start,
+        "end": end,
+        "bounds": np.asarray(out["bounds"], dtype=float),
+        "excluded": int(out["excluded"]),
+    }
+
+
+def _top_chunk(
+    native: tuple,
+    options: dict,
+    weights: list[float],
+    bounds: np.ndarray,
+    start: int,
+    end: int,
+    top: int,
+    threads: int | None,
+) -> dict:
+    """Pass 2 of ``start..end`` under the global ``bounds`` on a worker."""
+    dim, regions, samples, uncertainty = native
+    try:
+        out = _core.top_range(
+            dim, regions, samples, weights, bounds, start, end, top,
+            uncertainty=uncertainty, threads=threads, **options,
+        )
+    except GraspError as exc:
+        return {"start": start, "end": end, "error": exc}
+    return {
+        "start": start,
+        "end": end,
+        "scores": np.asarray(out["scores"], dtype=float),
+        "indices": np.asarray(out["indices"], dtype=np.uint64),
+        "scored": int(out["scored"]),
+    }
+
+
+def _run_pass(
+    client: Any,
+    dd: Any,
+    func: Callable[..., dict],
+    args: list[tuple],
+    retries: int,
+    on_chunk: Callable[[dict], None],
+    expected: list[tuple[int, int]],
+    what: str,
+) -> list[dict]:
+    """Submits one task per chunk, hands each result to ``on_chunk`` as it arrives, and
+    checks that every chunk came back exactly once."""
+    futures = [client.submit(func, *a, pure=True, retries=retries) for a in args]
+    results: dict[tuple[int, int], dict] = {}
+    try:
+        for _, res in dd.as_completed(futures, with_results=True):
+            if "error" in res:
+                raise res["error"]
+            rng = (int(res["start"]), int(res["end"]))
+            if rng in results:
+                raise DistributedError(f"{what}: chunk {rng[0]}..{rng[1]} came back twice")
+            results[rng] = res
+            on_chunk(res)
+    except BaseException:
+        client.cancel(futures)
+        raise
+    missing = [r for r in expected if r not in results]
+    if missing:
+        raise DistributedError(
+            f"{what}: {len(missing)} of {len(expected)} chunks are missing "
+            f"(first: {missing[0][0]}..{missing[0][1]})"
+        )
+    if len(results) != len(expected):
+        raise DistributedError(f"{what}: got {len(results)} chunks, expected {len(expected)}")
+    return [results[r] for r in expected]
+
+
+def plan_distributed(
+    problem: Problem,
+    task: Task | None,
+    client: Any,
+    top: int = 10,
+    chunk: int | None = None,
+    progress: ProgressCallback | bool | None = None,
+    *,
+    retries: int = 3,
+    threads_per_task: int | None = 1,
+) -> Result:
+    """Plans ``problem`` under ``task`` on the Dask cluster behind ``client`` (a
+    ``dask.distributed.Client``), with the same answer, bit for bit, as :func:`graspidx.plan`
+    with ``keep="best"``.
+
+    ``chunk`` is the number of candidates per Dask task (default :func:`chunk_size`: about
+    :data:`CHUNKS_PER_THREAD` chunks per worker thread of the cluster, but at least
+    :data:`MIN_CHUNK` candidates, so that the per-task overhead stays negligible).
+    ``progress(done, total)`` is called on this thread as chunks finish (``total`` counts
+    both passes: twice the candidates), or ``True`` for a text bar on stderr.
+
+    ``retries`` is how often Dask retries a chunk that failed for other reasons than bad
+    input (a chunk whose worker was lost is rescheduled by Dask anyway).
+    ``threads_per_task`` is the core threads each task uses (default 1: the workers' Dask
+    threads are the parallelism, so start workers with one thread per core; ``None`` uses
+    every core of the worker's machine, for workers started with ``--nthreads 1``).
+
+    The result's ``scored`` (``count - excluded``) is checked against the chunks' scored
+    counts: a chunk lost or counted twice raises :class:`DistributedError`.
+    """
+    from . import _check_int  # the package's validation helper
+
+    dd = _check_client(client)
+    if not isinstance(problem, Problem):
+        raise InvalidProblemError(
+            f"problem must be a graspidx.Problem, got {type(problem).__name__}"
+        )
+    if task is None:
+        task = Task.preset("equal")
+    if not isinstance(task, Task):
+        raise InvalidTaskError(f"task must be a graspidx.Task, got {type(task).__name__}")
+    top = _check_int("top", top, 1)
+    retries = _check_int("retries", retries, 0)
+    if threads_per_task is not None:
+        threads_per_task = _check_int("threads_per_task", threads_per_task, 1)
+    if progress is True:
+        progress = ProgressBar()
+    elif progress is False:
+        progress = None
+    if progress is not None and not callable(progress):
+        raise InvalidArgumentError("progress must be a callable progress(done, total) or a bool")
+
+    count = problem.count
+    if chunk is None:
+        chunk = chunk_size(count, _cluster_threads(client))
+    else:
+        chunk = _check_int("chunk", chunk, 1)
+    n_chunks = math.ceil(count / chunk)
+    if n_chunks > MAX_CHUNKS:
+        raise InvalidArgumentError(
+            f"chunk={chunk} cuts {count} candidates into {n_chunks} chunks (at most "
+            f"{MAX_CHUNKS}); use a larger chunk"
+        )
+    native = problem._native()
+    options = problem._options()
+    dim, regions, samples, uncertainty = native
+    weights = list(task.weights)
+    ranges = _ranges(count, chunk)
+    total = 2 * count
+    done = 0
+    t0 = time.perf_counter()
+
+    def tick(res: dict) -> None:
+        nonlocal done
+        done += int(res["end"]) - int(res["start"])
+        if progress is not None:
+            progress(done, total)
+
+    # Pass 1: bounds and excluded counts of every chunk, reduced exactly.
+    pass1 = _run_pass(
+        client, dd, _bounds_chunk,
+        [(native, options, s, e, threads_per_task) for s, e in ranges],
+        retries, tick, ranges, "pass 1 (bounds)",
+    )
+    lo = np.minimum.reduce([r["bounds"][0] for r in pass1])
+    hi = np.maximum.reduce([r["bounds"][1] for r in pass1])
+    bounds = np.ascontiguousarray(np.stack([lo, hi]))
+    excluded = sum(r["excluded"] for r in pass1)
+    if excluded >= count:
+        raise InvalidProblemError(
+            f"every one of the {count} candidates has coinciding contacts; no grasp to score"
+        )
+
+    # Pass 2: the top `top` of every chunk under the global bounds.
+    pass2 = _run_pass(
+        client, dd, _top_chunk,
+        [(native, options, weights, bounds, s, e, top, threads_per_task) for s, e in ranges],
+        retries, tick, ranges, "pass 2 (scores)",
+    )
+    scored = sum(r["scored"] for r in pass2)
+    if scored + excluded != count:
+        raise DistributedError(
+            f"the chunks scored {scored} and excluded {excluded} candidates, which is not "
+            f"the {count} candidates of the problem: a chunk was lost or counted twice"
+        )
+    scores = np.concatenate([r["scores"] for r in pass2])
+    indices = np.concatenate([r["indices"] for r in pass2])
+    out = _core.assemble(
+        dim, regions, samples, weights, bounds, excluded,
+        scores.tolist(), [int(i) for i in indices], top, uncertainty=uncertainty, **options,
+    )
+    elapsed = time.perf_counter() - t0
+    if int(out["count"]) != count or int(out["excluded"]) != excluded:
+        raise DistributedError("the assembled plan disagrees with the chunks' counts")
+    res_bounds = np.array(out["bounds"])
+    # An index with no finite value over the set (stability of two fingers) has no bounds.
+    res_bounds[:, res_bounds[0] > res_bounds[1]] = np.nan
+    result = Result(
+        problem=problem,
+        task=task,
+        count=count,
+        excluded=excluded,
+        bounds=res_bounds,
+        elapsed=elapsed,
+        keep="best",
+        _top=[Grasp._from_native(d) for d in out["top"]],
+    )
+    if result.scored != scored:  # count - excluded, as the chunks reported it
+        raise DistributedError(f"result.scored {result.scored} != chunks' scored {scored}")
+    return result
+
+
+# --- batches ---------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class BatchItem:
+    """One problem of a :func:`plan_many` batch: its ``index`` in the input, and either its
+    ``result`` (a :class:`~graspidx.results.Result`) or the ``error`` it raised."""
+
+    index: int
+    result: Result | None = None
+    error: BaseException | None = None
+
+    @property
+    def ok(self) -> bool:
+        """True when the problem was planned."""
+        return self.error is None
+
+    def unwrap(self) -> Result:
+        """The result, or the problem's error raised."""
+        if self.error is not None:
+            raise self.error
+        assert self.result is not None
+        return self.result
+
+    def __repr__(self) -> str:
+        if self.error is not None:
+            return f"BatchItem(index={self.index}, error={type(self.error).__name__}: {self.error})"
+        assert self.result is not None
+        best = self.result.best
+        return (f"BatchItem(index={self.index}, best={best.index}, "
+                f"composite={best.composite:.6f})")
+
+
+def _plan_one(problem: Problem, task: Task, top: int, threads: int | None) -> tuple:
+    """One problem of a batch, local or on a worker: ``("ok", result)`` or ``("error", exc)``
+    (errors come back as values: a deterministic error is not worth a Dask retry)."""
+    from . import plan
+
+    try:
+        return ("ok", plan(problem, task, top=top, threads=threads))
+    except Exception as exc:  # noqa: BLE001 - reported per problem, not fatal to the batch
+        return ("error", exc)
+
+
+def _item(index: int, out: tuple) -> BatchItem:
+    kind, value = out
+    if kind == "ok":
+        return BatchItem(index=index, result=value)
+    return BatchItem(index=index, error=value)
+
+
+def plan_many(
+    problems: Sequence[Problem],
+    tasks: Task | Sequence[Task] | None = None,
+    client: Any = None,
+    top: int = 10,
+    threads: int | None = None,
+    *,
+    progress: ProgressCallback | None = None,
+    retries: int = 3,
+) -> list[BatchItem]:
+    """Plans a batch of independent problems (``keep="best"``) and returns one
+    :class:`BatchItem` per problem, in input order. ``tasks`` is one :class:`Task` for all,
+    one per problem, or None (equal weights).
+
+    Without ``client`` the problems run on a local thread pool of ``threads`` threads
+    (default: one per core), each plan sharing the core's thread pool (the core releases
+    the GIL). With a ``dask.distributed.Client`` each problem is one Dask task and
+    ``threads`` is the core threads each task uses (default 1).
+
+    A problem that raises (bad input, a task that scores nothing, every candidate excluded)
+    is reported in its item's ``error`` with its ``index``; the other problems complete.
+    ``progress(done, total)`` counts finished problems.
+    """
+    from . import _check_int
+
+    problems = list(problems)
+    n = len(problems)
+    if tasks is None or isinstance(tasks, Task):
+        task_list: list[Any] = [tasks] * n
+    else:
+        task_list = list(tasks)
+        if len(task_list) != n:
+            raise InvalidArgumentError(
+                f"tasks must be one Task or one per problem: {n} problems, "
+                f"{len(task_list)} tasks"
+            )
+    top = _check_int("top", top, 1)
+    if threads is not None:
+        threads = _check_int("threads", threads, 1)
+    if progress is not None and not callable(progress):
+        raise InvalidArgumentError("progress must be a callable progress(done, total)")
+    if n == 0:
+        return []
+
+    if client is None:
+        workers = threads if threads is not None else (os.cpu_count() or 1)
+        items: list[BatchItem | None] = [None] * n
+        with ThreadPoolExecutor(max_workers=min(workers, n)) as pool:
+            futures = {
+                pool.submit(_plan_one, p, t, top, None): i
+                for i, (p, t) in enumerate(zip(problems, task_list))
+            }
+            from concurrent.futures import as_completed
+
+            for done, fut in enumerate(as_completed(futures), start=1):
+                i = futures[fut]
+                items[i] = _item(i, fut.result())
+                if progress is not None:
+                    progress(done, n)
+        return [it for it in items if it is not None]
+
+    dd = _check_client(client)
+    retries = _check_int("retries", retries, 0)
+    per_task = 1 if threads is None else threads
+    futs = client.map(
+        _plan_one, problems, task_list, top=top, threads=per_task, pure=False, retries=retries
+    )
+    index_of = {f.key: i for i, f in enumerate(futs)}
+    items = [None] * n
+    try:
+        for done, fut in enumerate(dd.as_completed(futs), start=1):
+            i = index_of[fut.key]
+            if fut.status == "finished":
+                items[i] = _item(i, fut.result())
+            else:  # a task Dask itself gave up on (e.g. its workers kept dying)
+                items[i] = BatchItem(index=i, error=fut.exception())
+            if progress is not None:
+                progress(done, n)
+    except BaseException:
+        client.cancel(futs)
+        raise
+    missing = [i for i, it in enumerate(items) if it is None]
+    if missing:
+        raise DistributedError(f"plan_many: no result for problems {missing}")
+    return [it for it in items if it is not None]
