@@ -344,3 +344,23 @@ def test_plot_report_with_fewer_than_five_kept(peg, tmp_path):
     assert [Path(p).name for p in written] == ["grasp.png", "radar.png"]
     for p in written:
         assert_png(p)
+
+
+def test_object_outline_in_the_plane_and_in_space():
+    import graspidx as gi
+    from graspidx import plotting
+    from graspidx.exceptions import InvalidArgumentError
+
+    problem, task = gi.scenarios.box_grasp(4, samples=2)
+    best = gi.plan(problem, task).best
+    fig = plotting.plot_grasp(problem, best, box=gi.scenarios.BOX_HALF)
+    edges = [ln for ln in fig.axes[0].get_lines() if ln.get_gid() == "object"]
+    assert len(edges) == 12  # a box has 12 edges
+    problem, task = gi.scenarios.four_finger_hybrid(3)
+    fig = plotting.plot_grasp(problem, gi.plan(problem, task).best, box=(0.04, 0.03))
+    edges = [ln for ln in fig.axes[0].get_lines() if ln.get_gid() == "object"]
+    assert len(edges) == 4
+    xs = sorted({x for ln in edges for x in ln.get_xdata()})
+    assert xs == [-0.04, 0.04]
+    with pytest.raises(InvalidArgumentError):
+        plotting.plot_grasp(problem, gi.plan(problem, task).best, box=(0.04, -0.03))

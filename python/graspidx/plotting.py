@@ -19,6 +19,7 @@ Coordinates are in metres, measured from the object frame ``O_o``.
 
 from __future__ import annotations
 
+import itertools
 import os
 from collections.abc import Sequence
 from pathlib import Path
@@ -65,6 +66,7 @@ GID_SAMPLES = "samples"
 GID_CONTACT = "contact-{}"
 GID_POLYGON = "grasp-polygon"
 GID_ORIGIN = "origin"
+GID_OBJECT = "object"
 GID_COMPOSITE = "composite"
 GID_OPTIMUM = "optimum"
 GID_RADAR = "radar-{}"
@@ -166,6 +168,7 @@ def plot_grasp(
     path: PathLike | None = None,
     title: str | None = None,
     show_samples: bool = True,
+    box: Any = None,
 ) -> Figure:
     """Draw a grasp on its problem: the seed's Fig. 8.
 
@@ -184,6 +187,9 @@ def plot_grasp(
         path: file to save the figure to, format from the suffix.
         title: the axes title; by default the grasp's flat index and composite index.
         show_samples: draw the sample points of every region.
+        box: half-sizes ``(hx, hy[, hz])`` of a box-shaped object centred on ``O_o`` to
+            outline (a rectangle in the plane, a wire-frame box in space), e.g.
+            ``graspidx.scenarios.BOX_HALF`` for :func:`graspidx.scenarios.box_grasp`.
 
     Returns:
         The figure drawn on.
@@ -217,6 +223,17 @@ def plot_grasp(
         if (dim == 3) != _is_3d(ax):
             want = "a 3-D axes (projection='3d')" if dim == 3 else "a 2-D axes"
             raise InvalidArgumentError(f"a problem with dim={dim} needs {want}, got {ax.name!r}")
+
+    # The object's outline, if given.
+    if box is not None:
+        half = np.asarray(box, float)
+        if half.shape != (dim,) or not np.all(half > 0):
+            raise InvalidArgumentError(f"box must be {dim} positive half-sizes, got {box!r}")
+        corners = np.array(list(itertools.product(*[(-h, h) for h in half])))
+        for a, b in itertools.combinations(range(len(corners)), 2):
+            if np.count_nonzero(corners[a] != corners[b]) == 1:  # an edge of the box
+                _plot_pts(ax, corners[[a, b]], "-", lw=1.0, color="0.55", gid=GID_OBJECT,
+                          label="_object", zorder=0)
 
     # Feasible grasp regions, one colour per finger.
     for i, region in enumerate(regions):
