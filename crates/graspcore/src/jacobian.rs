@@ -166,13 +166,22 @@ pub fn grasp_matrix_model(
     if model == ContactModel::PointFriction {
         return grasp_matrix(positions, dim);
     }
-    let t = twist_dim(dim);
-    let rows: Vec<[f64; 6]> = positions
+    let rows = all_contact_rows(positions, normals, dim, model);
+    DMatrix::from_fn(rows.len(), twist_dim(dim), |r, c| rows[r][c])
+}
+
+/// Every contact's [`contact_rows`], stacked in finger order.
+fn all_contact_rows(
+    positions: &[Point],
+    normals: Option<&[Point]>,
+    dim: Dim,
+    model: ContactModel,
+) -> Vec<[f64; 6]> {
+    positions
         .iter()
         .enumerate()
         .flat_map(|(i, p)| contact_rows(p, normals.map(|n| &n[i]), dim, model))
-        .collect();
-    DMatrix::from_fn(rows.len(), t, |r, c| rows[r][c])
+        .collect()
 }
 
 /// The stiffness mapping under a contact model: one column per stiffness channel (a row
@@ -195,11 +204,7 @@ pub fn stiffness_matrix_model(
         ContactModel::SoftFinger => spatial_stiffness_pairs(),
         _ => (0..t).flat_map(|r| (r..t).map(move |c| (r, c))).collect(),
     };
-    let channels: Vec<[f64; 6]> = positions
-        .iter()
-        .enumerate()
-        .flat_map(|(i, p)| contact_rows(p, normals.map(|n| &n[i]), dim, model))
-        .collect();
+    let channels = all_contact_rows(positions, normals, dim, model);
     DMatrix::from_fn(pairs.len(), channels.len(), |row, col| {
         let (r, c) = pairs[row];
         channels[col][r] * channels[col][c]

@@ -13,7 +13,8 @@ use crate::composite::{Bounds, Scorer};
 use crate::error::{GraspError, Result};
 use crate::problem::{Problem, Task};
 use crate::search::{
-    candidate_of, range_bounds, range_top, with_kernel, with_threads, Observer, Plan, Progress,
+    candidate_of, merge_top, range_bounds, range_top, with_kernel, with_threads, Observer, Plan,
+    Progress,
 };
 
 /// Pass 1 of a range: the bounds of its scored candidates and how many it excluded.
@@ -121,15 +122,13 @@ pub fn assemble(
     }
     let sampled = Sampled::new(problem)?;
     let scorer = Scorer::new(bounds, task, problem.fingers())?;
-    let mut all: Vec<(f64, u64)> = tops.into_iter().flatten().collect();
+    let all: Vec<(f64, u64)> = tops.into_iter().flatten().collect();
     if let Some(&(_, bad)) = all.iter().find(|it| it.1 >= count) {
         return Err(GraspError::InvalidArgument(format!(
             "candidate index {bad} is outside 0..{count}"
         )));
     }
-    all.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
-    all.dedup_by_key(|it| it.1);
-    all.truncate(k);
+    let all = merge_top(all, k);
     let top = with_kernel!(&sampled, |kern| all
         .iter()
         .map(|&(_, i)| candidate_of(&kern, &scorer, i))

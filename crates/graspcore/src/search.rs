@@ -227,11 +227,18 @@ impl TopK {
     }
 
     fn merge(lists: Vec<TopK>, k: usize) -> Vec<(f64, u64)> {
-        let mut all: Vec<(f64, u64)> = lists.into_iter().flat_map(|t| t.items).collect();
-        all.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
-        all.truncate(k);
-        all
+        merge_top(lists.into_iter().flat_map(|t| t.items).collect(), k)
     }
+}
+
+/// The best `k` of `(score, index)` pairs, best first, ties to the lowest index; a
+/// candidate listed twice counts once. Exact, so any partition of the candidates merges to
+/// the same list.
+pub(crate) fn merge_top(mut all: Vec<(f64, u64)>, k: usize) -> Vec<(f64, u64)> {
+    all.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+    all.dedup_by_key(|it| it.1);
+    all.truncate(k);
+    all
 }
 
 fn available_memory() -> Option<u64> {
