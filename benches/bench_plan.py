@@ -93,7 +93,8 @@ def worker(spec: dict) -> dict:
                       progress=spec.get("progress"))
         times.append(time.perf_counter() - t0)
     return dict(seconds=min(times), timed=res.count, best=res.best.index,
-                composite=res.best.composite, peak=maxrss_bytes() - base)
+                composite=res.best.composite, peak=maxrss_bytes() - base,
+                peak_total=maxrss_bytes())
 
 
 def run(spec: dict, timeout: float = 170, show_stderr: bool = False) -> dict:
@@ -147,7 +148,8 @@ def main() -> None:
                      progress=True), timeout=3600, show_stderr=True)
         print(f"1001^3 = {r['timed']} candidates in {r['seconds']:.1f} s: "
               f"{r['timed'] / r['seconds']:.3g} candidates/s, best {r['best']} "
-              f"(I_G {r['composite']:.6f}), peak memory increase {r['peak'] / 2**20:.1f} MiB")
+              f"(I_G {r['composite']:.6f}), peak memory increase {r['peak'] / 2**20:.1f} MiB "
+              f"(whole process {r['peak_total'] / 2**20:.1f} MiB)")
         return
 
     if args.quick:
