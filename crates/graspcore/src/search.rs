@@ -43,13 +43,6 @@ macro_rules! with_kernel {
 }
 pub(crate) use with_kernel;
 
-/// [`Keep::Best`] keeps pass 1's raw indices for pass 2 while they fit this many bytes
-/// (256 MiB, about 6.7 million candidates); larger searches recompute them in pass 2, with
-/// pruning, in memory that does not grow with the candidate count.
-pub const RAW_CACHE_BYTES: u64 = 256 << 20;
-
-const RAW_ROW_BYTES: u64 = (N_INDICES * 8) as u64;
-
 /// What a search keeps.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Keep {
@@ -67,7 +60,6 @@ pub struct SearchOptions {
     top: usize,
     threads: Option<usize>,
     max_all_bytes: Option<u64>,
-    raw_cache_bytes: u64,
 }
 
 impl Default for SearchOptions {
@@ -77,7 +69,6 @@ impl Default for SearchOptions {
             top: 10,
             threads: None,
             max_all_bytes: None,
-            raw_cache_bytes: RAW_CACHE_BYTES,
         }
     }
 }
@@ -102,14 +93,6 @@ impl SearchOptions {
     #[must_use]
     pub fn threads(mut self, threads: Option<usize>) -> Self {
         self.threads = threads;
-        self
-    }
-
-    /// Largest table of raw indices [`Keep::Best`] keeps between its passes (default
-    /// [`RAW_CACHE_BYTES`]); 0 always recomputes them in pass 2. Results do not depend on it.
-    #[must_use]
-    pub fn raw_cache_bytes(mut self, bytes: u64) -> Self {
-        self.raw_cache_bytes = bytes;
         self
     }
 
@@ -433,11 +416,8 @@ pub fn plan(
     with_kernel!(&sampled, |kern| with_threads(
         options.threads,
         || match options.keep {
-            Keep::Best if count.saturating_mul(RAW_ROW_BYTES) <= options.raw_cache_bytes => {
-                plan_cached(&kern, task, count, k, observer, false)
-            }
             Keep::Best => plan_best(&kern, task, count, k, observer),
-            Keep::All => plan_cached(&kern, task, count, k, observer, true),
+            Keep::All => plan_all(&kern, task, count, k, observer),
         }
     )?)
 }
@@ -614,96 +594,59 @@ fn raw_table<K: Kernel>(
     Ok((raw, bounds, excluded))
 }
 
-/// The two passes with pass 1's raw indices kept in memory, so pass 2 only normalizes.
-/// `materialize` also returns every candidate's normalized and composite values
-/// ([`Keep::All`]); without it this is the fast path of [`Keep::Best`] for problems whose
-/// table fits [`RAW_CACHE_BYTES`].
-fn plan_cached<K: Kernel>(
+/// [`Keep::All`]: pass 1 keeps every candidate's raw indices, pass 2 normalizes and scores
+/// each of them into the returned arrays.
+fn plan_all<K: Kernel>(
     kern: &K,
     task: &Task,
     count: u64,
     k: usize,
     obs: &dyn Observer,
-    materialize: bool,
 ) -> Result<Plan> {
     let s = kern.sampled();
     let progress = Progress::new(obs, 2 * count);
     let (raw, bounds, excluded) = raw_table(kern, count, &progress)?;
     let scorer = finish_plan(s, task, count, bounds, excluded)?;
     let step = CHUNK as usize;
-    let rows = |c: usize| {
-        raw[c * step * N_INDICES..]
-            .chunks_exact(N_INDICES)
-            .take(step)
-    };
-    let (lists, all): (Vec<TopK>, Option<AllValues>) = if materialize {
-        let len = count as usize;
-        let mut normalized = alloc(len * N_INDICES)?;
-        let mut composite = alloc(len)?;
-        let lists = normalized
-            .par_chunks_mut(step * N_INDICES)
-            .zip(composite.par_chunks_mut(step))
-            .enumerate()
-            .map(|(c, (nrm, comp))| {
-                let (a, _) = chunk_range(c, count);
-                let mut top = TopK::new(k);
-                if progress.stopped() {
-                    return top;
+    let len = count as usize;
+    let mut normalized = alloc(len * N_INDICES)?;
+    let mut composite = alloc(len)?;
+    let lists: Vec<TopK> = raw
+        .par_chunks(step * N_INDICES)
+        .zip(normalized.par_chunks_mut(step * N_INDICES))
+        .zip(composite.par_chunks_mut(step))
+        .enumerate()
+        .map(|(c, ((r, nrm), comp))| {
+            let (a, _) = chunk_range(c, count);
+            let mut top = TopK::new(k);
+            if progress.stopped() {
+                return top;
+            }
+            for (j, ((rr, nn), cc)) in r
+                .chunks_exact(N_INDICES)
+                .zip(nrm.chunks_exact_mut(N_INDICES))
+                .zip(comp.iter_mut())
+                .enumerate()
+            {
+                if rr[1].is_nan() {
+                    continue; // excluded: the row stays NaN
                 }
-                for (j, ((rr, nn), cc)) in rows(c)
-                    .zip(nrm.chunks_exact_mut(N_INDICES))
-                    .zip(comp.iter_mut())
-                    .enumerate()
-                {
-                    if rr[1].is_nan() {
-                        continue; // excluded: the row stays NaN
-                    }
-                    let mut row = [0.0; N_INDICES];
-                    row.copy_from_slice(rr);
-                    let normed = scorer.normalize(&row);
-                    nn.copy_from_slice(&normed);
-                    *cc = scorer.composite(&normed);
-                    top.push(*cc, a + j as u64);
-                }
-                progress.finish(comp.len() as u64);
-                top
-            })
-            .collect();
-        (
-            lists,
-            Some(AllValues {
-                raw,
-                normalized,
-                composite,
-            }),
-        )
-    } else {
-        let lists = (0..chunks(count))
-            .into_par_iter()
-            .map(|c| {
-                let (a, b) = chunk_range(c, count);
-                let mut top = TopK::new(k);
-                if progress.stopped() {
-                    return top;
-                }
-                let mut threshold = top.threshold();
-                for (j, rr) in rows(c).enumerate() {
-                    if rr[1].is_nan() {
-                        continue;
-                    }
-                    let mut row = [0.0; N_INDICES];
-                    row.copy_from_slice(rr);
-                    if let Some(score) = scorer.score_above(&row, threshold) {
-                        top.push(score, a + j as u64);
-                        threshold = top.threshold();
-                    }
-                }
-                progress.finish(b - a);
-                top
-            })
-            .collect();
-        (lists, None)
-    };
+                let mut row = [0.0; N_INDICES];
+                row.copy_from_slice(rr);
+                let normed = scorer.normalize(&row);
+                nn.copy_from_slice(&normed);
+                *cc = scorer.composite(&normed);
+                top.push(*cc, a + j as u64);
+            }
+            progress.finish(comp.len() as u64);
+            top
+        })
+        .collect();
+    let all = Some(AllValues {
+        raw,
+        normalized,
+        composite,
+    });
     if progress.stopped() {
         return Err(GraspError::Interrupted);
     }

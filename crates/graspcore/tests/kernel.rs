@@ -75,12 +75,11 @@ fn results_do_not_depend_on_thread_count() {
     let best = plan(&problem, &task, &SearchOptions::default().top(25), &Silent).unwrap();
     assert_eq!(best.top, one.top);
     assert_eq!(best.bounds, one.bounds);
-    // The streaming path (no raw table between the passes, pruned pass 2) agrees exactly.
+    // Keep::Best streams (pass 1 prunes the exact solves that cannot move the bounds, pass 2
+    // prunes what cannot enter the top-k); Keep::All keeps and scores every candidate: the
+    // two agree exactly, for any thread count.
     for threads in [1, 2] {
-        let opts = SearchOptions::default()
-            .top(25)
-            .raw_cache_bytes(0)
-            .threads(Some(threads));
+        let opts = SearchOptions::default().top(25).threads(Some(threads));
         let streamed = plan(&problem, &task, &opts, &Silent).unwrap();
         assert_eq!(streamed.top, one.top);
         assert_eq!(streamed.bounds, one.bounds);
