@@ -44,31 +44,28 @@ pub fn grasp_indices(x: &[f64], y: &[f64]) -> (f64, f64) {
 #[inline]
 fn triangle_pairs(a: f64, b: f64, d: f64, c: (f64, f64)) -> [(f64, f64); 2] {
     let tr = a * a + b * b + d * d;
+    // (p - q)^2 + 4 r^2 in product form: no cancellation.
     let disc = (((a - d) * (a - d) + b * b) * ((a + d) * (a + d) + b * b)).sqrt();
     let big = 0.5 * (tr + disc);
     let small = (a * d) * (a * d) / big;
+    // S = T T^T = [[p, r], [r, q]]; an eigenvector of `big` from the row of S - big I whose
+    // entries do not cancel, and its perpendicular for `small`.
     let (p, q, r) = (a * a + b * b, d * d, b * d);
-    let (cs, sn, pp, qq) = if r == 0.0 {
-        (1.0, 0.0, p, q)
+    let v = if p >= q {
+        (0.5 * ((p - q) + disc), r)
     } else {
-        let tau = (q - p) / (2.0 * r);
-        // sqrt(1 + tau^2) without overflow: tau is huge only when r is tiny.
-        let root = if tau.abs() < 1e150 {
-            (1.0 + tau * tau).sqrt()
-        } else {
-            tau.abs()
-        };
-        let t = 1.0_f64.copysign(tau) / (tau.abs() + root);
-        let cs = 1.0 / (1.0 + t * t).sqrt();
-        (cs, t * cs, p - t * r, q + t * r)
+        (r, 0.5 * ((q - p) + disc))
     };
-    let w1 = (cs * c.0 - sn * c.1).powi(2);
-    let w2 = (sn * c.0 + cs * c.1).powi(2);
-    if pp >= qq {
-        [(big, w1), (small, w2)]
+    // S = p I (p = q, r = 0): every vector is an eigenvector.
+    let v = if v.0 == 0.0 && v.1 == 0.0 {
+        (1.0, 0.0)
     } else {
-        [(small, w1), (big, w2)]
-    }
+        v
+    };
+    let inv = 1.0 / (v.0 * v.0 + v.1 * v.1);
+    let along = v.0 * c.0 + v.1 * c.1;
+    let across = v.0 * c.1 - v.1 * c.0;
+    [(big, along * along * inv), (small, across * across * inv)]
 }
 
 /// Root of an increasing function on `[lo, hi]` by Newton's method, bisecting whenever a step
