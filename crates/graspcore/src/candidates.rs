@@ -254,6 +254,58 @@ pub fn planar_stability(x: &[f64], y: &[f64]) -> f64 {
     sum / max
 }
 
+/// `atan2(y, x)` for `y >= 0`, in `[0, pi]`, by an odd minimax polynomial of `atan` on
+/// `[0, 1]` after octant reduction: within [`APPROX_ATAN2_ERROR`] of the exact value, at a
+/// fraction of its cost. Only ever used to bracket a value, never as the value.
+#[inline]
+fn approx_atan2(y: f64, x: f64) -> f64 {
+    let ax = x.abs();
+    let (num, den, swap) = if y <= ax {
+        (y, ax, false)
+    } else {
+        (ax, y, true)
+    };
+    let a = num / den;
+    let s = a * a;
+    let mut r = a
+        * (0.999_977_26
+            + s * (-0.332_623_47
+                + s * (0.193_543_46
+                    + s * (-0.116_432_87 + s * (0.052_653_32 - s * 0.011_721_20)))));
+    if swap {
+        r = std::f64::consts::FRAC_PI_2 - r;
+    }
+    if x < 0.0 {
+        r = std::f64::consts::PI - r;
+    }
+    r
+}
+
+/// A bound (radians) on `|approx_atan2 - atan2|`; the tests check it on a dense grid.
+pub const APPROX_ATAN2_ERROR: f64 = 5e-6;
+
+/// The stability index of a planar triangle within `+- err`, cheaply.
+#[inline]
+fn approx_triangle_stability(x: &[f64], y: &[f64]) -> (f64, f64) {
+    let angle = |i: usize| {
+        let (j, k) = ((i + 2) % 3, (i + 1) % 3);
+        let (ax, ay) = (x[j] - x[i], y[j] - y[i]);
+        let (bx, by) = (x[k] - x[i], y[k] - y[i]);
+        approx_atan2((ax * by - ay * bx).abs(), ax * bx + ay * by).to_degrees()
+    };
+    let (a, b) = (angle(0), angle(1));
+    let c = 180.0 - a - b;
+    let value = ((a - 60.0).abs() + (b - 60.0).abs() + (c - 60.0).abs()) / 240.0;
+    // Each of a and b is off by at most E degrees, c by 2 E: 4 E in the sum; plus rounding.
+    (value, 4.0 * APPROX_ATAN2_ERROR.to_degrees() / 240.0 + 1e-12)
+}
+
+/// Test access to the approximation and its exact counterpart.
+#[doc(hidden)]
+pub fn approx_atan2_for_tests(y: f64, x: f64) -> f64 {
+    approx_atan2(y, x)
+}
+
 /// Any dimension, finger count and contact model: the reference definitions.
 pub struct GenericKernel<'a> {
     s: &'a Sampled,
@@ -374,7 +426,14 @@ impl<const NF: usize> Kernel for PlanarKernel<'_, NF> {
             return false;
         };
         let (force, task) = planar::grasp_indices(&x, &y);
-        bounds.include_one(0, planar_stability(&x, &y));
+        // Stability: skip the exact angles when a cheap bracket cannot move the bounds.
+        let skip = NF == 3 && {
+            let (v, err) = approx_triangle_stability(&x, &y);
+            bounds.strictly_contains(0, v - err, v + err)
+        };
+        if !skip {
+            bounds.include_one(0, planar_stability(&x, &y));
+        }
         bounds.include_one(1, unc);
         bounds.include_one(2, force);
         bounds.include_one(3, task);

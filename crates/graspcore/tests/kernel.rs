@@ -149,3 +149,20 @@ fn secular_bounds_bracket_the_solution() {
     }
     assert!(checked > 190000);
 }
+
+#[test]
+fn approximate_atan2_stays_within_its_stated_error() {
+    use graspcore::candidates::{approx_atan2_for_tests, APPROX_ATAN2_ERROR};
+    let mut worst = 0.0f64;
+    let n = 2_000_000;
+    for i in 0..=n {
+        let phi = std::f64::consts::PI * i as f64 / n as f64;
+        for r in [1e-3, 1.0, 7.5] {
+            let (y, x) = (r * phi.sin(), r * phi.cos());
+            let e = (approx_atan2_for_tests(y.abs(), x) - y.abs().atan2(x)).abs();
+            worst = worst.max(e);
+        }
+    }
+    // The stated bound has a margin of at least 2x over the worst error on the grid.
+    assert!(worst * 2.0 <= APPROX_ATAN2_ERROR, "worst error {worst:e}");
+}
