@@ -15,7 +15,7 @@ found by evaluating every candidate, in parallel, in a Rust core.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Literal
 
 import numpy as np
@@ -36,6 +36,8 @@ from .problem import CONTACT_MODELS, Patch, Points, Polyline, Problem, Region, S
 from .progress import ProgressBar
 from .results import Grasp, Result
 from .tasks import INDEX_NAMES, PRESETS, Task
+from . import measures
+from .measures import MEASURE_NAMES, evaluate_measures
 from .distributed import BatchItem, plan_many
 from .simulate import Hand, HybridTask, Simulation, simulate
 
@@ -43,6 +45,9 @@ __version__ = _core.__version__
 
 __all__ = [
     "INDEX_NAMES",
+    "MEASURE_NAMES",
+    "measures",
+    "evaluate_measures",
     "PRESETS",
     "Problem",
     "Region",
@@ -130,6 +135,18 @@ def plan(
         progress = None
     if progress is not None and not callable(progress):
         raise InvalidArgumentError("progress must be a callable progress(done, total) or a bool")
+    if task.uses_measures:
+        # Classical measures in the composite: a materialized keep="all" search, then the
+        # measures of every candidate (graspidx.measures.plan_with_measures).
+        if client is not None:
+            raise InvalidArgumentError(
+                "a task with classical measures (or require_force_closure) cannot run on a "
+                "Dask cluster; plan it locally"
+            )
+        from .measures import plan_with_measures
+
+        return plan_with_measures(problem, task, keep=keep, top=top, threads=threads,
+                                  progress=progress, max_all_bytes=max_all_bytes)
     if client is not None:
         if keep == "all":
             raise InvalidArgumentError(
@@ -183,11 +200,21 @@ def evaluate(
     *,
     normals: np.ndarray | None = None,
     threads: int | None = None,
-) -> np.ndarray:
+    measures: "Sequence[str] | None" = None,
+    friction: float = 0.5,
+    cone_edges: int = 8,
+    torque_scale: float | None = None,
+) -> "np.ndarray | dict[str, np.ndarray]":
     """Raw indices of arbitrary contact sets: ``positions`` of shape ``(M, nf, dim)`` give an
     ``(M, 5)`` array, one grasp ``(nf, dim)`` gives ``(5,)``. The problem's regions supply the
     centres and extents the uncertainty index measures from (metres); contact models other
-    than point contact with friction need ``normals`` of the same shape (inward, unit)."""
+    than point contact with friction need ``normals`` of the same shape (inward, unit).
+
+    With ``measures=[...]`` (names from :data:`MEASURE_NAMES` and :data:`INDEX_NAMES`) the
+    answer is a dict ``name -> (M,) array`` (floats for one grasp) instead; ``friction``,
+    ``cone_edges`` and ``torque_scale`` set up the friction cones
+    (:mod:`graspidx.measures`), and the normals default to the regions' (the coinciding or
+    nearest sample's)."""
     if not isinstance(problem, Problem):
         raise InvalidProblemError(f"problem must be a graspidx.Problem, got {type(problem).__name__}")
     try:
@@ -218,6 +245,25 @@ def evaluate(
                 f"normals must have the shape of positions {arr.shape}, got {np.shape(normals)}"
             )
         nrm = np.ascontiguousarray(nrm)
+    if measures is not None:
+        wanted = [measures] if isinstance(measures, str) else list(measures)
+        for name in wanted:
+            if name not in MEASURE_NAMES and name not in INDEX_NAMES:
+                raise InvalidArgumentError(
+                    f"unknown measure {name!r}; known: {', '.join(INDEX_NAMES + MEASURE_NAMES)}"
+                )
+        classical = [n for n in wanted if n in MEASURE_NAMES]
+        got: dict = {}
+        if classical:
+            got = evaluate_measures(problem, arr, classical, friction=friction,
+                                    cone_edges=cone_edges, torque_scale=torque_scale,
+                                    normals=nrm, threads=threads)
+        seed = [n for n in wanted if n in INDEX_NAMES]
+        if seed:
+            raw = evaluate(problem, arr, normals=nrm, threads=threads)
+            for n in seed:
+                got[n] = raw[:, INDEX_NAMES.index(n)]
+        return {n: (float(got[n][0]) if single else got[n]) for n in wanted}
     raw = _core.evaluate(
         dim, regions, samples, np.ascontiguousarray(arr), uncertainty=uncertainty,
         **problem._options(), normals=nrm, threads=threads,

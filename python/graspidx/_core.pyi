@@ -50,3 +50,18 @@ def simulate(
     hand: dict[str, Any] | None = None,
 ) -> dict[str, Any]: ...
 def default_block() -> dict[str, Any]: ...
+def evaluate_measures(
+    dim: int,
+    regions: list[RegionSpec],
+    samples: list[int],
+    positions: npt.NDArray[np.float64],
+    measures: list[str],
+    *,
+    normals: npt.NDArray[np.float64] | None = None,
+    friction: float = 0.5,
+    cone_edges: int = 8,
+    torque_scale: float | None = None,
+    centre: list[float] | None = None,
+    contact: str = "point_friction",
+    threads: int | None = None,
+) -> tuple[dict[str, npt.NDArray[np.float64]], float]: ...

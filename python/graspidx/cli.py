@@ -41,6 +41,16 @@ def _print_plan(res: Result, title: str, top: int) -> None:
     out.write(f"  {'index':<20}{'raw':>14}{'normalized':>12}\n")
     for k, name in enumerate(INDEX_NAMES):
         out.write(f"  {name:<20}{_fmt(best.raw[k]):>14}{best.normalized[k]:>12.6f}\n")
+    if best.measures:
+        t = res.task
+        scale = "1/L" if t.torque_scale is None else f"{t.torque_scale:g} 1/m"
+        out.write(f"  measures (friction {t.friction:g}, {t.cone_edges} cone edges, torque scale "
+                  f"{scale}; weights {t.measure_weights}):\n")
+        norm = best.measures_normalized or {}
+        for name, v in best.measures.items():
+            out.write(f"  {name:<20}{_fmt(v):>14}{norm.get(name, float('nan')):>12.6f}\n")
+        if t.require_force_closure:
+            out.write(f"  not force closure (left out): {res.not_force_closure}\n")
     grasps = res.top(min(top, len(res.top())))
     out.write(f"\ntop {len(grasps)}:\n")
     out.write(f"  {'rank':>4} {'index':>12} {'I_G':>9}  positions (m)\n")

@@ -23,6 +23,8 @@ class Grasp:
     ``index`` is the flat candidate index (0-based, finger 1 slowest), ``samples`` the
     sample index per finger, ``positions`` the contacts ``(nf, dim)`` in metres, ``raw`` the
     five raw indices, ``normalized`` their normalized values and ``composite`` ``I_G``.
+    When the task had classical measures (:mod:`graspidx.measures`), ``measures`` holds
+    their raw values and ``measures_normalized`` their normalized ones, by name.
     """
 
     index: int
@@ -31,6 +33,8 @@ class Grasp:
     raw: np.ndarray
     normalized: np.ndarray
     composite: float
+    measures: dict[str, float] | None = None
+    measures_normalized: dict[str, float] | None = None
 
     @classmethod
     def _from_native(cls, d: dict) -> "Grasp":
@@ -50,7 +54,7 @@ class Grasp:
         def clean(v: float) -> float | None:
             return float(v) if np.isfinite(v) else None
 
-        return {
+        d = {
             "index": self.index,
             "samples": list(self.samples),
             "positions": self.positions.tolist(),
@@ -58,6 +62,11 @@ class Grasp:
             "normalized": {k: clean(v) for k, v in zip(INDEX_NAMES, self.normalized)},
             "composite": self.composite,
         }
+        if self.measures is not None:
+            d["measures"] = {k: clean(v) for k, v in self.measures.items()}
+        if self.measures_normalized is not None:
+            d["measures_normalized"] = {k: clean(v) for k, v in self.measures_normalized.items()}
+        return d
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, Grasp):
@@ -69,6 +78,7 @@ class Grasp:
             and np.array_equal(self.raw, other.raw, equal_nan=True)
             and np.array_equal(self.normalized, other.normalized, equal_nan=True)
             and self.composite == other.composite
+            and self.measures == other.measures
         )
 
 
@@ -85,6 +95,10 @@ class Result:
     keep: str
     _top: list[Grasp] = field(repr=False)
     _all: dict[str, np.ndarray] | None = field(default=None, repr=False)
+    #: Candidates left out because they are not force closure (``require_force_closure``).
+    not_force_closure: int = 0
+    #: The classical measures evaluated for the composite (empty without measures).
+    measure_names: tuple[str, ...] = ()
 
     @property
     def best(self) -> Grasp:
@@ -93,8 +107,8 @@ class Result:
 
     @property
     def scored(self) -> int:
-        """Candidates scored: ``count - excluded``."""
-        return self.count - self.excluded
+        """Candidates scored: ``count - excluded - not_force_closure``."""
+        return self.count - self.excluded - self.not_force_closure
 
     def top(self, k: int | None = None) -> list[Grasp]:
         """The ``k`` best grasps, best first (all that were kept when ``k`` is None)."""
@@ -135,12 +149,27 @@ class Result:
         """``(count,)`` composite indices (``keep="all"``; NaN for excluded candidates)."""
         return self._array("composite")
 
+    @property
+    def measures(self) -> dict[str, np.ndarray]:
+        """``name -> (count,)`` raw measure values (``keep="all"`` with measures; NaN for
+        excluded candidates)."""
+        if self._all is not None and "measures" not in self._all:
+            raise InvalidArgumentError("result.measures needs a task with measures")
+        return self._array("measures")  # type: ignore[return-value]
+
     def to_dict(self, top: int | None = None) -> dict[str, Any]:
         """Plain-Python form (for JSON)."""
         from .tasks import INDEX_NAMES
 
         grasps = self.top(min(top, len(self._top)) if top is not None else None)
-        return {
+        extra: dict[str, Any] = {}
+        if self.measure_names:
+            extra = {"measure_weights": self.task.measure_weights,
+                     "friction": self.task.friction, "cone_edges": self.task.cone_edges,
+                     "torque_scale": self.task.torque_scale,
+                     "require_force_closure": self.task.require_force_closure,
+                     "not_force_closure": self.not_force_closure}
+        return {**extra, **{
             "count": self.count,
             "excluded": self.excluded,
             "elapsed_s": self.elapsed,
@@ -151,4 +180,4 @@ class Result:
             },
             "best": self.best.to_dict(),
             "top": [g.to_dict() for g in grasps],
-        }
+        }}

@@ -19,6 +19,11 @@ end = [-0.03, -0.03]
 
 [task]
 weights = [1.0, 1.5, 1.0, 1.0, 1.0]   # or: preset = "hybrid"
+# measures = { epsilon_l1 = 1.0 }     # classical measures in the composite, with weights
+# friction = 0.5                      # friction cones of the measures (graspidx.measures)
+# cone_edges = 8
+# torque_scale = 10.0                 # 1/m; default 1 / the farthest region point from O_o
+# require_force_closure = true        # leave out candidates that are not force closure
 
 [search]                      # optional
 top = 5
@@ -47,7 +52,8 @@ _REGION_KEYS = {
     "patch": {"kind", "shape", "centre", "u", "v", "normal", "samples"},
     "points": {"kind", "points", "normals", "samples"},
 }
-_TASK_KEYS = {"weights", "preset"}
+_TASK_KEYS = {"weights", "preset", "measures", "friction", "cone_edges", "torque_scale",
+              "require_force_closure"}
 _SEARCH_KEYS = {"top", "keep", "threads"}
 
 
@@ -146,6 +152,48 @@ def _region(i: int, table: Any) -> tuple[Region, int | None]:
     return region, n
 
 
+def _task_extras(t: dict) -> dict[str, Any]:
+    """The classical-measure keys of ``[task]``, checked, as ``Task`` keyword arguments."""
+    from .measures import MEASURE_NAMES
+
+    out: dict[str, Any] = {}
+    if "measures" in t:
+        m = t["measures"]
+        if not isinstance(m, dict):
+            raise TaskFileError(
+                f"task.measures must be a table of measure = weight, got {m!r}"
+            )
+        for name, w in m.items():
+            if name not in MEASURE_NAMES:
+                raise TaskFileError(
+                    f"task.measures.{name}: unknown measure (known: {', '.join(MEASURE_NAMES)})"
+                )
+            if isinstance(w, bool) or not isinstance(w, (int, float)) or not w >= 0:
+                raise TaskFileError(f"task.measures.{name} must be a number >= 0, got {w!r}")
+        out["measures"] = {k: float(v) for k, v in m.items()}
+    if "friction" in t:
+        f = t["friction"]
+        if isinstance(f, bool) or not isinstance(f, (int, float)) or not f >= 0:
+            raise TaskFileError(f"task.friction must be a number >= 0, got {f!r}")
+        out["friction"] = float(f)
+    if "cone_edges" in t:
+        k = t["cone_edges"]
+        if isinstance(k, bool) or not isinstance(k, int) or k < 3:
+            raise TaskFileError(f"task.cone_edges must be an integer >= 3, got {k!r}")
+        out["cone_edges"] = k
+    if "torque_scale" in t:
+        s = t["torque_scale"]
+        if isinstance(s, bool) or not isinstance(s, (int, float)) or not s > 0:
+            raise TaskFileError(f"task.torque_scale must be a number > 0 (1/m), got {s!r}")
+        out["torque_scale"] = float(s)
+    if "require_force_closure" in t:
+        r = t["require_force_closure"]
+        if not isinstance(r, bool):
+            raise TaskFileError(f"task.require_force_closure must be true or false, got {r!r}")
+        out["require_force_closure"] = r
+    return out
+
+
 def from_dict(doc: dict) -> TaskFile:
     """A :class:`TaskFile` from parsed TOML."""
     _unknown(doc, {"problem", "task", "search"}, "top level")
@@ -177,9 +225,10 @@ def from_dict(doc: dict) -> TaskFile:
     _unknown(t, _TASK_KEYS, "[task]")
     if "weights" in t and "preset" in t:
         raise TaskFileError("[task]: give weights or preset, not both")
+    extras = _task_extras(t)
     try:
         if "weights" in t:
-            task = Task(_numbers(t["weights"], "task.weights"))
+            task = Task(_numbers(t["weights"], "task.weights"), **extras)
         elif "preset" in t:
             if not isinstance(t["preset"], str):
                 raise TaskFileError(f"task.preset must be a string, got {t['preset']!r}")
@@ -191,6 +240,11 @@ def from_dict(doc: dict) -> TaskFile:
     except GraspError as exc:
         key = "task.weights" if "weights" in t else "task.preset"
         raise TaskFileError(f"{key}: {exc}") from exc
+    if extras and "weights" not in t:
+        try:
+            task = Task(task.weights, name=task.name, **extras)
+        except GraspError as exc:
+            raise TaskFileError(f"[task]: {exc}") from exc
 
     s = _table(doc, "search", required=False)
     _unknown(s, _SEARCH_KEYS, "[search]")
@@ -230,6 +284,8 @@ def _toml_value(v: Any) -> str:
         return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
     if isinstance(v, (list, tuple)):
         return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    if isinstance(v, dict):
+        return "{ " + ", ".join(f"{k} = {_toml_value(x)}" for k, x in v.items()) + " }"
     raise TypeError(f"cannot write {v!r} to TOML")
 
 

@@ -3,10 +3,16 @@
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 from .exceptions import InvalidTaskError
+
+try:  # numpy booleans are accepted for require_force_closure
+    from numpy import bool_ as np_bool
+except ImportError:  # pragma: no cover
+    np_bool = bool
 
 __all__ = ["INDEX_NAMES", "PRESETS", "Task"]
 
@@ -57,12 +63,34 @@ PRESETS: Mapping[str, tuple[tuple[float, ...], str]] = {
 class Task:
     """Weights ``w_k >= 0`` of the composite ``I_G = min_k Itilde_k ** w_k`` (seed eq. 21),
     one per index in :data:`INDEX_NAMES` order. ``w_k = 0`` leaves index ``k`` out.
+
+    ``measures`` adds classical grasp quality measures to the composite, by name with a
+    weight (``{"epsilon_l1": 2.0}``; names in :data:`graspidx.measures.MEASURE_NAMES`),
+    normalized like the indices (MODEL.md section 5; larger is better except for
+    ``centroid_distance``). ``friction`` (>= 0), ``cone_edges`` (>= 3, spatial) and
+    ``torque_scale`` (1/m, ``None``: 1 / the largest distance from ``O_o`` to a region) set
+    up the linearized friction cones; ``require_force_closure`` excludes the candidates that
+    are not force closure. With measures the five weights may all be 0.
     """
 
     weights: tuple[float, ...]
     name: str | None = None
+    measures: tuple[tuple[str, float], ...] = ()
+    friction: float = 0.5
+    cone_edges: int = 8
+    torque_scale: float | None = None
+    require_force_closure: bool = False
 
-    def __init__(self, weights: Sequence[float], name: str | None = None) -> None:
+    def __init__(
+        self,
+        weights: Sequence[float],
+        name: str | None = None,
+        measures: Mapping[str, float] | None = None,
+        friction: float = 0.5,
+        cone_edges: int = 8,
+        torque_scale: float | None = None,
+        require_force_closure: bool = False,
+    ) -> None:
         try:
             values = tuple(float(w) for w in weights)
         except (TypeError, ValueError) as exc:
@@ -77,10 +105,46 @@ class Task:
                 raise InvalidTaskError(
                     f"weight {k} ({INDEX_NAMES[k]}) must be finite and >= 0, got {w}"
                 )
-        if all(w == 0 for w in values):
+        pairs = _measure_pairs(measures)
+        if all(w == 0 for w in values) and not any(w > 0 for _, w in pairs):
             raise InvalidTaskError("at least one weight must be positive")
+        if isinstance(friction, bool) or not isinstance(friction, numbers.Real) or not (
+            math.isfinite(friction) and friction >= 0
+        ):
+            raise InvalidTaskError(f"friction must be a finite number >= 0, got {friction!r}")
+        if isinstance(cone_edges, bool) or not isinstance(cone_edges, numbers.Integral) or cone_edges < 3:
+            raise InvalidTaskError(f"cone_edges must be an integer >= 3, got {cone_edges!r}")
+        if torque_scale is not None and (
+            isinstance(torque_scale, bool) or not isinstance(torque_scale, numbers.Real)
+            or not (math.isfinite(torque_scale) and torque_scale > 0)
+        ):
+            raise InvalidTaskError(
+                f"torque_scale must be None or a finite number > 0, got {torque_scale!r}"
+            )
+        if isinstance(require_force_closure, np_bool):
+            require_force_closure = bool(require_force_closure)
+        if not isinstance(require_force_closure, bool):
+            raise InvalidTaskError(
+                f"require_force_closure must be True or False, got {require_force_closure!r}"
+            )
         object.__setattr__(self, "weights", values)
         object.__setattr__(self, "name", name)
+        object.__setattr__(self, "measures", pairs)
+        object.__setattr__(self, "friction", float(friction))
+        object.__setattr__(self, "cone_edges", int(cone_edges))
+        object.__setattr__(self, "torque_scale", None if torque_scale is None else float(torque_scale))
+        object.__setattr__(self, "require_force_closure", require_force_closure)
+
+    @property
+    def measure_weights(self) -> dict[str, float]:
+        """The measures in the composite, name -> weight (zero weights included)."""
+        return dict(self.measures)
+
+    @property
+    def uses_measures(self) -> bool:
+        """Whether planning needs the classical measures (a measure weighted, or force
+        closure required)."""
+        return bool(self.measures) or self.require_force_closure
 
     @classmethod
     def preset(cls, name: str) -> "Task":
@@ -104,8 +168,43 @@ class Task:
     def to_dict(self) -> dict:
         """The ``[task]`` table of a task file."""
         if self.name is not None and self.name in PRESETS and PRESETS[self.name][0] == self.weights:
-            return {"preset": self.name}
-        return {"weights": list(self.weights)}
+            d: dict = {"preset": self.name}
+        else:
+            d = {"weights": list(self.weights)}
+        if self.measures:
+            d["measures"] = dict(self.measures)
+        if self.friction != 0.5:
+            d["friction"] = self.friction
+        if self.cone_edges != 8:
+            d["cone_edges"] = self.cone_edges
+        if self.torque_scale is not None:
+            d["torque_scale"] = self.torque_scale
+        if self.require_force_closure:
+            d["require_force_closure"] = True
+        return d
 
     def __reduce__(self):
-        return (Task, (self.weights, self.name))
+        return (Task, (self.weights, self.name, dict(self.measures), self.friction,
+                       self.cone_edges, self.torque_scale, self.require_force_closure))
+
+
+def _measure_pairs(measures: Mapping[str, float] | None) -> tuple[tuple[str, float], ...]:
+    """Validated ``(name, weight)`` pairs in :data:`MEASURE_NAMES` order."""
+    from .measures import MEASURE_NAMES
+
+    if measures is None:
+        return ()
+    if not isinstance(measures, Mapping):
+        raise InvalidTaskError(
+            f"measures must be a mapping of measure name to weight, got {type(measures).__name__}"
+        )
+    for name, w in measures.items():
+        if name not in MEASURE_NAMES:
+            raise InvalidTaskError(
+                f"unknown measure {name!r}; known: {', '.join(MEASURE_NAMES)}"
+            )
+        if isinstance(w, bool) or not isinstance(w, numbers.Real) or not (
+            math.isfinite(w) and w >= 0
+        ):
+            raise InvalidTaskError(f"the weight of measure {name} must be finite and >= 0, got {w!r}")
+    return tuple((n, float(measures[n])) for n in MEASURE_NAMES if n in measures)

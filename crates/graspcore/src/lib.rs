@@ -11,7 +11,9 @@
 //! * [`candidates`]: the sampled problem and the kernels that evaluate candidates;
 //! * [`composite`]: normalization over the candidate set and the weighted-min composite;
 //! * [`search`]: the parallel two-pass exhaustive search, [`plan`] and [`evaluate`];
-//! * [`ranges`]: the two passes over explicit index ranges, for distributed planning.
+//! * [`ranges`]: the two passes over explicit index ranges, for distributed planning;
+//! * [`measures`]: classical grasp quality measures (force closure, Ferrari-Canny epsilon,
+//!   wrench-space volume, ...) with linearized friction cones.
 //!
 //! The conventions are those of the project's MODEL.md; they reproduce the seed's Tables 2
 //! and 3 to every printed digit.
@@ -23,6 +25,7 @@ pub mod error;
 pub mod geometry;
 pub mod indices;
 pub mod jacobian;
+pub mod measures;
 pub mod planar;
 pub mod problem;
 pub mod ranges;

@@ -7,6 +7,7 @@
 
 mod convert;
 mod error;
+mod measures;
 mod ranges;
 mod search;
 mod simulate;
@@ -18,6 +19,8 @@ use pyo3::prelude::*;
 mod _core {
     #[pymodule_export]
     use crate::convert::sample_region;
+    #[pymodule_export]
+    use crate::measures::evaluate_measures;
     #[pymodule_export]
     use crate::ranges::assemble;
     #[pymodule_export]

@@ -1,0 +1,114 @@
+//! `measures`: the classical grasp quality measures of `graspcore::measures`.
+
+use crate::convert::{problem_of, RegionSpec};
+use crate::error::{problem, to_py};
+use graspcore::measures::{self as core_measures, Measure, MeasureParams};
+use graspcore::Point;
+use numpy::{IntoPyArray, PyReadonlyArray3, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+fn points_of(flat: &[f64], d: usize) -> Vec<Point> {
+    flat.chunks_exact(d)
+        .map(|c| {
+            let mut p = [0.0; 3];
+            p[..d].copy_from_slice(c);
+            p
+        })
+        .collect()
+}
+
+/// The measures named in `measures` of `M` contact sets `positions (M, nf, dim)` with
+/// inward unit `normals` of the same shape (needed by the wrench-space measures), against
+/// the problem given by `dim, regions, samples` (its characteristic length gives the default
+/// torque scale, its contact model the `G` of the singular-value measures). Returns
+/// `({name: (M,) array}, torque_scale used)`.
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (dim, regions, samples, positions, measures, *, normals=None, friction=0.5, cone_edges=8, torque_scale=None, centre=None, contact="point_friction", threads=None))]
+pub fn evaluate_measures<'py>(
+    py: Python<'py>,
+    dim: usize,
+    regions: Vec<RegionSpec>,
+    samples: Vec<usize>,
+    positions: PyReadonlyArray3<'py, f64>,
+    measures: Vec<String>,
+    normals: Option<PyReadonlyArray3<'py, f64>>,
+    friction: f64,
+    cone_edges: usize,
+    torque_scale: Option<f64>,
+    centre: Option<Vec<f64>>,
+    contact: &str,
+    threads: Option<usize>,
+) -> PyResult<(Bound<'py, PyDict>, f64)> {
+    let problem_ = problem_of(py, dim, &regions, samples, "relative", contact)?;
+    let which = measures
+        .iter()
+        .map(|n| Measure::from_name(n))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| to_py(py, e))?;
+    let shape = positions.shape().to_vec();
+    let (m, nf, d) = (shape[0], shape[1], shape[2]);
+    if nf != problem_.fingers() || d != dim {
+        return Err(problem(
+            py,
+            format!(
+                "positions must have shape (M, {}, {dim}), got ({m}, {nf}, {d})",
+                problem_.fingers()
+            ),
+        ));
+    }
+    let flat: Vec<f64> = positions.as_array().iter().copied().collect();
+    let points = points_of(&flat, d);
+    let normals: Option<Vec<Point>> = match normals {
+        None => None,
+        Some(n) => {
+            if n.shape() != shape.as_slice() {
+                return Err(problem(
+                    py,
+                    format!(
+                        "normals must have the shape of positions {shape:?}, got {:?}",
+                        n.shape()
+                    ),
+                ));
+            }
+            let flat: Vec<f64> = n.as_array().iter().copied().collect();
+            Some(points_of(&flat, d))
+        }
+    };
+    let mut c = [0.0; 3];
+    if let Some(v) = centre {
+        if v.len() != d {
+            return Err(problem(
+                py,
+                format!("centre must have {d} coordinates, got {}", v.len()),
+            ));
+        }
+        c[..d].copy_from_slice(&v);
+    }
+    let scale = torque_scale.unwrap_or_else(|| core_measures::default_torque_scale(&problem_));
+    let params = MeasureParams::new(scale)
+        .friction(friction)
+        .cone_edges(cone_edges)
+        .centre(c)
+        .contact(problem_.contact());
+    let dim_ = problem_.dim();
+    let cols = py
+        .detach(|| {
+            core_measures::evaluate(
+                &points,
+                normals.as_deref(),
+                nf,
+                dim_,
+                &params,
+                &which,
+                threads,
+            )
+        })
+        .map_err(|e| to_py(py, e))?;
+    let out = PyDict::new(py);
+    for (name, col) in measures.iter().zip(cols) {
+        out.set_item(name, col.into_pyarray(py))?;
+    }
+    Ok((out, scale))
+}
