@@ -358,8 +358,8 @@ impl Kernel for GenericKernel<'_> {
 /// the closed forms, fully unrolled.
 pub struct PlanarKernel<'a, const NF: usize> {
     s: &'a Sampled,
-    xs: Vec<Vec<f64>>,
-    ys: Vec<Vec<f64>>,
+    /// Per finger, per sample: `(x, y, uncertainty term)`, one lookup per contact.
+    table: Vec<Vec<[f64; 3]>>,
 }
 
 impl<'a, const NF: usize> PlanarKernel<'a, NF> {
@@ -368,17 +368,13 @@ impl<'a, const NF: usize> PlanarKernel<'a, NF> {
         if s.dim != Dim::Planar || s.fingers() != NF || s.contact != ContactModel::PointFriction {
             return None;
         }
-        let xs = s
+        let table = s
             .points
             .iter()
-            .map(|f| f.iter().map(|p| p[0]).collect())
+            .zip(&s.uncertainty)
+            .map(|(pts, unc)| pts.iter().zip(unc).map(|(p, &u)| [p[0], p[1], u]).collect())
             .collect();
-        let ys = s
-            .points
-            .iter()
-            .map(|f| f.iter().map(|p| p[1]).collect())
-            .collect();
-        Some(PlanarKernel { s, xs, ys })
+        Some(PlanarKernel { s, table })
     }
 
     #[inline]
@@ -387,10 +383,10 @@ impl<'a, const NF: usize> PlanarKernel<'a, NF> {
         let mut y = [0.0; NF];
         let mut unc = 0.0;
         for f in 0..NF {
-            let d = digits[f];
-            x[f] = self.xs[f][d];
-            y[f] = self.ys[f][d];
-            unc += self.s.uncertainty[f][d];
+            let [px, py, u] = self.table[f][digits[f]];
+            x[f] = px;
+            y[f] = py;
+            unc += u;
         }
         for &(a, b) in &self.s.close_pairs {
             let (dx, dy) = (x[a] - x[b], y[a] - y[b]);
@@ -463,12 +459,15 @@ impl<const NF: usize> Kernel for PlanarKernel<'_, NF> {
             }
             best > threshold
         };
-        if !take(1, unc) {
-            return Scored::Below;
-        }
         let (force, task) = planar::grasp_indices(&x, &y);
-        if !take(2, force) || !take(3, task) {
-            return Scored::Below;
+        let cheap = [(1, unc), (2, force), (3, task)];
+        // Weight-1 terms need no powf: take them first.
+        for unit in [true, false] {
+            for &(k, v) in &cheap {
+                if scorer.unit_weight(k) == unit && !take(k, v) {
+                    return Scored::Below;
+                }
+            }
         }
         if !take(0, planar_stability(&x, &y)) {
             return Scored::Below;

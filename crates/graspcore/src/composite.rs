@@ -136,6 +136,12 @@ impl Scorer {
         &self.bounds
     }
 
+    /// Whether index `k` has weight 1 (its term needs no `powf`).
+    #[inline]
+    pub fn unit_weight(&self, k: usize) -> bool {
+        self.weights[k] == 1.0
+    }
+
     /// Whether index `k` takes part in the composite.
     pub fn used(&self, k: usize) -> bool {
         self.used[k]

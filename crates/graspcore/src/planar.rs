@@ -148,8 +148,9 @@ fn quadratic_residual(t: &[f64], u: &[f64], su2: f64, s3: f64) -> f64 {
 /// Centred moments `(mean, u = t - mean, sum u^2, sum u^3)` of one coordinate.
 #[inline]
 fn centred(t: &[f64], u: &mut [f64]) -> (f64, f64, f64) {
-    let n = t.len() as f64;
-    let mean = t.iter().sum::<f64>() / n;
+    // A multiplication by the (constant-folded) reciprocal: one ulp at most from `sum / n`.
+    let inv_n = 1.0 / t.len() as f64;
+    let mean = t.iter().sum::<f64>() * inv_n;
     let (mut s2, mut s3) = (0.0, 0.0);
     for (ui, &ti) in u.iter_mut().zip(t) {
         *ui = ti - mean;
@@ -210,8 +211,9 @@ pub fn stiffness_secular(x: &[f64], y: &[f64]) -> Option<Secular> {
     let (su, sv) = (su2.sqrt(), sv2.sqrt());
     let sum_y2: f64 = y.iter().map(|t| t * t).sum();
     let sum_x2: f64 = x.iter().map(|t| t * t).sum();
-    let c1 = (sum_y2 / rn, -(s3u + 2.0 * yb * su2) / su);
-    let c2 = (sum_x2 / rn, (s3v + 2.0 * xb * sv2) / sv);
+    let inv_rn = 1.0 / rn;
+    let c1 = (sum_y2 * inv_rn, -(s3u + 2.0 * yb * su2) / su);
+    let c2 = (sum_x2 * inv_rn, (s3v + 2.0 * xb * sv2) / sv);
     let p1 = triangle_pairs(rn, -yb * rn, su, c1);
     let p2 = triangle_pairs(rn, xb * rn, sv, c2);
     let d = [p1[0].0, p1[1].0, p2[0].0, p2[1].0];
