@@ -33,7 +33,7 @@ from .exceptions import (
     GraspWarning,
 )
 from .problem import CONTACT_MODELS, Patch, Points, Polyline, Problem, Region, Segment
-from .progress import ProgressBar
+from .progress import ProgressBar, as_progress
 from .results import Grasp, Result
 from .tasks import INDEX_NAMES, PRESETS, Task
 from . import measures
@@ -129,12 +129,7 @@ def plan(
     top = _check_int("top", top, 1)
     if threads is not None:
         threads = _check_int("threads", threads, 1)
-    if progress is True:
-        progress = ProgressBar()
-    elif progress is False:
-        progress = None
-    if progress is not None and not callable(progress):
-        raise InvalidArgumentError("progress must be a callable progress(done, total) or a bool")
+    progress = as_progress(progress)
     if task.uses_measures:
         # Classical measures in the composite: a materialized keep="all" search, then the
         # measures of every candidate (graspidx.measures.plan_with_measures).

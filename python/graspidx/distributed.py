@@ -47,7 +47,7 @@ from .exceptions import (
     MissingDependencyError,
 )
 from .problem import Problem
-from .progress import ProgressBar
+from .progress import as_progress
 from .results import Grasp, Result
 from .tasks import Task
 
@@ -251,12 +251,7 @@ def plan_distributed(
     retries = _check_int("retries", retries, 0)
     if threads_per_task is not None:
         threads_per_task = _check_int("threads_per_task", threads_per_task, 1)
-    if progress is True:
-        progress = ProgressBar()
-    elif progress is False:
-        progress = None
-    if progress is not None and not callable(progress):
-        raise InvalidArgumentError("progress must be a callable progress(done, total) or a bool")
+    progress = as_progress(progress)
 
     count = problem.count
     if chunk is None:

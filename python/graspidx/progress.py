@@ -21,6 +21,20 @@ def _clock(s: float) -> str:
     return f"{h}:{m:02d}:{sec:02d}" if h else f"{m:02d}:{sec:02d}"
 
 
+def as_progress(progress: object) -> "ProgressBar | None | object":
+    """The callback a ``progress=`` argument asks for: ``True`` a :class:`ProgressBar`,
+    ``False`` or ``None`` none, a callable itself; anything else is an error."""
+    from .exceptions import InvalidArgumentError
+
+    if progress is True:
+        return ProgressBar()
+    if progress is False or progress is None:
+        return None
+    if not callable(progress):
+        raise InvalidArgumentError("progress must be a callable progress(done, total) or a bool")
+    return progress
+
+
 class ProgressBar:
     """Callable ``progress(done, total)`` that draws ``[####....] 42% 1.2G/2.0G 9.8M/s ETA 01:23``.
 
