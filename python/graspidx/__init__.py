@@ -32,7 +32,16 @@ from .exceptions import (
     TooManyCandidatesError,
     GraspWarning,
 )
-from .problem import CONTACT_MODELS, Patch, Points, Polyline, Problem, Region, Segment
+from .problem import (
+    CONTACT_MODELS,
+    Patch,
+    Points,
+    Polyline,
+    Problem,
+    Region,
+    Segment,
+    normals_array,
+)
 from .progress import ProgressBar, as_progress
 from .results import Grasp, Result
 from .tasks import INDEX_NAMES, PRESETS, Task
@@ -227,19 +236,7 @@ def evaluate(
     if threads is not None:
         threads = _check_int("threads", threads, 1)
     dim, regions, samples, uncertainty = problem._native()
-    nrm = None
-    if normals is not None:
-        try:
-            nrm = np.asarray(normals, dtype=float)
-        except (TypeError, ValueError) as exc:
-            raise InvalidProblemError(f"normals must be a numeric array: {exc}") from exc
-        if single:
-            nrm = nrm[None]
-        if nrm.shape != arr.shape:
-            raise InvalidProblemError(
-                f"normals must have the shape of positions {arr.shape}, got {np.shape(normals)}"
-            )
-        nrm = np.ascontiguousarray(nrm)
+    nrm = None if normals is None else normals_array(normals, arr, single)
     if measures is not None:
         wanted = [measures] if isinstance(measures, str) else list(measures)
         for name in wanted:

@@ -217,7 +217,7 @@ def evaluate_measures(
     ``normals`` (inward, unit, the shape of ``positions``) default to the regions' normals
     (:func:`contact_normals`: the coinciding or nearest sample's). ``centre`` is the object
     centre of ``centroid_distance`` (default the origin ``O_o``)."""
-    from .problem import Problem
+    from .problem import Problem, normals_array
 
     if not isinstance(problem, Problem):
         raise InvalidProblemError(f"problem must be a graspidx.Problem, got {type(problem).__name__}")
@@ -236,18 +236,7 @@ def evaluate_measures(
         )
     if not np.all(np.isfinite(arr)):
         raise InvalidProblemError("positions contain a non-finite coordinate")
-    nrm = None
-    if normals is not None:
-        try:
-            nrm = np.asarray(normals, dtype=float)
-        except (TypeError, ValueError) as exc:
-            raise InvalidProblemError(f"normals must be a numeric array: {exc}") from exc
-        if single:
-            nrm = nrm[None]
-        if nrm.shape != arr.shape:
-            raise InvalidProblemError(
-                f"normals must have the shape of positions {arr.shape}, got {np.shape(normals)}"
-            )
+    nrm = None if normals is None else normals_array(normals, arr, single)
     _check_params(friction, cone_edges, torque_scale)
     out = _evaluate_arrays(problem, arr, names, normals=nrm, friction=friction,
                            cone_edges=cone_edges, torque_scale=torque_scale, centre=centre,

@@ -502,3 +502,19 @@ class Problem:
     def __reduce__(self):
         return (Problem, (list(self._regions), list(self._samples), self._uncertainty,
                           self._contact))
+
+
+def normals_array(normals: object, positions: np.ndarray, single: bool) -> np.ndarray:
+    """``normals`` as a contiguous float array of the shape of ``positions`` ``(M, nf, dim)``;
+    ``single``: they were given for one grasp ``(nf, dim)``."""
+    try:
+        nrm = np.asarray(normals, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InvalidProblemError(f"normals must be a numeric array: {exc}") from exc
+    if single:
+        nrm = nrm[None]
+    if nrm.shape != positions.shape:
+        raise InvalidProblemError(
+            f"normals must have the shape of positions {positions.shape}, got {np.shape(normals)}"
+        )
+    return np.ascontiguousarray(nrm)
