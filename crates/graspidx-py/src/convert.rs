@@ -186,3 +186,51 @@ pub fn sample_region<'py>(
     };
     Ok((to_array(&pts)?, nrm.as_deref().map(to_array).transpose()?))
 }
+
+/// `M` contact sets `positions (M, nf, dim)` and their optional `normals` (same shape) as
+/// core points, checked against the problem's finger count and dimension: `(positions,
+/// normals, M)`.
+pub fn contact_sets(
+    py: Python<'_>,
+    problem_: &Problem,
+    dim: usize,
+    positions: &numpy::PyReadonlyArray3<'_, f64>,
+    normals: Option<&numpy::PyReadonlyArray3<'_, f64>>,
+) -> PyResult<(Vec<Point>, Option<Vec<Point>>, usize)> {
+    use numpy::PyUntypedArrayMethods;
+    let shape = positions.shape().to_vec();
+    let (m, nf, d) = (shape[0], shape[1], shape[2]);
+    if nf != problem_.fingers() || d != dim {
+        return Err(problem(
+            py,
+            format!(
+                "positions must have shape (M, {}, {dim}), got ({m}, {nf}, {d})",
+                problem_.fingers()
+            ),
+        ));
+    }
+    let points_of = |a: &numpy::PyReadonlyArray3<'_, f64>| -> Vec<Point> {
+        let flat: Vec<f64> = a.as_array().iter().copied().collect();
+        flat.chunks_exact(d)
+            .map(|c| {
+                let mut p = [0.0; 3];
+                p[..d].copy_from_slice(c);
+                p
+            })
+            .collect()
+    };
+    let normals = match normals {
+        None => None,
+        Some(n) if n.shape() != shape.as_slice() => {
+            return Err(problem(
+                py,
+                format!(
+                    "normals must have the shape of positions {shape:?}, got {:?}",
+                    n.shape()
+                ),
+            ))
+        }
+        Some(n) => Some(points_of(n)),
+    };
+    Ok((points_of(positions), normals, m))
+}

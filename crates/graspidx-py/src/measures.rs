@@ -1,22 +1,11 @@
 //! `measures`: the classical grasp quality measures of `graspcore::measures`.
 
-use crate::convert::{problem_of, RegionSpec};
+use crate::convert::{contact_sets, problem_of, RegionSpec};
 use crate::error::{problem, to_py};
 use graspcore::measures::{self as core_measures, Measure, MeasureParams};
-use graspcore::Point;
-use numpy::{IntoPyArray, PyReadonlyArray3, PyUntypedArrayMethods};
+use numpy::{IntoPyArray, PyReadonlyArray3};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-
-fn points_of(flat: &[f64], d: usize) -> Vec<Point> {
-    flat.chunks_exact(d)
-        .map(|c| {
-            let mut p = [0.0; 3];
-            p[..d].copy_from_slice(c);
-            p
-        })
-        .collect()
-}
 
 /// The measures named in `measures` of `M` contact sets `positions (M, nf, dim)` with
 /// inward unit `normals` of the same shape (needed by the wrench-space measures), against
@@ -47,35 +36,8 @@ pub fn evaluate_measures<'py>(
         .map(|n| Measure::from_name(n))
         .collect::<Result<Vec<_>, _>>()
         .map_err(|e| to_py(py, e))?;
-    let shape = positions.shape().to_vec();
-    let (m, nf, d) = (shape[0], shape[1], shape[2]);
-    if nf != problem_.fingers() || d != dim {
-        return Err(problem(
-            py,
-            format!(
-                "positions must have shape (M, {}, {dim}), got ({m}, {nf}, {d})",
-                problem_.fingers()
-            ),
-        ));
-    }
-    let flat: Vec<f64> = positions.as_array().iter().copied().collect();
-    let points = points_of(&flat, d);
-    let normals: Option<Vec<Point>> = match normals {
-        None => None,
-        Some(n) => {
-            if n.shape() != shape.as_slice() {
-                return Err(problem(
-                    py,
-                    format!(
-                        "normals must have the shape of positions {shape:?}, got {:?}",
-                        n.shape()
-                    ),
-                ));
-            }
-            let flat: Vec<f64> = n.as_array().iter().copied().collect();
-            Some(points_of(&flat, d))
-        }
-    };
+    let (points, normals, _) = contact_sets(py, &problem_, dim, &positions, normals.as_ref())?;
+    let (nf, d) = (problem_.fingers(), dim);
     let mut c = [0.0; 3];
     if let Some(v) = centre {
         if v.len() != d {

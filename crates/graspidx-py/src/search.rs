@@ -1,10 +1,10 @@
 //! `plan` and `evaluate`: the search entry points.
 
-use crate::convert::{problem_of, task_of, RegionSpec};
+use crate::convert::{contact_sets, problem_of, task_of, RegionSpec};
 use crate::error::{problem, to_py};
 use graspcore::search::{self, Keep, Observer, SearchOptions};
 use graspcore::{Candidate, GraspError, Plan, N_INDICES};
-use numpy::{IntoPyArray, PyArray1, PyArrayMethods, PyReadonlyArray3, PyUntypedArrayMethods};
+use numpy::{IntoPyArray, PyArray1, PyArrayMethods, PyReadonlyArray3};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -200,50 +200,7 @@ pub fn evaluate<'py>(
     threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let problem_ = problem_of(py, dim, &regions, samples, uncertainty, contact)?;
-    let shape = positions.shape();
-    let (m, nf, d) = (shape[0], shape[1], shape[2]);
-    if nf != problem_.fingers() || d != dim {
-        return Err(problem(
-            py,
-            format!(
-                "positions must have shape (M, {}, {dim}), got ({m}, {nf}, {d})",
-                problem_.fingers()
-            ),
-        ));
-    }
-    let flat: Vec<f64> = positions.as_array().iter().copied().collect();
-    let points: Vec<graspcore::Point> = flat
-        .chunks_exact(d)
-        .map(|c| {
-            let mut p = [0.0; 3];
-            p[..d].copy_from_slice(c);
-            p
-        })
-        .collect();
-    let normals: Option<Vec<graspcore::Point>> = match normals {
-        None => None,
-        Some(n) => {
-            if n.shape() != shape {
-                return Err(problem(
-                    py,
-                    format!(
-                        "normals must have the shape of positions {shape:?}, got {:?}",
-                        n.shape()
-                    ),
-                ));
-            }
-            let flat: Vec<f64> = n.as_array().iter().copied().collect();
-            Some(
-                flat.chunks_exact(d)
-                    .map(|c| {
-                        let mut p = [0.0; 3];
-                        p[..d].copy_from_slice(c);
-                        p
-                    })
-                    .collect(),
-            )
-        }
-    };
+    let (points, normals, m) = contact_sets(py, &problem_, dim, &positions, normals.as_ref())?;
     let raw = py
         .detach(|| search::evaluate(&problem_, &points, normals.as_deref(), threads))
         .map_err(|e| to_py(py, e))?;

@@ -286,27 +286,16 @@ fn pairs(a: &[[f64; 2]; 3]) -> Vec<f64> {
 
 fn setup_dict<'py>(py: Python<'py>, s: &Setup) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    d.set_item(
-        "fingertip_stiffness",
-        array(py, pairs(&s.fingertip_stiffness), &[3, 2])?,
-    )?;
-    d.set_item(
-        "fingertip_damping",
-        array(py, pairs(&s.fingertip_damping), &[3, 2])?,
-    )?;
-    d.set_item(
-        "internal_forces",
-        array(py, pairs(&s.internal_forces), &[3, 2])?,
-    )?;
-    d.set_item(
-        "contact_points",
-        array(py, pairs(&s.contact_points), &[3, 2])?,
-    )?;
-    d.set_item(
-        "contact_normals",
-        array(py, pairs(&s.contact_normals), &[3, 2])?,
-    )?;
-    d.set_item("bases", array(py, pairs(&s.bases), &[3, 2])?)?;
+    for (name, value) in [
+        ("fingertip_stiffness", &s.fingertip_stiffness),
+        ("fingertip_damping", &s.fingertip_damping),
+        ("internal_forces", &s.internal_forces),
+        ("contact_points", &s.contact_points),
+        ("contact_normals", &s.contact_normals),
+        ("bases", &s.bases),
+    ] {
+        d.set_item(name, array(py, pairs(value), &[3, 2])?)?;
+    }
     d.set_item("elbows", array(py, s.elbows.to_vec(), &[3])?)?;
     d.set_item(
         "initial_joint_angles",
