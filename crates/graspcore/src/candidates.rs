@@ -14,7 +14,7 @@ use crate::error::Result;
 use crate::geometry::{distance, Dim, Point};
 use crate::indices::{
     ratio, reference_raw, reference_raw_model, singular_extremes, stability_constants,
-    uncertainty_term, Raw,
+    uncertainty_term, Raw, N_INDICES,
 };
 use crate::jacobian::stiffness_matrix;
 use crate::planar::{self, MAX_FINGERS};
@@ -26,13 +26,13 @@ pub const COINCIDENCE_TOLERANCE: f64 = 1e-12;
 /// The problem sampled once: what each sample contributes to every candidate.
 #[derive(Debug, Clone)]
 pub struct Sampled {
-    dim: Dim,
-    contact: ContactModel,
-    counts: Vec<usize>,
-    points: Vec<Vec<Point>>,
-    normals: Option<Vec<Vec<Point>>>,
-    uncertainty: Vec<Vec<f64>>,
-    close_pairs: Vec<(usize, usize)>,
+    pub(crate) dim: Dim,
+    pub(crate) contact: ContactModel,
+    pub(crate) counts: Vec<usize>,
+    pub(crate) points: Vec<Vec<Point>>,
+    pub(crate) normals: Option<Vec<Vec<Point>>>,
+    pub(crate) uncertainty: Vec<Vec<f64>>,
+    pub(crate) close_pairs: Vec<(usize, usize)>,
 }
 
 fn boxes_near(a: &(Point, Point), b: &(Point, Point), tol: f64) -> bool {
@@ -159,6 +159,19 @@ pub trait Kernel: Sync {
     /// cannot move the bounds.
     #[inline]
     fn include(&self, digits: &[usize], bounds: &mut Bounds) -> bool {
+        self.include_some(digits, bounds, &[true; N_INDICES])
+    }
+
+    /// [`Kernel::include`] for the indices `wanted`; the caller knows that the others cannot
+    /// move `bounds`. Kernels may compute more than asked.
+    #[inline]
+    fn include_some(
+        &self,
+        digits: &[usize],
+        bounds: &mut Bounds,
+        wanted: &[bool; N_INDICES],
+    ) -> bool {
+        let _ = wanted;
         match self.raw(digits) {
             Some(raw) => {
                 bounds.include(&raw);
@@ -417,30 +430,40 @@ impl<const NF: usize> Kernel for PlanarKernel<'_, NF> {
     }
 
     #[inline]
-    fn include(&self, digits: &[usize], bounds: &mut Bounds) -> bool {
+    fn include_some(
+        &self,
+        digits: &[usize],
+        bounds: &mut Bounds,
+        wanted: &[bool; N_INDICES],
+    ) -> bool {
         let Some((x, y, unc)) = self.gather(digits) else {
             return false;
         };
-        let (force, task) = planar::grasp_indices(&x, &y);
+        if wanted[2] || wanted[3] {
+            let (force, task) = planar::grasp_indices(&x, &y);
+            bounds.include_one(2, force);
+            bounds.include_one(3, task);
+        }
         // Stability: skip the exact angles when a cheap bracket cannot move the bounds.
-        let skip = NF == 3 && {
-            let (v, err) = approx_triangle_stability(&x, &y);
-            bounds.strictly_contains(0, v - err, v + err)
-        };
+        let skip = !wanted[0]
+            || (NF == 3 && {
+                let (v, err) = approx_triangle_stability(&x, &y);
+                bounds.strictly_contains(0, v - err, v + err)
+            });
         if !skip {
             bounds.include_one(0, planar_stability(&x, &y));
         }
         bounds.include_one(1, unc);
-        bounds.include_one(2, force);
-        bounds.include_one(3, task);
-        match planar::stiffness_secular(&x, &y) {
-            Some(sec) => {
-                let (lo, hi) = sec.bounds();
-                if !bounds.strictly_contains(4, lo, hi) {
-                    bounds.include_one(4, sec.solve());
+        if wanted[4] {
+            match planar::stiffness_secular(&x, &y) {
+                Some(sec) => {
+                    let (lo, hi) = sec.bounds();
+                    if !bounds.strictly_contains(4, lo, hi) {
+                        bounds.include_one(4, sec.solve());
+                    }
                 }
+                None => bounds.include_one(4, planar_stiffness(&x, &y)),
             }
-            None => bounds.include_one(4, planar_stiffness(&x, &y)),
         }
         true
     }

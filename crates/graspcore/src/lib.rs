@@ -28,6 +28,7 @@ pub mod jacobian;
 pub mod measures;
 pub mod planar;
 pub mod problem;
+mod prune;
 pub mod ranges;
 pub mod search;
 

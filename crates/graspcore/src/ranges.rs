@@ -61,7 +61,7 @@ pub fn bounds_in_range(
     let sampled = Sampled::new(problem)?;
     let progress = Progress::new(observer, end - start);
     let (bounds, excluded) = with_kernel!(&sampled, |kern| with_threads(threads, || {
-        range_bounds(&kern, start, end, &progress)
+        range_bounds(&kern, start, end, true, &progress)
     })?);
     if progress.stopped() {
         return Err(GraspError::Interrupted);
@@ -92,7 +92,7 @@ pub fn top_in_range(
     let scorer = Scorer::new(*bounds, task, problem.fingers())?;
     let progress = Progress::new(observer, end - start);
     let (top, scored) = with_kernel!(&sampled, |kern| with_threads(threads, || {
-        range_top(&kern, &scorer, start, end, k, &progress)
+        range_top(&kern, &scorer, start, end, k, true, &progress)
     })?);
     if progress.stopped() {
         return Err(GraspError::Interrupted);

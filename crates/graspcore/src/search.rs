@@ -16,6 +16,7 @@ use crate::geometry::Point;
 use crate::indices::{reference_raw_model, uncertainty_term, Raw, N_INDICES};
 use crate::planar::MAX_FINGERS;
 use crate::problem::{Problem, Task};
+use crate::prune::{pruned_bounds, pruned_top, range_cells};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
@@ -60,6 +61,7 @@ pub struct SearchOptions {
     top: usize,
     threads: Option<usize>,
     max_all_bytes: Option<u64>,
+    prune: bool,
 }
 
 impl Default for SearchOptions {
@@ -69,6 +71,7 @@ impl Default for SearchOptions {
             top: 10,
             threads: None,
             max_all_bytes: None,
+            prune: true,
         }
     }
 }
@@ -93,6 +96,15 @@ impl SearchOptions {
     #[must_use]
     pub fn threads(mut self, threads: Option<usize>) -> Self {
         self.threads = threads;
+        self
+    }
+
+    /// Whether [`Keep::Best`] skips cells of candidates that provably cannot change the
+    /// result ([`crate::prune`], the default) or evaluates every candidate. Both give the same
+    /// plan, bit for bit; `false` is there to measure and check that.
+    #[must_use]
+    pub fn prune(mut self, prune: bool) -> Self {
+        self.prune = prune;
         self
     }
 
@@ -167,7 +179,7 @@ pub struct Plan {
 
 /// Keeps the best `k` of the `(score, index)` pairs it is shown, best first.
 #[derive(Debug, Clone)]
-struct TopK {
+pub(crate) struct TopK {
     k: usize,
     items: Vec<(f64, u64)>,
 }
@@ -178,7 +190,7 @@ fn better(a: (f64, u64), b: (f64, u64)) -> bool {
 }
 
 impl TopK {
-    fn new(k: usize) -> Self {
+    pub(crate) fn new(k: usize) -> Self {
         TopK {
             k,
             items: Vec::with_capacity(k.min(1024) + 1),
@@ -186,7 +198,7 @@ impl TopK {
     }
 
     #[inline]
-    fn push(&mut self, score: f64, index: u64) {
+    pub(crate) fn push(&mut self, score: f64, index: u64) {
         let item = (score, index);
         if self.items.len() == self.k {
             match self.items.last() {
@@ -201,7 +213,7 @@ impl TopK {
 
     /// The score a candidate must beat to enter: the k-th best once full.
     #[inline]
-    fn threshold(&self) -> f64 {
+    pub(crate) fn threshold(&self) -> f64 {
         if self.items.len() == self.k {
             self.items.last().map_or(f64::NEG_INFINITY, |it| it.0)
         } else {
@@ -209,7 +221,7 @@ impl TopK {
         }
     }
 
-    fn merge(lists: Vec<TopK>, k: usize) -> Vec<(f64, u64)> {
+    pub(crate) fn merge(lists: Vec<TopK>, k: usize) -> Vec<(f64, u64)> {
         merge_top(lists.into_iter().flat_map(|t| t.items).collect(), k)
     }
 }
@@ -292,7 +304,7 @@ impl<'a> Progress<'a> {
         self.stop.load(Ordering::Relaxed)
     }
 
-    fn finish(&self, n: u64) {
+    pub(crate) fn finish(&self, n: u64) {
         let done = self.done.fetch_add(n, Ordering::Relaxed) + n;
         if !self.observer.progress(done, self.total) {
             self.stop.store(true, Ordering::Relaxed);
@@ -416,7 +428,7 @@ pub fn plan(
     with_kernel!(&sampled, |kern| with_threads(
         options.threads,
         || match options.keep {
-            Keep::Best => plan_best(&kern, task, count, k, observer),
+            Keep::Best => plan_best(&kern, task, count, k, options.prune, observer),
             Keep::All => plan_all(&kern, task, count, k, observer),
         }
     )?)
@@ -454,13 +466,19 @@ fn finish_plan(
     Scorer::new(bounds, task, s.fingers())
 }
 
-/// Pass 1 over `start..end`, in parallel chunks.
+/// Pass 1 over `start..end`: pruned ([`crate::prune`]) or every candidate in parallel
+/// chunks; both give the same result.
 pub(crate) fn range_bounds<K: Kernel>(
     kern: &K,
     start: u64,
     end: u64,
+    prune: bool,
     progress: &Progress,
 ) -> (Bounds, u64) {
+    if prune {
+        let cells = range_cells(&kern.sampled().counts, start, end);
+        return pruned_bounds(kern, cells, progress);
+    }
     (0..chunks(end - start))
         .into_par_iter()
         .map(|c| {
@@ -478,15 +496,21 @@ pub(crate) fn range_bounds<K: Kernel>(
         )
 }
 
-/// Pass 2 over `start..end`, in parallel chunks: the merged top-k and the number scored.
+/// Pass 2 over `start..end`, pruned or in parallel chunks: the merged top-k and the number
+/// scored.
 pub(crate) fn range_top<K: Kernel>(
     kern: &K,
     scorer: &Scorer,
     start: u64,
     end: u64,
     k: usize,
+    prune: bool,
     progress: &Progress,
 ) -> (Vec<(f64, u64)>, u64) {
+    if prune {
+        let cells = range_cells(&kern.sampled().counts, start, end);
+        return pruned_top(kern, scorer, cells, k, progress);
+    }
     let lists: Vec<(TopK, u64)> = (0..chunks(end - start))
         .into_par_iter()
         .map(|c| {
@@ -511,16 +535,17 @@ fn plan_best<K: Kernel>(
     task: &Task,
     count: u64,
     k: usize,
+    prune: bool,
     obs: &dyn Observer,
 ) -> Result<Plan> {
     let s = kern.sampled();
     let progress = Progress::new(obs, 2 * count);
-    let (bounds, excluded) = range_bounds(kern, 0, count, &progress);
+    let (bounds, excluded) = range_bounds(kern, 0, count, prune, &progress);
     if progress.stopped() {
         return Err(GraspError::Interrupted);
     }
     let scorer = finish_plan(s, task, count, bounds, excluded)?;
-    let (top, _) = range_top(kern, &scorer, 0, count, k, &progress);
+    let (top, _) = range_top(kern, &scorer, 0, count, k, prune, &progress);
     if progress.stopped() {
         return Err(GraspError::Interrupted);
     }

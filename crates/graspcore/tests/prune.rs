@@ -1,0 +1,247 @@
+//! The pruned search against the exhaustive one: the same plan, bit for bit, on random
+//! problems of every dimension, contact model, region kind and finger count, including
+//! regions that overlap (coinciding contacts) and ranges cut at arbitrary points.
+
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop)]
+
+use graspcore::ranges::{bounds_in_range, top_in_range};
+use graspcore::{
+    plan, ContactModel, Dim, Patch, PatchShape, Plan, Point, Problem, Region, SearchOptions,
+    Segment, Silent, Task,
+};
+
+/// A small deterministic generator (xorshift) so the tests need no extra crate.
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next()
+    }
+    fn pick(&mut self, n: usize) -> usize {
+        ((self.next() * n as f64) as usize).min(n - 1)
+    }
+}
+
+fn point(rng: &mut Rng, dim: Dim, r: f64) -> Point {
+    let z = if dim == Dim::Spatial {
+        rng.uniform(-r, r)
+    } else {
+        0.0
+    };
+    [rng.uniform(-r, r), rng.uniform(-r, r), z]
+}
+
+/// A random region around the origin; `share` reuses an earlier region (overlap).
+fn region(rng: &mut Rng, dim: Dim, model: ContactModel) -> Region {
+    let a = point(rng, dim, 0.1);
+    let b = point(rng, dim, 0.1);
+    let normal = |rng: &mut Rng| {
+        let mut n = point(rng, dim, 1.0);
+        n[0] += 0.3; // never zero
+        n
+    };
+    if dim == Dim::Spatial && rng.next() < 0.3 {
+        // A disc or rectangle in a random plane, its axes perpendicular.
+        let u = normal(rng);
+        let w = point(rng, dim, 1.0);
+        let v = [
+            u[1] * w[2] - u[2] * w[1],
+            u[2] * w[0] - u[0] * w[2],
+            u[0] * w[1] - u[1] * w[0],
+        ];
+        let (su, sv) = (rng.uniform(0.01, 0.05), rng.uniform(0.01, 0.05));
+        let nu = su / (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt();
+        let nv = sv / (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt().max(1e-9);
+        let shape = if rng.next() < 0.5 {
+            PatchShape::Disc
+        } else {
+            PatchShape::Rectangle
+        };
+        return Region::Patch(Patch {
+            centre: a,
+            u: [u[0] * nu, u[1] * nu, u[2] * nu],
+            v: [v[0] * nv, v[1] * nv, v[2] * nv],
+            shape,
+            normal: None,
+        });
+    }
+    let seg = Segment::new(a, b);
+    if model.needs_normals() && dim == Dim::Spatial {
+        let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+        // A normal perpendicular to the segment.
+        let n = [d[1], -d[0], 0.0];
+        let len = (n[0] * n[0] + n[1] * n[1]).sqrt();
+        let n = if len == 0.0 {
+            [1.0, 0.0, 0.0]
+        } else {
+            [n[0] / len, n[1] / len, 0.0]
+        };
+        return Region::Segment(seg.with_normal(n));
+    }
+    Region::Segment(seg)
+}
+
+fn random_problem(rng: &mut Rng, t: usize) -> (Problem, Task) {
+    let spatial = t % 3 == 2;
+    let dim = if spatial { Dim::Spatial } else { Dim::Planar };
+    let model = if spatial {
+        [
+            ContactModel::PointFriction,
+            ContactModel::Frictionless,
+            ContactModel::SoftFinger,
+        ][rng.pick(3)]
+    } else if rng.next() < 0.2 {
+        ContactModel::Frictionless
+    } else {
+        ContactModel::PointFriction
+    };
+    let nf = 2 + rng.pick(if spatial { 3 } else { 4 });
+    let mut regions: Vec<Region> = Vec::new();
+    for f in 0..nf {
+        if f > 0 && rng.next() < 0.2 {
+            let j = rng.pick(f);
+            regions.push(regions[j].clone());
+        } else {
+            regions.push(region(rng, dim, model));
+        }
+    }
+    let mut n: usize = if spatial { 5 } else { [6, 9, 14][rng.pick(3)] };
+    while n.pow(nf as u32) > 30_000 {
+        n -= 1;
+    }
+    let problem = loop {
+        let p = Problem::new(dim, regions.clone(), vec![n; nf])
+            .unwrap()
+            .with_contact(model)
+            .unwrap();
+        if n == 2 || p.candidate_count().unwrap() <= 30_000 {
+            break p;
+        }
+        n -= 1;
+    };
+    let mut w = [0.0; 5];
+    for k in 0..5 {
+        w[k] = [0.0, 1.0, 1.0, 1.5, 2.0, 0.5][rng.pick(6)];
+    }
+    w[rng.pick(4) + 1] = 1.0;
+    (problem, Task::new(&w).unwrap())
+}
+
+fn run(problem: &Problem, task: &Task, prune: bool, top: usize) -> Option<Plan> {
+    let options = SearchOptions::default().top(top).prune(prune);
+    plan(problem, task, &options, &Silent).ok()
+}
+
+fn same(a: &Plan, b: &Plan, what: &str) {
+    assert_eq!(a.count, b.count, "{what}: count");
+    assert_eq!(a.excluded, b.excluded, "{what}: excluded");
+    for k in 0..5 {
+        assert_eq!(
+            a.bounds.min[k].to_bits(),
+            b.bounds.min[k].to_bits(),
+            "{what}: min of index {k}: {} vs {}",
+            a.bounds.min[k],
+            b.bounds.min[k]
+        );
+        assert_eq!(
+            a.bounds.max[k].to_bits(),
+            b.bounds.max[k].to_bits(),
+            "{what}: max of index {k}: {} vs {}",
+            a.bounds.max[k],
+            b.bounds.max[k]
+        );
+    }
+    let ia: Vec<(u64, u64)> = a
+        .top
+        .iter()
+        .map(|c| (c.index, c.composite.to_bits()))
+        .collect();
+    let ib: Vec<(u64, u64)> = b
+        .top
+        .iter()
+        .map(|c| (c.index, c.composite.to_bits()))
+        .collect();
+    assert_eq!(ia, ib, "{what}: top list");
+}
+
+#[test]
+fn pruned_plan_equals_exhaustive_plan() {
+    let mut rng = Rng(0x2545f4914f6cdd1d);
+    let mut compared = 0;
+    for t in 0..240 {
+        let (problem, task) = random_problem(&mut rng, t);
+        let top = [1, 5, 40][t % 3];
+        let full = run(&problem, &task, false, top);
+        let fast = run(&problem, &task, true, top);
+        match (full, fast) {
+            (Some(a), Some(b)) => {
+                same(&a, &b, &format!("problem {t}"));
+                compared += 1;
+            }
+            (None, None) => {}
+            (a, b) => panic!(
+                "problem {t}: one search failed: {:?} {:?}",
+                a.is_some(),
+                b.is_some()
+            ),
+        }
+    }
+    assert!(compared > 200, "only {compared} problems compared");
+}
+
+#[test]
+fn seed_sized_planar_problem_agrees() {
+    let seg = |a: [f64; 2], b: [f64; 2]| {
+        Region::Segment(Segment::new([a[0], a[1], 0.0], [b[0], b[1], 0.0]))
+    };
+    let problem = Problem::new(
+        Dim::Planar,
+        vec![
+            seg([-0.03, -0.07], [-0.03, -0.03]),
+            seg([0.03, -0.07], [0.03, -0.04]),
+            seg([-0.02, -0.1], [0.02, -0.1]),
+        ],
+        vec![61; 3],
+    )
+    .unwrap();
+    for w in [
+        [1.0, 1.5, 1.0, 1.0, 1.0],
+        [1.0; 5],
+        [0.0, 0.0, 1.0, 0.0, 2.0],
+    ] {
+        let task = Task::new(&w).unwrap();
+        let a = run(&problem, &task, false, 25).unwrap();
+        let b = run(&problem, &task, true, 25).unwrap();
+        same(&a, &b, &format!("weights {w:?}"));
+    }
+}
+
+#[test]
+fn ranges_cut_anywhere_agree() {
+    let mut rng = Rng(0x853c49e6748fea9b);
+    for t in 0..30 {
+        let (problem, task) = random_problem(&mut rng, t);
+        let Some(full) = run(&problem, &task, false, 7) else {
+            continue;
+        };
+        let count = full.count;
+        let cut = (rng.next() * count as f64) as u64;
+        let a = bounds_in_range(&problem, 0, cut, None, &Silent).unwrap();
+        let b = bounds_in_range(&problem, cut, count, None, &Silent).unwrap();
+        assert_eq!(a.excluded + b.excluded, full.excluded, "problem {t}");
+        assert_eq!(a.bounds.merge(&b.bounds), full.bounds, "problem {t}");
+        let ta = top_in_range(&problem, &task, &full.bounds, 0, cut, 7, None, &Silent).unwrap();
+        let tb = top_in_range(&problem, &task, &full.bounds, cut, count, 7, None, &Silent).unwrap();
+        assert_eq!(ta.scored + tb.scored + full.excluded, count, "problem {t}");
+        let mut all: Vec<(f64, u64)> = ta.top.into_iter().chain(tb.top).collect();
+        all.sort_by(|x, y| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)));
+        all.truncate(7);
+        let want: Vec<(f64, u64)> = full.top.iter().map(|c| (c.composite, c.index)).collect();
+        assert_eq!(all, want, "problem {t}");
+    }
+}
