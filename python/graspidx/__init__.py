@@ -110,6 +110,7 @@ def plan(
     progress: ProgressCallback | bool | None = None,
     max_all_bytes: int | None = None,
     client: object | None = None,
+    prune: bool = True,
 ) -> Result:
     """Plan the optimal grasp: evaluate every candidate of ``problem`` and rank them by the
     composite index of ``task`` (default: equal weights).
@@ -122,6 +123,11 @@ def plan(
     ``progress(done, total)`` called from the calling thread about 20 times a second
     (``total`` counts both passes, twice the candidates), or ``True`` for a text bar on
     stderr. Ctrl-C stops the search within a fraction of a second with ``KeyboardInterrupt``.
+
+    ``keep="best"`` decides whole cells of candidates at once where certified bounds show
+    they cannot change the result; ``prune=False`` visits every candidate instead (each one
+    still skips exact work that provably cannot matter). Both return the same plan, bit for
+    bit; ``prune=False`` is there to measure and check that.
 
     ``client`` (a ``dask.distributed.Client``) plans on that Dask cluster instead, in chunks,
     with the same answer bit for bit (see :func:`graspidx.distributed.plan_distributed`;
@@ -138,6 +144,8 @@ def plan(
     top = _check_int("top", top, 1)
     if threads is not None:
         threads = _check_int("threads", threads, 1)
+    if not isinstance(prune, bool):
+        raise InvalidArgumentError(f"prune must be True or False, got {prune!r}")
     progress = as_progress(progress)
     if task.uses_measures:
         # Classical measures in the composite: a materialized keep="all" search, then the
@@ -177,6 +185,7 @@ def plan(
         threads=threads,
         progress=progress,
         max_all_bytes=max_all_bytes,
+        prune=prune,
     )
     elapsed = time.perf_counter() - t0
     everything = None

@@ -25,6 +25,7 @@ def plan(
     progress: Callable[[int, int], object] | None = None,
     poll: float = 0.05,
     max_all_bytes: int | None = None,
+    prune: bool = True,
 ) -> dict[str, Any]: ...
 def evaluate(
     dim: int,

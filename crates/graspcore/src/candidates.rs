@@ -9,16 +9,18 @@
 //! makes the scoring pass cheap; the score it does return is the same number
 //! [`Scorer::score`] gives for the candidate's raw indices.
 
+use crate::blocks::Blocks;
 use crate::composite::{Bounds, Scorer};
 use crate::error::Result;
 use crate::geometry::{distance, Dim, Point};
 use crate::indices::{
-    ratio, reference_raw, reference_raw_model, singular_extremes, stability_constants,
+    ratio, reference_raw, reference_raw_model, singular_extremes, stability, stability_constants,
     uncertainty_term, Raw, N_INDICES,
 };
 use crate::jacobian::stiffness_matrix;
 use crate::planar::{self, MAX_FINGERS};
 use crate::problem::{ContactModel, Problem};
+use crate::spectrum::{cut_off, grasp_intervals, ratio_interval, singular_brackets, MARGIN};
 
 /// Two contacts closer than this (metres) coincide: the candidate is excluded.
 pub const COINCIDENCE_TOLERANCE: f64 = 1e-12;
@@ -319,15 +321,73 @@ pub fn approx_atan2_for_tests(y: f64, x: f64) -> f64 {
     approx_atan2(y, x)
 }
 
-/// Any dimension, finger count and contact model: the reference definitions.
+/// Any dimension, finger count and contact model: the reference definitions (SVDs of the
+/// dense `G` and `B`) for every value it returns. Pass 1 and pass 2 first bracket the
+/// singular values from the Gram matrices ([`crate::spectrum`], a few hundred flops) and
+/// run the SVDs only for candidates whose brackets could move the bounds or reach the
+/// threshold.
 pub struct GenericKernel<'a> {
     s: &'a Sampled,
+    blocks: Blocks,
 }
 
 impl<'a> GenericKernel<'a> {
     /// A kernel over `s`.
     pub fn new(s: &'a Sampled) -> Self {
-        GenericKernel { s }
+        GenericKernel {
+            s,
+            blocks: Blocks::new(s),
+        }
+    }
+
+    /// Positions and the averaged uncertainty index, `None` when two contacts coincide.
+    #[inline]
+    fn gather(&self, digits: &[usize]) -> Option<([Point; MAX_FINGERS], f64)> {
+        let nf = self.s.fingers();
+        let mut p = [[0.0; 3]; MAX_FINGERS];
+        let mut unc = 0.0;
+        for f in 0..nf {
+            p[f] = self.s.points[f][digits[f]];
+            unc += self.s.uncertainty[f][digits[f]];
+        }
+        if self.s.coincide(&p[..nf]) {
+            return None;
+        }
+        Some((p, unc / nf as f64))
+    }
+
+    /// The stability index exactly as [`Kernel::raw`] computes it.
+    #[inline]
+    fn stability_of(&self, p: &[Point]) -> f64 {
+        if self.s.normals.is_none() && self.s.dim == Dim::Planar {
+            let nf = p.len();
+            let mut xs = [0.0; MAX_FINGERS];
+            let mut ys = [0.0; MAX_FINGERS];
+            for f in 0..nf {
+                (xs[f], ys[f]) = (p[f][0], p[f][1]);
+            }
+            planar_stability(&xs[..nf], &ys[..nf])
+        } else {
+            stability(p)
+        }
+    }
+
+    /// Intervals of `(force_ratio, task_isotropy)` holding the values [`Kernel::raw`]
+    /// computes, or `None` when the Gram matrix is too large to bracket.
+    #[inline]
+    fn grasp_intervals(&self, digits: &[usize]) -> Option<[(f64, f64); 2]> {
+        let (r, c) = self.blocks.grasp_dims(digits.len());
+        let g = singular_brackets(r, c, |i, j| self.blocks.grasp_entry(digits, i, j))?;
+        let [force, task] = grasp_intervals(g, cut_off(r, c));
+        Some([force, task])
+    }
+
+    /// The interval of `stiffness_isotropy`, as [`GenericKernel::grasp_intervals`].
+    #[inline]
+    fn stiffness_interval(&self, digits: &[usize]) -> Option<(f64, f64)> {
+        let (r, c) = self.blocks.stiffness_dims(digits.len());
+        let b = singular_brackets(r, c, |i, j| self.blocks.stiffness_entry(digits, i, j))?;
+        Some(ratio_interval(b, cut_off(r, c)))
     }
 }
 
@@ -339,16 +399,7 @@ impl Kernel for GenericKernel<'_> {
     #[inline]
     fn raw(&self, digits: &[usize]) -> Option<Raw> {
         let nf = self.s.fingers();
-        let mut p = [[0.0; 3]; MAX_FINGERS];
-        let mut unc = 0.0;
-        for f in 0..nf {
-            p[f] = self.s.points[f][digits[f]];
-            unc += self.s.uncertainty[f][digits[f]];
-        }
-        if self.s.coincide(&p[..nf]) {
-            return None;
-        }
-        let unc = unc / nf as f64;
+        let (p, unc) = self.gather(digits)?;
         if let Some(all) = &self.s.normals {
             let mut n = [[0.0; 3]; MAX_FINGERS];
             for f in 0..nf {
@@ -364,6 +415,86 @@ impl Kernel for GenericKernel<'_> {
             ));
         }
         Some(raw_indices(&p[..nf], self.s.dim, unc))
+    }
+
+    fn include_some(
+        &self,
+        digits: &[usize],
+        bounds: &mut Bounds,
+        wanted: &[bool; N_INDICES],
+    ) -> bool {
+        let Some((p, unc)) = self.gather(digits) else {
+            return false;
+        };
+        let nf = self.s.fingers();
+        if wanted[0] {
+            bounds.include_one(0, self.stability_of(&p[..nf]));
+        }
+        bounds.include_one(1, unc);
+        let inside = |k: usize, (lo, hi): (f64, f64)| bounds.strictly_contains(k, lo, hi);
+        let mut exact = false;
+        if wanted[2] || wanted[3] {
+            exact = match self.grasp_intervals(digits) {
+                Some([force, task]) => !(inside(2, force) && inside(3, task)),
+                None => true,
+            };
+        }
+        if !exact && wanted[4] {
+            exact = self
+                .stiffness_interval(digits)
+                .is_none_or(|si| !inside(4, si));
+        }
+        if exact {
+            if let Some(raw) = self.raw(digits) {
+                bounds.include(&raw);
+            }
+        }
+        true
+    }
+
+    fn score_above(&self, digits: &[usize], scorer: &Scorer, threshold: f64) -> Scored {
+        let Some((p, unc)) = self.gather(digits) else {
+            return Scored::Excluded;
+        };
+        let nf = self.s.fingers();
+        // Each term bounds the composite (a minimum) from above: exact terms first, then
+        // the upper ends of the bracketed ones.
+        let mut best = f64::INFINITY;
+        let mut take = |k: usize, v: f64, exact: bool| {
+            if scorer.used(k) {
+                let w = scorer.weighted(k, scorer.normalize_one(k, v));
+                best = best.min(if exact {
+                    w
+                } else {
+                    w * (1.0 + MARGIN) + MARGIN
+                });
+            }
+            best > threshold
+        };
+        if !take(1, unc, true) || (nf >= 3 && !take(0, self.stability_of(&p[..nf]), true)) {
+            return Scored::Below;
+        }
+        if scorer.used(2) || scorer.used(3) {
+            if let Some([force, task]) = self.grasp_intervals(digits) {
+                if !take(2, force.0, false) || !take(3, task.1, false) {
+                    return Scored::Below;
+                }
+            }
+        }
+        if scorer.used(4) {
+            if let Some(si) = self.stiffness_interval(digits) {
+                if !take(4, si.1, false) {
+                    return Scored::Below;
+                }
+            }
+        }
+        match self.raw(digits) {
+            None => Scored::Excluded,
+            Some(raw) => match scorer.score_above(&raw, threshold) {
+                Some(s) => Scored::Above(s),
+                None => Scored::Below,
+            },
+        }
     }
 }
 

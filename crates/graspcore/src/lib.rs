@@ -18,6 +18,7 @@
 //! The conventions are those of the project's MODEL.md; they reproduce the seed's Tables 2
 //! and 3 to every printed digit.
 
+mod blocks;
 pub mod candidates;
 pub mod composite;
 pub mod control;
@@ -31,6 +32,7 @@ pub mod problem;
 mod prune;
 pub mod ranges;
 pub mod search;
+mod spectrum;
 
 pub use composite::{Bounds, Scorer};
 pub use error::{GraspError, Result};

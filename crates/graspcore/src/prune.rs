@@ -26,13 +26,14 @@
 //! in the stability index) far above the kernels' rounding, which agree with the SVD
 //! reference to ~1e-14.
 
+use crate::blocks::{Blocks, MAX_B};
 use crate::candidates::{Kernel, Sampled, Scored, COINCIDENCE_TOLERANCE};
 use crate::composite::{Bounds, Scorer};
 use crate::geometry::distance;
 use crate::indices::{stability_constants, vertex_angle, Direction, Raw, DIRECTIONS, N_INDICES};
-use crate::jacobian::{grasp_matrix_model, stiffness_matrix_model};
 use crate::planar::MAX_FINGERS;
 use crate::search::{Progress, TopK};
+use crate::spectrum::{cut_off, grasp_intervals, ratio_interval, SingularBrackets, MARGIN};
 use nalgebra::DMatrix;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -43,9 +44,6 @@ const LEAF: u64 = 16;
 /// Pass 1 stops splitting cells of this many candidates: each candidate then computes only
 /// the indices its cell leaves open.
 const LEAF_BOUNDS: u64 = 1024;
-
-/// Relative rounding margin on singular values (of the largest one) and ratios.
-const MARGIN: f64 = 1e-12;
 
 /// Absolute margin on the stability index (degrees of rounding are far below it).
 const ANGLE_MARGIN: f64 = 1e-10;
@@ -163,13 +161,7 @@ pub(crate) struct CellInfo {
 pub(crate) struct CellBounds<'a> {
     s: &'a Sampled,
     nf: usize,
-    /// Per finger, per sample: `G_f` row-major (`m x t`).
-    g: Vec<Vec<f64>>,
-    /// Per finger, per sample: `B_f` row-major (`rows x m`).
-    b: Vec<Vec<f64>>,
-    m: usize,
-    t: usize,
-    b_rows: usize,
+    blocks: Blocks,
     strides: [u64; MAX_FINGERS],
 }
 
@@ -177,65 +169,9 @@ fn sq_diff(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum()
 }
 
-/// `[lo, hi]` of a singular value computed as `c` at the middle, within `r` over the cell.
-fn widen(c: f64, r: f64) -> (f64, f64) {
-    ((c - r).max(0.0), c + r)
-}
-
-/// Intervals of `sigma_min / sigma_max` and of `(sigma_min, sigma_max)` of the matrix whose
-/// singular values at the middle are `sv`, perturbed by at most `r` in the cell. `cut` is
-/// the kernels' rank cut-off factor: a smallest value at or below `cut * largest` is 0.
-fn singular_intervals(sv: &[f64], r: f64, cut: f64) -> ((f64, f64), (f64, f64)) {
-    let (mut lo, mut hi) = (f64::INFINITY, 0.0_f64);
-    for &v in sv {
-        lo = lo.min(v);
-        hi = hi.max(v);
-    }
-    if !(lo.is_finite() && hi.is_finite()) {
-        return ((0.0, f64::INFINITY), (0.0, f64::INFINITY));
-    }
-    let r = r * (1.0 + 1e-10) + 2.0 * MARGIN * (hi + r);
-    let (min_lo, min_hi) = widen(lo, r);
-    let (max_lo, max_hi) = widen(hi, r);
-    let min_lo = if min_lo <= 2.0 * cut * max_hi {
-        0.0
-    } else {
-        min_lo
-    };
-    ((min_lo, min_hi), (max_lo, max_hi))
-}
-
-/// `[lo, hi]` of `sigma_min / sigma_max`, as the kernels' `ratio` (in `[0, 1]`).
-fn ratio_interval(min: (f64, f64), max: (f64, f64)) -> (f64, f64) {
-    let lo = if max.1 > 0.0 { min.0 / max.1 } else { 0.0 };
-    let hi = if max.0 > 0.0 {
-        (min.1 / max.0).min(1.0)
-    } else {
-        1.0
-    };
-    (lo * (1.0 - MARGIN), hi * (1.0 + MARGIN) + MARGIN)
-}
-
 impl<'a> CellBounds<'a> {
     pub(crate) fn new(s: &'a Sampled) -> Self {
         let nf = s.fingers();
-        let mut g = Vec::with_capacity(nf);
-        let mut b = Vec::with_capacity(nf);
-        let (mut m, mut t, mut b_rows) = (0, 0, 0);
-        for f in 0..nf {
-            let (mut gf, mut bf) = (Vec::new(), Vec::new());
-            for (j, p) in s.points[f].iter().enumerate() {
-                let n = s.normals.as_ref().map(|all| all[f][j]);
-                let n = n.as_ref().map(std::slice::from_ref);
-                let gm = grasp_matrix_model(std::slice::from_ref(p), n, s.dim, s.contact);
-                let bm = stiffness_matrix_model(std::slice::from_ref(p), n, s.dim, s.contact);
-                (m, t, b_rows) = (gm.nrows(), gm.ncols(), bm.nrows());
-                gf.extend(gm.transpose().iter());
-                bf.extend(bm.transpose().iter());
-            }
-            g.push(gf);
-            b.push(bf);
-        }
         let mut strides = [1u64; MAX_FINGERS];
         for f in (0..nf.saturating_sub(1)).rev() {
             strides[f] = strides[f + 1] * s.counts[f + 1] as u64;
@@ -243,11 +179,7 @@ impl<'a> CellBounds<'a> {
         CellBounds {
             s,
             nf,
-            g,
-            b,
-            m,
-            t,
-            b_rows,
+            blocks: Blocks::new(s),
             strides,
         }
     }
@@ -255,7 +187,6 @@ impl<'a> CellBounds<'a> {
     /// Certified intervals of every raw index over the cell.
     pub(crate) fn bound(&self, cell: &Cell) -> CellInfo {
         let nf = self.nf;
-        let (gl, bl) = (self.m * self.t, self.b_rows * self.m);
         let mut mid = [0usize; MAX_FINGERS];
         let mut rp = [0.0f64; MAX_FINGERS];
         let (mut rg2, mut rb2) = (0.0, 0.0);
@@ -266,16 +197,15 @@ impl<'a> CellBounds<'a> {
             let c = a + (z - a) / 2;
             mid[f] = c;
             let pts = &self.s.points[f];
-            let gc = &self.g[f][c * gl..(c + 1) * gl];
-            let bc = &self.b[f][c * bl..(c + 1) * bl];
+            let (gc, bc) = (self.blocks.g(f, c), self.blocks.b(f, c));
             let unc = &self.s.uncertainty[f];
             let (mut p2, mut g2, mut b2) = (0.0f64, 0.0f64, 0.0f64);
             let (mut umin, mut umax) = (f64::INFINITY, f64::NEG_INFINITY);
             for j in a..z {
                 let d = distance(&pts[j], &pts[c]);
                 p2 = p2.max(d);
-                g2 = g2.max(sq_diff(&self.g[f][j * gl..(j + 1) * gl], gc));
-                b2 = b2.max(sq_diff(&self.b[f][j * bl..(j + 1) * bl], bc));
+                g2 = g2.max(sq_diff(self.blocks.g(f, j), gc));
+                b2 = b2.max(sq_diff(self.blocks.b(f, j), bc));
                 umin = umin.min(unc[j]);
                 umax = umax.max(unc[j]);
             }
@@ -304,34 +234,23 @@ impl<'a> CellBounds<'a> {
             distance(&positions[a], &positions[b]) - rp[a] - rp[b] <= 2.0 * COINCIDENCE_TOLERANCE
         });
 
-        let (rows_g, rows_b) = (self.m * nf, self.b_rows);
-        let gmat = DMatrix::from_fn(rows_g, self.t, |r, c| {
-            self.g[r / self.m][mid[r / self.m] * gl + (r % self.m) * self.t + c]
-        });
-        let bmat = DMatrix::from_fn(rows_b, self.m * nf, |r, c| {
-            let f = c / self.m;
-            self.b[f][mid[f] * bl + r * self.m + c % self.m]
-        });
-        let cut_g = rows_g.max(self.t) as f64 * f64::EPSILON;
-        let cut_b = rows_b.max(self.m * nf) as f64 * f64::EPSILON;
-        let (gmin, gmax) = singular_intervals(gmat.singular_values().as_slice(), rg2.sqrt(), cut_g);
-        let (bmin, bmax) = singular_intervals(bmat.singular_values().as_slice(), rb2.sqrt(), cut_b);
-
+        let mut buf = [0.0; MAX_B];
+        let (rows, cols) = self.blocks.grasp(&mid[..nf], &mut buf);
+        let gmat = DMatrix::from_row_slice(rows, cols, &buf[..rows * cols]);
+        let g = SingularBrackets::weyl(gmat.singular_values().as_slice(), rg2.sqrt());
+        let cut_g = cut_off(rows, cols);
+        let (rows, cols) = self.blocks.stiffness(&mid[..nf], &mut buf);
+        let bmat = DMatrix::from_row_slice(rows, cols, &buf[..rows * cols]);
+        let b = SingularBrackets::weyl(bmat.singular_values().as_slice(), rb2.sqrt());
+        let cut_b = cut_off(rows, cols);
         let mut lo = [0.0; N_INDICES];
         let mut hi = [0.0; N_INDICES];
         (lo[0], hi[0]) = self.stability(positions, &rp);
         let n = nf as f64;
         lo[1] = (ulo / n) * (1.0 - 1e-15);
         hi[1] = (uhi / n) * (1.0 + 1e-15);
-        // force_ratio = 1 / lambda_min (inf when lambda_min is 0).
-        lo[2] = (1.0 / gmin.1) * (1.0 - MARGIN);
-        hi[2] = if gmin.0 > 0.0 {
-            (1.0 / gmin.0) * (1.0 + MARGIN)
-        } else {
-            f64::INFINITY
-        };
-        (lo[3], hi[3]) = ratio_interval(gmin, gmax);
-        (lo[4], hi[4]) = ratio_interval(bmin, bmax);
+        [(lo[2], hi[2]), (lo[3], hi[3])] = grasp_intervals(g, cut_g);
+        (lo[4], hi[4]) = ratio_interval(b, cut_b);
         CellInfo {
             lo,
             hi,
@@ -536,6 +455,38 @@ impl Drop for Pending<'_, '_> {
     }
 }
 
+/// Candidates spread over the cells (a lattice of at most about [`SEEDS`]), calling
+/// `f(digits, flat index)`. Evaluating them first gives the passes bounds and a threshold
+/// close to the final ones, so that far fewer candidates look as if they could move them.
+#[allow(clippy::needless_range_loop)]
+fn each_seed(cb: &CellBounds, cells: &[Cell], mut f: impl FnMut(&[usize], u64)) {
+    let nf = cb.nf;
+    let per = ((SEEDS as f64).powf(1.0 / nf as f64).floor() as usize).max(1);
+    for cell in cells {
+        let mut lattice = *cell;
+        let mut picks = [[0usize; 8]; MAX_FINGERS];
+        for d in 0..nf {
+            let n = cell.hi[d] - cell.lo[d];
+            let k = per.min(n).min(8);
+            for (i, p) in picks[d][..k].iter_mut().enumerate() {
+                *p = cell.lo[d] + (2 * i + 1) * n / (2 * k);
+            }
+            (lattice.lo[d], lattice.hi[d]) = (0, k);
+        }
+        cb.each(&lattice, |ix, _| {
+            let mut digits = [0usize; MAX_FINGERS];
+            for d in 0..nf {
+                digits[d] = picks[d][ix[d]];
+            }
+            let index = (0..nf).map(|d| digits[d] as u64 * cb.strides[d]).sum();
+            f(&digits[..nf], index);
+        });
+    }
+}
+
+/// About how many candidates seed each pass.
+const SEEDS: usize = 256;
+
 /// Pass 1 over the cells: the bounds and the excluded count, exactly as the exhaustive
 /// pass gives them.
 pub(crate) fn pruned_bounds<K: Kernel>(
@@ -547,6 +498,11 @@ pub(crate) fn pruned_bounds<K: Kernel>(
     let nf = cb.nf;
     let total: u64 = cells.iter().map(|c| c.volume(nf)).sum();
     let shared = SharedBounds::new();
+    let mut seeded = Bounds::default();
+    each_seed(&cb, &cells, |d, _| {
+        kern.include(d, &mut seeded);
+    });
+    shared.publish(&seeded);
     let work = units(&cb, cells, unit_limit(total));
     let excluded: u64 = work
         .par_iter()
@@ -608,7 +564,15 @@ pub(crate) fn pruned_top<K: Kernel>(
     let cb = CellBounds::new(kern.sampled());
     let nf = cb.nf;
     let total: u64 = cells.iter().map(|c| c.volume(nf)).sum();
-    let threshold = SharedF64::new(f64::NEG_INFINITY);
+    // The seeds' own top-k: its threshold is a lower bound of the final one. They are met
+    // again below; the merge counts each candidate once.
+    let mut seeds = TopK::new(k);
+    each_seed(&cb, &cells, |d, index| {
+        if let Scored::Above(score) = kern.score_above(d, scorer, f64::NEG_INFINITY) {
+            seeds.push(score, index);
+        }
+    });
+    let threshold = SharedF64::new(seeds.threshold());
     let work = units(&cb, cells, unit_limit(total));
     let lists: Vec<(TopK, u64)> = work
         .par_iter()
@@ -663,10 +627,8 @@ pub(crate) fn pruned_top<K: Kernel>(
         })
         .collect();
     let scored = lists.iter().map(|l| l.1).sum();
-    (
-        TopK::merge(lists.into_iter().map(|l| l.0).collect(), k),
-        scored,
-    )
+    let lists = std::iter::once(seeds).chain(lists.into_iter().map(|l| l.0));
+    (TopK::merge(lists.collect(), k), scored)
 }
 
 #[cfg(test)]

@@ -1,4 +1,5 @@
-//! The pruned search against the exhaustive one: the same plan, bit for bit, on random
+//! The pruned search and the bracketed exhaustive one against the plan built from every
+//! candidate's exact raw indices (`Keep::All`): the same plan, bit for bit, on random
 //! problems of every dimension, contact model, region kind and finger count, including
 //! regions that overlap (coinciding contacts) and ranges cut at arbitrary points.
 
@@ -6,7 +7,7 @@
 
 use graspcore::ranges::{bounds_in_range, top_in_range};
 use graspcore::{
-    plan, ContactModel, Dim, Patch, PatchShape, Plan, Point, Problem, Region, SearchOptions,
+    plan, ContactModel, Dim, Keep, Patch, PatchShape, Plan, Point, Problem, Region, SearchOptions,
     Segment, Silent, Task,
 };
 
@@ -137,6 +138,12 @@ fn run(problem: &Problem, task: &Task, prune: bool, top: usize) -> Option<Plan> 
     plan(problem, task, &options, &Silent).ok()
 }
 
+/// The plan from every candidate's exact raw indices (`Keep::All`: no bracket, no pruning).
+fn run_all(problem: &Problem, task: &Task, top: usize) -> Option<Plan> {
+    let options = SearchOptions::default().top(top).keep(Keep::All);
+    plan(problem, task, &options, &Silent).ok()
+}
+
 fn same(a: &Plan, b: &Plan, what: &str) {
     assert_eq!(a.count, b.count, "{what}: count");
     assert_eq!(a.excluded, b.excluded, "{what}: excluded");
@@ -176,18 +183,21 @@ fn pruned_plan_equals_exhaustive_plan() {
     for t in 0..240 {
         let (problem, task) = random_problem(&mut rng, t);
         let top = [1, 5, 40][t % 3];
+        let all = run_all(&problem, &task, top);
         let full = run(&problem, &task, false, top);
         let fast = run(&problem, &task, true, top);
-        match (full, fast) {
-            (Some(a), Some(b)) => {
-                same(&a, &b, &format!("problem {t}"));
+        match (all, full, fast) {
+            (Some(a), Some(b), Some(c)) => {
+                same(&a, &b, &format!("problem {t}, exhaustive"));
+                same(&a, &c, &format!("problem {t}, pruned"));
                 compared += 1;
             }
-            (None, None) => {}
-            (a, b) => panic!(
-                "problem {t}: one search failed: {:?} {:?}",
+            (None, None, None) => {}
+            (a, b, c) => panic!(
+                "problem {t}: some searches failed: {:?} {:?} {:?}",
                 a.is_some(),
-                b.is_some()
+                b.is_some(),
+                c.is_some()
             ),
         }
     }

@@ -142,7 +142,7 @@ fn run_interruptible<T: Send + 'static>(
 /// list of dicts: `index`, `samples`, `positions`, `raw`, `normalized`, `composite`) and,
 /// with `keep="all"`, `raw`, `normalized`, `composite`.
 #[pyfunction]
-#[pyo3(signature = (dim, regions, samples, weights, *, uncertainty="relative", contact="point_friction", keep="best", top=10, threads=None, progress=None, poll=0.05, max_all_bytes=None))]
+#[pyo3(signature = (dim, regions, samples, weights, *, uncertainty="relative", contact="point_friction", keep="best", top=10, threads=None, progress=None, poll=0.05, max_all_bytes=None, prune=true))]
 #[allow(clippy::too_many_arguments)]
 pub fn plan<'py>(
     py: Python<'py>,
@@ -158,6 +158,7 @@ pub fn plan<'py>(
     progress: Option<Bound<'py, PyAny>>,
     poll: f64,
     max_all_bytes: Option<u64>,
+    prune: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let problem_ = problem_of(py, dim, &regions, samples, uncertainty, contact)?;
     let task = task_of(py, &weights)?;
@@ -177,7 +178,8 @@ pub fn plan<'py>(
         .keep(keep)
         .top(top)
         .threads(threads)
-        .max_all_bytes(max_all_bytes);
+        .max_all_bytes(max_all_bytes)
+        .prune(prune);
     let result = run_interruptible(py, progress.as_ref(), poll, move |relay| {
         search::plan(&problem_, &task, &options, relay)
     })?;

@@ -1,0 +1,110 @@
+//! What each sample contributes to the grasp Jacobian `G` and the stiffness mapping `B`:
+//! `G` stacks one block of rows per finger, `B` concatenates one block of columns per
+//! finger (MODEL.md sections 2 and 3), so a candidate's matrices are assembled from
+//! per-sample blocks computed once, for any dimension and contact model.
+
+use crate::candidates::Sampled;
+use crate::jacobian::{grasp_matrix_model, stiffness_matrix_model};
+
+/// Entries of the largest `B` of a candidate (21 rows, `4 x 16` columns); every `G` is
+/// smaller (`4 x 16` rows, 6 columns).
+pub(crate) const MAX_B: usize = 21 * 4 * 16;
+
+/// Per finger, per sample: the blocks of `G` and `B`, row-major.
+pub(crate) struct Blocks {
+    g: Vec<Vec<f64>>,
+    b: Vec<Vec<f64>>,
+    /// Rows of `G` (columns of `B`) per contact.
+    pub(crate) m: usize,
+    /// Columns of `G`: 3 planar, 6 spatial.
+    pub(crate) t: usize,
+    /// Rows of `B`.
+    pub(crate) rows: usize,
+}
+
+impl Blocks {
+    pub(crate) fn new(s: &Sampled) -> Self {
+        let (mut g, mut b) = (Vec::new(), Vec::new());
+        let (mut m, mut t, mut rows) = (0, 0, 0);
+        for f in 0..s.fingers() {
+            let (mut gf, mut bf) = (Vec::new(), Vec::new());
+            for (j, p) in s.points[f].iter().enumerate() {
+                let n = s.normals.as_ref().map(|all| all[f][j]);
+                let n = n.as_ref().map(std::slice::from_ref);
+                let gm = grasp_matrix_model(std::slice::from_ref(p), n, s.dim, s.contact);
+                let bm = stiffness_matrix_model(std::slice::from_ref(p), n, s.dim, s.contact);
+                (m, t, rows) = (gm.nrows(), gm.ncols(), bm.nrows());
+                // nalgebra is column-major: the transpose's storage is the row-major block.
+                gf.extend(gm.transpose().iter());
+                bf.extend(bm.transpose().iter());
+            }
+            g.push(gf);
+            b.push(bf);
+        }
+        Blocks { g, b, m, t, rows }
+    }
+
+    /// Finger `f`'s block of `G` at sample `j` (`m x t`).
+    #[inline]
+    pub(crate) fn g(&self, f: usize, j: usize) -> &[f64] {
+        let len = self.m * self.t;
+        &self.g[f][j * len..(j + 1) * len]
+    }
+
+    /// Finger `f`'s block of `B` at sample `j` (`rows x m`).
+    #[inline]
+    pub(crate) fn b(&self, f: usize, j: usize) -> &[f64] {
+        let len = self.rows * self.m;
+        &self.b[f][j * len..(j + 1) * len]
+    }
+
+    /// `(rows, cols)` of `G` for `nf` fingers.
+    #[inline]
+    pub(crate) fn grasp_dims(&self, nf: usize) -> (usize, usize) {
+        (self.m * nf, self.t)
+    }
+
+    /// `(rows, cols)` of `B` for `nf` fingers.
+    #[inline]
+    pub(crate) fn stiffness_dims(&self, nf: usize) -> (usize, usize) {
+        (self.rows, self.m * nf)
+    }
+
+    /// Entry `(r, c)` of the candidate's `G`.
+    #[inline]
+    pub(crate) fn grasp_entry(&self, digits: &[usize], r: usize, c: usize) -> f64 {
+        let f = r / self.m;
+        self.g(f, digits[f])[(r % self.m) * self.t + c]
+    }
+
+    /// Entry `(r, c)` of the candidate's `B`.
+    #[inline]
+    pub(crate) fn stiffness_entry(&self, digits: &[usize], r: usize, c: usize) -> f64 {
+        let f = c / self.m;
+        self.b(f, digits[f])[r * self.m + c % self.m]
+    }
+
+    /// `G` of the candidate `digits`, row-major into `out`: `(rows, cols)`.
+    #[inline]
+    pub(crate) fn grasp(&self, digits: &[usize], out: &mut [f64]) -> (usize, usize) {
+        let len = self.m * self.t;
+        for (f, &j) in digits.iter().enumerate() {
+            out[f * len..(f + 1) * len].copy_from_slice(self.g(f, j));
+        }
+        (self.m * digits.len(), self.t)
+    }
+
+    /// `B` of the candidate `digits`, row-major into `out`: `(rows, cols)`.
+    #[inline]
+    pub(crate) fn stiffness(&self, digits: &[usize], out: &mut [f64]) -> (usize, usize) {
+        let (m, cols) = (self.m, self.m * digits.len());
+        for (f, &j) in digits.iter().enumerate() {
+            let block = self.b(f, j);
+            for r in 0..self.rows {
+                out[r * cols + f * m..r * cols + (f + 1) * m]
+                    .copy_from_slice(&block[r * m..(r + 1) * m]);
+            }
+        }
+        (self.rows, cols)
+    }
+}

@@ -1,0 +1,480 @@
+//! Certified brackets of the extreme singular values of a small matrix, from Cholesky
+//! tests on its Gram matrix: a few hundred flops where an SVD costs thousands.
+//!
+//! For a symmetric positive semi-definite Gram matrix `A` (`M^T M` or `M M^T`, whichever is
+//! smaller, so that its eigenvalues are the squared singular values of `M`):
+//! - a Rayleigh quotient `x^T A x / x^T x` lies between `lambda_min` and `lambda_max`: power
+//!   iteration gives a lower bound of `lambda_max`, inverse iteration an upper bound of
+//!   `lambda_min`;
+//! - a successful Cholesky factorization of `A - tau I` proves `lambda_min > tau`, one of
+//!   `tau I - A` proves `lambda_max < tau`.
+//!
+//! Rounding is covered by `delta`, a bound on the error of the computed Gram matrix
+//! (`|fl(M^T M) - M^T M| <= gamma_k |M|^T |M|`, whose norm is at most `gamma_k ||M||_F^2`)
+//! plus the backward error of a Cholesky factorization that runs to completion
+//! (Demmel: `||E|| <= (n + 1) gamma_{n+1} tr`), both taken four times over. The bracket
+//! therefore holds the exact singular values of `M`; it is used to decide cheaply whether a
+//! candidate needs its exact (SVD) values at all, never as a value.
+
+// Dense small-matrix kernels read most clearly with explicit indices.
+#![allow(clippy::needless_range_loop)]
+
+/// Largest Gram dimension handled (21: spatial frictionless `B` has 21 rows).
+pub(crate) const MAX_N: usize = 21;
+
+const POWER_STEPS: usize = 8;
+const INVERSE_STEPS: usize = 6;
+
+/// A symmetric `n x n` matrix (`n <= N`) on the stack.
+struct Sym<const N: usize> {
+    n: usize,
+    a: [[f64; N]; N],
+    /// Inner dimension of the product that formed it (for the rounding bound).
+    inner: usize,
+}
+
+/// Brackets `[lo, hi]` of the smallest and of the largest singular value.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct SingularBrackets {
+    pub(crate) min: (f64, f64),
+    pub(crate) max: (f64, f64),
+}
+
+/// Relative rounding margin on singular values (of the largest one) and on ratios: far
+/// above the kernels' own rounding, which agree with the SVD reference to ~1e-14.
+pub(crate) const MARGIN: f64 = 1e-12;
+
+/// The kernels' rank cut-off factor for a `rows x cols` matrix: a smallest singular value
+/// at or below `cut * largest` is taken as 0 ([`crate::indices::singular_extremes`]).
+pub(crate) fn cut_off(rows: usize, cols: usize) -> f64 {
+    rows.max(cols) as f64 * f64::EPSILON
+}
+
+impl SingularBrackets {
+    /// Brackets over a cell: the singular values `sv` of its middle candidate's matrix,
+    /// each within `r` (Weyl) over the cell.
+    pub(crate) fn weyl(sv: &[f64], r: f64) -> Self {
+        let (mut lo, mut hi) = (f64::INFINITY, 0.0_f64);
+        for &v in sv {
+            lo = lo.min(v);
+            hi = hi.max(v);
+        }
+        if !(lo.is_finite() && hi.is_finite()) {
+            return SingularBrackets {
+                min: (0.0, f64::INFINITY),
+                max: (0.0, f64::INFINITY),
+            };
+        }
+        let r = r * (1.0 + 1e-10);
+        SingularBrackets {
+            min: ((lo - r).max(0.0), lo + r),
+            max: ((hi - r).max(0.0), hi + r),
+        }
+    }
+
+    /// Widened by the kernels' rounding (an SVD is good to a few `eps sigma_max`), with the
+    /// rank cut-off applied to the lower end of the smallest value.
+    fn as_computed(self, cut: f64) -> Self {
+        let slack = 2.0 * MARGIN * self.max.1;
+        let (min_lo, min_hi) = ((self.min.0 - slack).max(0.0), self.min.1 + slack);
+        let (max_lo, max_hi) = ((self.max.0 - slack).max(0.0), self.max.1 + slack);
+        let min_lo = if min_lo <= 2.0 * cut * max_hi {
+            0.0
+        } else {
+            min_lo
+        };
+        SingularBrackets {
+            min: (min_lo, min_hi),
+            max: (max_lo, max_hi),
+        }
+    }
+}
+
+/// `[lo, hi]` of `sigma_min / sigma_max` as the kernels compute it (`ratio`, in `[0, 1]`),
+/// from brackets of the exact extreme singular values and the rank cut-off `cut`.
+pub(crate) fn ratio_interval(s: SingularBrackets, cut: f64) -> (f64, f64) {
+    let s = s.as_computed(cut);
+    let lo = if s.max.1 > 0.0 {
+        s.min.0 / s.max.1
+    } else {
+        0.0
+    };
+    let hi = if s.max.0 > 0.0 {
+        (s.min.1 / s.max.0).min(1.0)
+    } else {
+        1.0
+    };
+    (lo * (1.0 - MARGIN), hi * (1.0 + MARGIN) + MARGIN)
+}
+
+/// Intervals of `force_ratio` and `task_isotropy` as the kernels compute them, from
+/// brackets of the exact extreme singular values of `G` and its rank cut-off `cut`.
+pub(crate) fn grasp_intervals(g: SingularBrackets, cut: f64) -> [(f64, f64); 2] {
+    let c = g.as_computed(cut);
+    // force_ratio = 1 / lambda_min (inf when lambda_min is 0).
+    let force = (
+        (1.0 / c.min.1) * (1.0 - MARGIN),
+        if c.min.0 > 0.0 {
+            (1.0 / c.min.0) * (1.0 + MARGIN)
+        } else {
+            f64::INFINITY
+        },
+    );
+    [force, ratio_interval(g, cut)]
+}
+
+/// Runs `$body` with the const `$n` set to the smallest supported Gram capacity for `$dim`.
+macro_rules! with_capacity {
+    ($dim:expr, |$n:ident| $body:expr) => {
+        match $dim {
+            0..=3 => {
+                const $n: usize = 3;
+                $body
+            }
+            4..=6 => {
+                const $n: usize = 6;
+                $body
+            }
+            7..=9 => {
+                const $n: usize = 9;
+                $body
+            }
+            10..=12 => {
+                const $n: usize = 12;
+                $body
+            }
+            13..=15 => {
+                const $n: usize = 15;
+                $body
+            }
+            _ => {
+                const $n: usize = MAX_N;
+                $body
+            }
+        }
+    };
+}
+
+/// Brackets of the extreme singular values of the `rows x cols` matrix whose entries
+/// `entry(r, c)` gives, or `None` when its smaller dimension exceeds [`MAX_N`].
+#[inline]
+pub(crate) fn singular_brackets(
+    rows: usize,
+    cols: usize,
+    entry: impl Fn(usize, usize) -> f64,
+) -> Option<SingularBrackets> {
+    let n = rows.min(cols);
+    if n == 0 || n > MAX_N {
+        return None;
+    }
+    Some(with_capacity!(n, |CAP| Sym::<CAP>::gram(
+        rows, cols, &entry
+    )
+    .brackets()))
+}
+
+impl<const N: usize> Sym<N> {
+    /// The Gram matrix of the smaller dimension (`n = min(rows, cols) <= N`): a sum of
+    /// rank-one terms, one per line of the larger dimension, zeros skipped.
+    #[inline]
+    fn gram(rows: usize, cols: usize, entry: &impl Fn(usize, usize) -> f64) -> Sym<N> {
+        let (n, inner) = (rows.min(cols), rows.max(cols));
+        let mut s = Sym {
+            n,
+            a: [[0.0; N]; N],
+            inner,
+        };
+        let mut line = [0.0; N];
+        for k in 0..inner {
+            for (i, v) in line[..n].iter_mut().enumerate() {
+                *v = if cols <= rows {
+                    entry(k, i)
+                } else {
+                    entry(i, k)
+                };
+            }
+            for i in 0..n {
+                let v = line[i];
+                if v == 0.0 {
+                    continue;
+                }
+                for j in i..n {
+                    s.a[i][j] += v * line[j];
+                }
+            }
+        }
+        for i in 0..n {
+            for j in i + 1..n {
+                s.a[j][i] = s.a[i][j];
+            }
+        }
+        s
+    }
+
+    #[inline]
+    fn at(&self, i: usize, j: usize) -> f64 {
+        self.a[i][j]
+    }
+
+    fn trace(&self) -> f64 {
+        (0..self.n).map(|i| self.at(i, i)).sum()
+    }
+
+    /// `y = A x`.
+    #[inline]
+    fn apply(&self, x: &[f64; N], y: &mut [f64; N]) {
+        let n = self.n;
+        for i in 0..n {
+            y[i] = self.a[i][..n].iter().zip(&x[..n]).map(|(a, b)| a * b).sum();
+        }
+    }
+
+    /// The Rayleigh quotient `theta = x^T A x / x^T x` and the residual norm
+    /// `||A x - theta x|| / ||x||`.
+    fn rayleigh(&self, x: &[f64; N]) -> (f64, f64) {
+        let mut y = [0.0; N];
+        self.apply(x, &mut y);
+        let n = self.n;
+        let num: f64 = x[..n].iter().zip(&y[..n]).map(|(a, b)| a * b).sum();
+        let den: f64 = x[..n].iter().map(|a| a * a).sum();
+        let theta = num / den;
+        let res: f64 = x[..n]
+            .iter()
+            .zip(&y[..n])
+            .map(|(a, b)| (b - theta * a) * (b - theta * a))
+            .sum();
+        (theta, (res / den).sqrt())
+    }
+
+    /// Cholesky factor `L` (lower) of `sign (A - shift I)`, `None` when a pivot is not
+    /// positive.
+    fn cholesky(&self, shift: f64, sign: f64, l: &mut [[f64; N]; N]) -> Option<()> {
+        let n = self.n;
+        for i in 0..n {
+            for j in 0..=i {
+                let mut v = sign * (self.at(i, j) - if i == j { shift } else { 0.0 });
+                for k in 0..j {
+                    v -= l[i][k] * l[j][k];
+                }
+                if i == j {
+                    if v.is_nan() || v <= 0.0 {
+                        return None;
+                    }
+                    l[i][i] = v.sqrt();
+                } else {
+                    l[i][j] = v / l[j][j];
+                }
+            }
+        }
+        Some(())
+    }
+
+    /// Solves `L L^T z = x` in place.
+    fn solve(l: &[[f64; N]; N], n: usize, x: &mut [f64; N]) {
+        for i in 0..n {
+            let mut v = x[i];
+            for k in 0..i {
+                v -= l[i][k] * x[k];
+            }
+            x[i] = v / l[i][i];
+        }
+        for i in (0..n).rev() {
+            let mut v = x[i];
+            for k in i + 1..n {
+                v -= l[k][i] * x[k];
+            }
+            x[i] = v / l[i][i];
+        }
+    }
+
+    /// Scales `x` to unit length; `false` when it vanishes or overflows.
+    fn normalize(x: &mut [f64; N], n: usize) -> bool {
+        let norm = x[..n].iter().map(|v| v * v).sum::<f64>().sqrt();
+        if !(norm > 0.0 && norm.is_finite()) {
+            return false;
+        }
+        for v in &mut x[..n] {
+            *v /= norm;
+        }
+        true
+    }
+
+    /// Brackets of the extreme eigenvalues of the exact Gram matrix, as singular values of
+    /// the matrix it was formed from.
+    fn brackets(&self) -> SingularBrackets {
+        let n = self.n;
+        let tr = self.trace();
+        let k = (self.inner + n + 2) as f64;
+        let delta = 4.0 * k * (n as f64 + 1.0) * f64::EPSILON * tr + f64::MIN_POSITIVE;
+        let mut l = [[0.0; N]; N];
+
+        // Largest: power iteration for a lower bound, then tests of tau I - A above it.
+        let mut x = [0.0; N];
+        for (i, v) in x[..n].iter_mut().enumerate() {
+            *v = 1.0 + 0.137 * i as f64;
+        }
+        let mut y = [0.0; N];
+        for _ in 0..POWER_STEPS {
+            self.apply(&x, &mut y);
+            if !Self::normalize(&mut y, n) {
+                break;
+            }
+            x = y;
+        }
+        let (rq, _) = self.rayleigh(&x);
+        let max_lo = if rq.is_finite() {
+            (rq - delta).max(0.0)
+        } else {
+            0.0
+        };
+        // Gershgorin's bound is nearly tight on these Gram matrices (the rows of equal-sized
+        // channels sum alike) and costs no factorization; then tests just above max_lo.
+        let gershgorin = (0..n)
+            .map(|i| self.a[i][..n].iter().map(|v| v.abs()).sum::<f64>())
+            .fold(0.0, f64::max);
+        let mut max_hi = gershgorin.min(tr) + delta;
+        for step in [1e-3 * max_lo, 3e-2 * max_lo] {
+            let tau = max_lo + step + 2.0 * delta;
+            if tau >= max_hi {
+                break;
+            }
+            if self.cholesky(tau, -1.0, &mut l).is_some() {
+                max_hi = tau + delta;
+                break;
+            }
+        }
+
+        // Smallest: inverse iteration on the factor of A for an upper bound, then tests of
+        // A - tau I below it.
+        let min_diag = (0..n).map(|i| self.at(i, i)).fold(f64::INFINITY, f64::min);
+        let (mut min_lo, mut min_hi) = (0.0, min_diag + delta);
+        if self.cholesky(0.0, 1.0, &mut l).is_some() {
+            let mut x = [0.0; N];
+            for (i, v) in x[..n].iter_mut().enumerate() {
+                *v = if i % 2 == 0 { 1.0 } else { -0.9 } + 0.01 * i as f64;
+            }
+            for _ in 0..INVERSE_STEPS {
+                let mut z = x;
+                Self::solve(&l, n, &mut z);
+                if !Self::normalize(&mut z, n) {
+                    break;
+                }
+                x = z;
+            }
+            let (rq, res) = self.rayleigh(&x);
+            if rq.is_finite() {
+                min_hi = min_hi.min(rq + delta);
+            }
+            let theta = min_hi - delta;
+            let quad = 2.0 * res * res / theta.max(f64::MIN_POSITIVE);
+            for step in [quad, 1e-6 * theta, 1e-3 * theta, 3e-2 * theta, 0.3 * theta] {
+                let tau = theta - step - 2.0 * delta;
+                if tau <= 0.0 {
+                    break;
+                }
+                if self.cholesky(tau, 1.0, &mut l).is_some() {
+                    min_lo = tau - delta;
+                    break;
+                }
+            }
+        }
+        let root = |v: f64| v.max(0.0).sqrt();
+        SingularBrackets {
+            min: (root(min_lo), root(min_hi)),
+            max: (root(max_lo), root(max_hi.max(max_lo))),
+        }
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::needless_range_loop)]
+mod tests {
+    use super::*;
+    use nalgebra::DMatrix;
+
+    struct Rng(u64);
+    impl Rng {
+        fn next(&mut self) -> f64 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 7;
+            self.0 ^= self.0 << 17;
+            (self.0 >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        }
+    }
+
+    /// The brackets hold the SVD's singular values on random matrices, graded ones (rows
+    /// scaled over ten decades) and rank-deficient ones.
+    #[test]
+    fn brackets_hold_the_singular_values() {
+        let mut rng = Rng(0x1234_5678_9abc_def1);
+        for t in 0..3000 {
+            let rows = 1 + (t % 21);
+            let cols = 1 + (t / 21) % 21;
+            let grade = (t % 5) as f64 * 2.5; // decades
+            let mut m = vec![0.0; rows * cols];
+            for r in 0..rows {
+                let scale = 10f64.powf(-grade * r as f64 / rows as f64);
+                for c in 0..cols {
+                    m[r * cols + c] = rng.next() * scale;
+                }
+            }
+            if t % 7 == 0 && rows > 1 {
+                // A repeated row: rank-deficient when rows <= cols.
+                let (a, b) = m.split_at_mut(cols);
+                b[..cols].copy_from_slice(a);
+            }
+            let sv = DMatrix::from_row_slice(rows, cols, &m).singular_values();
+            let smin = sv.iter().copied().fold(f64::INFINITY, f64::min);
+            let smax = sv.iter().copied().fold(0.0, f64::max);
+            let b = singular_brackets(rows, cols, |r, c| m[r * cols + c]).unwrap();
+            // The SVD itself is only good to ~n eps smax in absolute terms.
+            let slack = 64.0 * f64::EPSILON * smax;
+            assert!(
+                b.min.0 <= smin + slack && smin <= b.min.1 + slack,
+                "{t}: {smin} not in {:?}",
+                b.min
+            );
+            assert!(
+                b.max.0 <= smax + slack && smax <= b.max.1 + slack,
+                "{t}: {smax} not in {:?}",
+                b.max
+            );
+        }
+    }
+
+    /// On grasps (four contacts on the faces of a 0.1 m cube) the brackets are tight: what
+    /// makes them worth computing.
+    #[test]
+    fn brackets_are_tight_on_grasps() {
+        use crate::geometry::Dim;
+        use crate::jacobian::{grasp_matrix, stiffness_matrix};
+        let mut rng = Rng(0x0fed_cba9_8765_4321);
+        let mut widths = Vec::new();
+        for _ in 0..2000 {
+            let p: Vec<[f64; 3]> = (0..4)
+                .map(|f| {
+                    let mut q = [rng.next() * 0.1, rng.next() * 0.1, rng.next() * 0.1];
+                    q[f % 3] = if f < 3 { 0.05 } else { -0.05 };
+                    q
+                })
+                .collect();
+            for m in [
+                grasp_matrix(&p, Dim::Spatial),
+                stiffness_matrix(&p, Dim::Spatial),
+            ] {
+                let (rows, cols) = (m.nrows(), m.ncols());
+                let flat: Vec<f64> = (0..rows * cols).map(|i| m[(i / cols, i % cols)]).collect();
+                let b = singular_brackets(rows, cols, |r, c| flat[r * cols + c]).unwrap();
+                widths.push((b.min.1 / b.max.0 - b.min.0 / b.max.1) / (b.min.1 / b.max.0));
+            }
+        }
+        widths.sort_by(f64::total_cmp);
+
+        let (median, p90) = (widths[widths.len() / 2], widths[widths.len() * 9 / 10]);
+        eprintln!("relative widths of the ratio: median {median:e}, 90 % {p90:e}");
+        assert!(
+            median < 1e-3 && p90 < 0.1,
+            "median {median:e}, 90 % {p90:e}"
+        );
+    }
+}
