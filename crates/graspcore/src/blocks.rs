@@ -70,18 +70,39 @@ impl Blocks {
         (self.rows, self.m * nf)
     }
 
-    /// Entry `(r, c)` of the candidate's `G`.
+    /// Line `k` of the larger dimension of the candidate's `G` (see
+    /// [`crate::spectrum::singular_brackets`]).
     #[inline]
-    pub(crate) fn grasp_entry(&self, digits: &[usize], r: usize, c: usize) -> f64 {
-        let f = r / self.m;
-        self.g(f, digits[f])[(r % self.m) * self.t + c]
+    pub(crate) fn grasp_line(&self, digits: &[usize], k: usize, out: &mut [f64]) {
+        let (rows, cols) = self.grasp_dims(digits.len());
+        if cols <= rows {
+            let (f, r) = (k / self.m, k % self.m);
+            out.copy_from_slice(&self.g(f, digits[f])[r * self.t..(r + 1) * self.t]);
+        } else {
+            for (i, v) in out.iter_mut().enumerate() {
+                let (f, r) = (i / self.m, i % self.m);
+                *v = self.g(f, digits[f])[r * self.t + k];
+            }
+        }
     }
 
-    /// Entry `(r, c)` of the candidate's `B`.
+    /// Line `k` of the larger dimension of the candidate's `B`, as
+    /// [`Blocks::grasp_line`].
     #[inline]
-    pub(crate) fn stiffness_entry(&self, digits: &[usize], r: usize, c: usize) -> f64 {
-        let f = c / self.m;
-        self.b(f, digits[f])[r * self.m + c % self.m]
+    pub(crate) fn stiffness_line(&self, digits: &[usize], k: usize, out: &mut [f64]) {
+        let (rows, cols) = self.stiffness_dims(digits.len());
+        let m = self.m;
+        if cols <= rows {
+            for (f, &j) in digits.iter().enumerate() {
+                out[f * m..(f + 1) * m].copy_from_slice(&self.b(f, j)[k * m..(k + 1) * m]);
+            }
+        } else {
+            let (f, a) = (k / m, k % m);
+            let block = self.b(f, digits[f]);
+            for (r, v) in out.iter_mut().enumerate() {
+                *v = block[r * m + a];
+            }
+        }
     }
 
     /// `G` of the candidate `digits`, row-major into `out`: `(rows, cols)`.

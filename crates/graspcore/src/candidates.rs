@@ -377,7 +377,7 @@ impl<'a> GenericKernel<'a> {
     #[inline]
     fn grasp_intervals(&self, digits: &[usize]) -> Option<[(f64, f64); 2]> {
         let (r, c) = self.blocks.grasp_dims(digits.len());
-        let g = singular_brackets(r, c, |i, j| self.blocks.grasp_entry(digits, i, j))?;
+        let g = singular_brackets(r, c, |k, out| self.blocks.grasp_line(digits, k, out))?;
         let [force, task] = grasp_intervals(g, cut_off(r, c));
         Some([force, task])
     }
@@ -386,7 +386,7 @@ impl<'a> GenericKernel<'a> {
     #[inline]
     fn stiffness_interval(&self, digits: &[usize]) -> Option<(f64, f64)> {
         let (r, c) = self.blocks.stiffness_dims(digits.len());
-        let b = singular_brackets(r, c, |i, j| self.blocks.stiffness_entry(digits, i, j))?;
+        let b = singular_brackets(r, c, |k, out| self.blocks.stiffness_line(digits, k, out))?;
         Some(ratio_interval(b, cut_off(r, c)))
     }
 }

@@ -155,29 +155,27 @@ macro_rules! with_capacity {
     };
 }
 
-/// Brackets of the extreme singular values of the `rows x cols` matrix whose entries
-/// `entry(r, c)` gives, or `None` when its smaller dimension exceeds [`MAX_N`].
+/// Brackets of the extreme singular values of a `rows x cols` matrix, or `None` when its
+/// smaller dimension exceeds [`MAX_N`]. `line(k, out)` writes line `k` of the larger
+/// dimension (row `k` when `cols <= rows`, else column `k`): `min(rows, cols)` entries.
 #[inline]
 pub(crate) fn singular_brackets(
     rows: usize,
     cols: usize,
-    entry: impl Fn(usize, usize) -> f64,
+    line: impl Fn(usize, &mut [f64]),
 ) -> Option<SingularBrackets> {
     let n = rows.min(cols);
     if n == 0 || n > MAX_N {
         return None;
     }
-    Some(with_capacity!(n, |CAP| Sym::<CAP>::gram(
-        rows, cols, &entry
-    )
-    .brackets()))
+    Some(with_capacity!(n, |CAP| Sym::<CAP>::gram(rows, cols, &line).brackets()))
 }
 
 impl<const N: usize> Sym<N> {
     /// The Gram matrix of the smaller dimension (`n = min(rows, cols) <= N`): a sum of
     /// rank-one terms, one per line of the larger dimension, zeros skipped.
     #[inline]
-    fn gram(rows: usize, cols: usize, entry: &impl Fn(usize, usize) -> f64) -> Sym<N> {
+    fn gram(rows: usize, cols: usize, fill: &impl Fn(usize, &mut [f64])) -> Sym<N> {
         let (n, inner) = (rows.min(cols), rows.max(cols));
         let mut s = Sym {
             n,
@@ -186,13 +184,7 @@ impl<const N: usize> Sym<N> {
         };
         let mut line = [0.0; N];
         for k in 0..inner {
-            for (i, v) in line[..n].iter_mut().enumerate() {
-                *v = if cols <= rows {
-                    entry(k, i)
-                } else {
-                    entry(i, k)
-                };
-            }
+            fill(k, &mut line[..n]);
             for i in 0..n {
                 let v = line[i];
                 if v == 0.0 {
@@ -246,44 +238,52 @@ impl<const N: usize> Sym<N> {
         (theta, (res / den).sqrt())
     }
 
-    /// Cholesky factor `L` (lower) of `sign (A - shift I)`, `None` when a pivot is not
-    /// positive.
-    fn cholesky(&self, shift: f64, sign: f64, l: &mut [[f64; N]; N]) -> Option<()> {
+    /// Cholesky factor of `sign (A - shift I)`: `L` strictly below its diagonal, the
+    /// reciprocals of its diagonal in `inv` (multiplications instead of divisions on the
+    /// dependent chains); `None` when a pivot is not positive.
+    fn cholesky(
+        &self,
+        shift: f64,
+        sign: f64,
+        l: &mut [[f64; N]; N],
+        inv: &mut [f64; N],
+    ) -> Option<()> {
         let n = self.n;
         for i in 0..n {
-            for j in 0..=i {
-                let mut v = sign * (self.at(i, j) - if i == j { shift } else { 0.0 });
+            for j in 0..i {
+                let mut v = sign * self.at(i, j);
                 for k in 0..j {
                     v -= l[i][k] * l[j][k];
                 }
-                if i == j {
-                    if v.is_nan() || v <= 0.0 {
-                        return None;
-                    }
-                    l[i][i] = v.sqrt();
-                } else {
-                    l[i][j] = v / l[j][j];
-                }
+                l[i][j] = v * inv[j];
             }
+            let mut v = sign * (self.at(i, i) - shift);
+            for k in 0..i {
+                v -= l[i][k] * l[i][k];
+            }
+            if v.is_nan() || v <= 0.0 {
+                return None;
+            }
+            inv[i] = 1.0 / v.sqrt();
         }
         Some(())
     }
 
-    /// Solves `L L^T z = x` in place.
-    fn solve(l: &[[f64; N]; N], n: usize, x: &mut [f64; N]) {
+    /// Solves `L L^T z = x` in place, `L` as [`Sym::cholesky`] leaves it.
+    fn solve(l: &[[f64; N]; N], inv: &[f64; N], n: usize, x: &mut [f64; N]) {
         for i in 0..n {
             let mut v = x[i];
             for k in 0..i {
                 v -= l[i][k] * x[k];
             }
-            x[i] = v / l[i][i];
+            x[i] = v * inv[i];
         }
         for i in (0..n).rev() {
             let mut v = x[i];
             for k in i + 1..n {
                 v -= l[k][i] * x[k];
             }
-            x[i] = v / l[i][i];
+            x[i] = v * inv[i];
         }
     }
 
@@ -307,6 +307,7 @@ impl<const N: usize> Sym<N> {
         let k = (self.inner + n + 2) as f64;
         let delta = 4.0 * k * (n as f64 + 1.0) * f64::EPSILON * tr + f64::MIN_POSITIVE;
         let mut l = [[0.0; N]; N];
+        let mut inv = [0.0; N];
 
         // Largest: power iteration for a lower bound, then tests of tau I - A above it.
         let mut x = [0.0; N];
@@ -338,7 +339,7 @@ impl<const N: usize> Sym<N> {
             if tau >= max_hi {
                 break;
             }
-            if self.cholesky(tau, -1.0, &mut l).is_some() {
+            if self.cholesky(tau, -1.0, &mut l, &mut inv).is_some() {
                 max_hi = tau + delta;
                 break;
             }
@@ -348,14 +349,14 @@ impl<const N: usize> Sym<N> {
         // A - tau I below it.
         let min_diag = (0..n).map(|i| self.at(i, i)).fold(f64::INFINITY, f64::min);
         let (mut min_lo, mut min_hi) = (0.0, min_diag + delta);
-        if self.cholesky(0.0, 1.0, &mut l).is_some() {
+        if self.cholesky(0.0, 1.0, &mut l, &mut inv).is_some() {
             let mut x = [0.0; N];
             for (i, v) in x[..n].iter_mut().enumerate() {
                 *v = if i % 2 == 0 { 1.0 } else { -0.9 } + 0.01 * i as f64;
             }
             for _ in 0..INVERSE_STEPS {
                 let mut z = x;
-                Self::solve(&l, n, &mut z);
+                Self::solve(&l, &inv, n, &mut z);
                 if !Self::normalize(&mut z, n) {
                     break;
                 }
@@ -372,7 +373,7 @@ impl<const N: usize> Sym<N> {
                 if tau <= 0.0 {
                     break;
                 }
-                if self.cholesky(tau, 1.0, &mut l).is_some() {
+                if self.cholesky(tau, 1.0, &mut l, &mut inv).is_some() {
                     min_lo = tau - delta;
                     break;
                 }
@@ -426,7 +427,16 @@ mod tests {
             let sv = DMatrix::from_row_slice(rows, cols, &m).singular_values();
             let smin = sv.iter().copied().fold(f64::INFINITY, f64::min);
             let smax = sv.iter().copied().fold(0.0, f64::max);
-            let b = singular_brackets(rows, cols, |r, c| m[r * cols + c]).unwrap();
+            let b = singular_brackets(rows, cols, |k, out| {
+                for (i, v) in out.iter_mut().enumerate() {
+                    *v = if cols <= rows {
+                        m[k * cols + i]
+                    } else {
+                        m[i * cols + k]
+                    };
+                }
+            })
+            .unwrap();
             // The SVD itself is only good to ~n eps smax in absolute terms.
             let slack = 64.0 * f64::EPSILON * smax;
             assert!(
@@ -464,7 +474,16 @@ mod tests {
             ] {
                 let (rows, cols) = (m.nrows(), m.ncols());
                 let flat: Vec<f64> = (0..rows * cols).map(|i| m[(i / cols, i % cols)]).collect();
-                let b = singular_brackets(rows, cols, |r, c| flat[r * cols + c]).unwrap();
+                let b = singular_brackets(rows, cols, |k, out| {
+                    for (i, v) in out.iter_mut().enumerate() {
+                        *v = if cols <= rows {
+                            flat[k * cols + i]
+                        } else {
+                            flat[i * cols + k]
+                        };
+                    }
+                })
+                .unwrap();
                 widths.push((b.min.1 / b.max.0 - b.min.0 / b.max.1) / (b.min.1 / b.max.0));
             }
         }
