@@ -6,10 +6,6 @@
 use crate::candidates::Sampled;
 use crate::jacobian::{grasp_matrix_model, stiffness_matrix_model};
 
-/// Entries of the largest `B` of a candidate (21 rows, `4 x 16` columns); every `G` is
-/// smaller (`4 x 16` rows, 6 columns).
-pub(crate) const MAX_B: usize = 21 * 4 * 16;
-
 /// Per finger, per sample: the blocks of `G` and `B`, row-major.
 pub(crate) struct Blocks {
     g: Vec<Vec<f64>>,
@@ -103,29 +99,5 @@ impl Blocks {
                 *v = block[r * m + a];
             }
         }
-    }
-
-    /// `G` of the candidate `digits`, row-major into `out`: `(rows, cols)`.
-    #[inline]
-    pub(crate) fn grasp(&self, digits: &[usize], out: &mut [f64]) -> (usize, usize) {
-        let len = self.m * self.t;
-        for (f, &j) in digits.iter().enumerate() {
-            out[f * len..(f + 1) * len].copy_from_slice(self.g(f, j));
-        }
-        (self.m * digits.len(), self.t)
-    }
-
-    /// `B` of the candidate `digits`, row-major into `out`: `(rows, cols)`.
-    #[inline]
-    pub(crate) fn stiffness(&self, digits: &[usize], out: &mut [f64]) -> (usize, usize) {
-        let (m, cols) = (self.m, self.m * digits.len());
-        for (f, &j) in digits.iter().enumerate() {
-            let block = self.b(f, j);
-            for r in 0..self.rows {
-                out[r * cols + f * m..r * cols + (f + 1) * m]
-                    .copy_from_slice(&block[r * m..(r + 1) * m]);
-            }
-        }
-        (self.rows, cols)
     }
 }

@@ -14,13 +14,13 @@ use crate::composite::{Bounds, Scorer};
 use crate::error::Result;
 use crate::geometry::{distance, Dim, Point};
 use crate::indices::{
-    ratio, reference_raw, reference_raw_model, singular_extremes, stability, stability_constants,
+    force_and_task, ratio, reference_raw, singular_extremes, stability, stability_constants,
     uncertainty_term, Raw, N_INDICES,
 };
-use crate::jacobian::stiffness_matrix;
+use crate::jacobian::{grasp_matrix_model, stiffness_matrix, stiffness_matrix_model};
 use crate::planar::{self, MAX_FINGERS};
 use crate::problem::{ContactModel, Problem};
-use crate::spectrum::{cut_off, grasp_intervals, ratio_interval, singular_brackets, MARGIN};
+use crate::spectrum::{cut_off, grasp_intervals, ratio_interval, singular_brackets, Kind, MARGIN};
 
 /// Two contacts closer than this (metres) coincide: the candidate is excluded.
 pub const COINCIDENCE_TOLERANCE: f64 = 1e-12;
@@ -150,6 +150,11 @@ pub enum Scored {
 
 /// Evaluates candidates given by their per-finger sample indices.
 pub trait Kernel: Sync {
+    /// Pass 1 of the pruned search stops splitting cells of this many candidates; each
+    /// candidate then computes only the indices its cell leaves open. Small when a
+    /// candidate costs much more than bounding a cell.
+    const PASS1_LEAF: u64 = 128;
+
     /// The sampled problem.
     fn sampled(&self) -> &Sampled;
 
@@ -356,19 +361,68 @@ impl<'a> GenericKernel<'a> {
         Some((p, unc / nf as f64))
     }
 
-    /// The stability index exactly as [`Kernel::raw`] computes it.
+    /// The candidate's normals (for the models that use them).
+    #[inline]
+    fn normals(&self, digits: &[usize]) -> Option<[Point; MAX_FINGERS]> {
+        let all = self.s.normals.as_ref()?;
+        let mut n = [[0.0; 3]; MAX_FINGERS];
+        for (f, &j) in digits.iter().enumerate() {
+            n[f] = all[f][j];
+        }
+        Some(n)
+    }
+
+    /// Planar point contacts with friction: the closed forms apply.
+    #[inline]
+    fn closed_form(&self) -> bool {
+        self.s.normals.is_none() && self.s.dim == Dim::Planar
+    }
+
+    /// Coordinate arrays of planar positions.
+    #[inline]
+    fn xy(p: &[Point]) -> ([f64; MAX_FINGERS], [f64; MAX_FINGERS]) {
+        let mut xs = [0.0; MAX_FINGERS];
+        let mut ys = [0.0; MAX_FINGERS];
+        for (f, q) in p.iter().enumerate() {
+            (xs[f], ys[f]) = (q[0], q[1]);
+        }
+        (xs, ys)
+    }
+
+    /// The exact stability index ([`Kernel::raw`]'s).
     #[inline]
     fn stability_of(&self, p: &[Point]) -> f64 {
-        if self.s.normals.is_none() && self.s.dim == Dim::Planar {
-            let nf = p.len();
-            let mut xs = [0.0; MAX_FINGERS];
-            let mut ys = [0.0; MAX_FINGERS];
-            for f in 0..nf {
-                (xs[f], ys[f]) = (p[f][0], p[f][1]);
-            }
-            planar_stability(&xs[..nf], &ys[..nf])
+        if self.closed_form() {
+            let (xs, ys) = Self::xy(p);
+            planar_stability(&xs[..p.len()], &ys[..p.len()])
         } else {
             stability(p)
+        }
+    }
+
+    /// The exact `(force_ratio, task_isotropy)` ([`Kernel::raw`]'s).
+    #[inline]
+    fn exact_grasp(&self, p: &[Point], n: Option<&[Point]>) -> (f64, f64) {
+        if self.closed_form() {
+            let (xs, ys) = Self::xy(p);
+            planar::grasp_indices(&xs[..p.len()], &ys[..p.len()])
+        } else {
+            let g = grasp_matrix_model(p, n, self.s.dim, self.s.contact);
+            let (lo, hi) = singular_extremes(g);
+            force_and_task(lo, hi)
+        }
+    }
+
+    /// The exact `stiffness_isotropy` ([`Kernel::raw`]'s).
+    #[inline]
+    fn exact_stiffness(&self, p: &[Point], n: Option<&[Point]>) -> f64 {
+        if self.closed_form() {
+            let (xs, ys) = Self::xy(p);
+            planar_stiffness(&xs[..p.len()], &ys[..p.len()])
+        } else {
+            let b = stiffness_matrix_model(p, n, self.s.dim, self.s.contact);
+            let (lo, hi) = singular_extremes(b);
+            ratio(lo, hi)
         }
     }
 
@@ -377,7 +431,9 @@ impl<'a> GenericKernel<'a> {
     #[inline]
     fn grasp_intervals(&self, digits: &[usize]) -> Option<[(f64, f64); 2]> {
         let (r, c) = self.blocks.grasp_dims(digits.len());
-        let g = singular_brackets(r, c, |k, out| self.blocks.grasp_line(digits, k, out))?;
+        let g = singular_brackets(Kind::Grasp, r, c, |k, out| {
+            self.blocks.grasp_line(digits, k, out)
+        })?;
         let [force, task] = grasp_intervals(g, cut_off(r, c));
         Some([force, task])
     }
@@ -386,7 +442,9 @@ impl<'a> GenericKernel<'a> {
     #[inline]
     fn stiffness_interval(&self, digits: &[usize]) -> Option<(f64, f64)> {
         let (r, c) = self.blocks.stiffness_dims(digits.len());
-        let b = singular_brackets(r, c, |k, out| self.blocks.stiffness_line(digits, k, out))?;
+        let b = singular_brackets(Kind::Stiffness, r, c, |k, out| {
+            self.blocks.stiffness_line(digits, k, out)
+        })?;
         Some(ratio_interval(b, cut_off(r, c)))
     }
 }
@@ -400,21 +458,16 @@ impl Kernel for GenericKernel<'_> {
     fn raw(&self, digits: &[usize]) -> Option<Raw> {
         let nf = self.s.fingers();
         let (p, unc) = self.gather(digits)?;
-        if let Some(all) = &self.s.normals {
-            let mut n = [[0.0; 3]; MAX_FINGERS];
-            for f in 0..nf {
-                n[f] = all[f][digits[f]];
-            }
-            let (p, n) = (&p[..nf], &n[..nf]);
-            return Some(reference_raw_model(
-                p,
-                Some(n),
-                self.s.dim,
-                self.s.contact,
-                unc,
-            ));
-        }
-        Some(raw_indices(&p[..nf], self.s.dim, unc))
+        let normals = self.normals(digits);
+        let (p, n) = (&p[..nf], normals.as_ref().map(|n| &n[..nf]));
+        let (force, task) = self.exact_grasp(p, n);
+        Some([
+            self.stability_of(p),
+            unc,
+            force,
+            task,
+            self.exact_stiffness(p, n),
+        ])
     }
 
     fn include_some(
@@ -431,23 +484,25 @@ impl Kernel for GenericKernel<'_> {
             bounds.include_one(0, self.stability_of(&p[..nf]));
         }
         bounds.include_one(1, unc);
-        let inside = |k: usize, (lo, hi): (f64, f64)| bounds.strictly_contains(k, lo, hi);
-        let mut exact = false;
-        if wanted[2] || wanted[3] {
-            exact = match self.grasp_intervals(digits) {
-                Some([force, task]) => !(inside(2, force) && inside(3, task)),
-                None => true,
-            };
+        // The exact values only where the brackets cannot rule out a change of the bounds.
+        let normals = self.normals(digits);
+        let (p, n) = (&p[..nf], normals.as_ref().map(|n| &n[..nf]));
+        if (wanted[2] || wanted[3])
+            && self.grasp_intervals(digits).is_none_or(|[force, task]| {
+                !(bounds.strictly_contains(2, force.0, force.1)
+                    && bounds.strictly_contains(3, task.0, task.1))
+            })
+        {
+            let (force, task) = self.exact_grasp(p, n);
+            bounds.include_one(2, force);
+            bounds.include_one(3, task);
         }
-        if !exact && wanted[4] {
-            exact = self
+        if wanted[4]
+            && self
                 .stiffness_interval(digits)
-                .is_none_or(|si| !inside(4, si));
-        }
-        if exact {
-            if let Some(raw) = self.raw(digits) {
-                bounds.include(&raw);
-            }
+                .is_none_or(|si| !bounds.strictly_contains(4, si.0, si.1))
+        {
+            bounds.include_one(4, self.exact_stiffness(p, n));
         }
         true
     }
@@ -543,6 +598,8 @@ impl<'a, const NF: usize> PlanarKernel<'a, NF> {
 }
 
 impl<const NF: usize> Kernel for PlanarKernel<'_, NF> {
+    const PASS1_LEAF: u64 = 1024;
+
     fn sampled(&self) -> &Sampled {
         self.s
     }

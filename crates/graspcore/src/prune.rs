@@ -14,7 +14,8 @@
 //! - Singular values (Weyl): `|sigma_k(A + E) - sigma_k(A)| <= ||E||_2 <= ||E||_F`. `G`
 //!   stacks per-finger blocks `G_f` and `B` concatenates per-finger blocks `B_f`, so over a
 //!   cell `||E||_F^2 <= sum_f max_j ||X_f(j) - X_f(m_f)||_F^2`, `m_f` the finger's middle
-//!   sample. The singular values at the middle candidate come from an SVD.
+//!   sample. The singular values at the middle candidate are bracketed by
+//!   [`crate::spectrum`].
 //! - Vertex angles: a vector that stays within `r < |u|` of `u` turns by at most
 //!   `asin(r / |u|)`, and the angle between two vectors is a metric on the sphere.
 //! - Uncertainty: the sum of the per-finger minima (maxima), added in the kernels' order
@@ -26,24 +27,21 @@
 //! in the stability index) far above the kernels' rounding, which agree with the SVD
 //! reference to ~1e-14.
 
-use crate::blocks::{Blocks, MAX_B};
+use crate::blocks::Blocks;
 use crate::candidates::{Kernel, Sampled, Scored, COINCIDENCE_TOLERANCE};
 use crate::composite::{Bounds, Scorer};
 use crate::geometry::distance;
 use crate::indices::{stability_constants, vertex_angle, Direction, Raw, DIRECTIONS, N_INDICES};
 use crate::planar::MAX_FINGERS;
 use crate::search::{Progress, TopK};
-use crate::spectrum::{cut_off, grasp_intervals, ratio_interval, SingularBrackets, MARGIN};
-use nalgebra::DMatrix;
+use crate::spectrum::{
+    cut_off, grasp_intervals, ratio_interval, singular_brackets, Kind, SingularBrackets, MARGIN,
+};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Cells of at most this many candidates are evaluated candidate by candidate.
 const LEAF: u64 = 16;
-
-/// Pass 1 stops splitting cells of this many candidates: each candidate then computes only
-/// the indices its cell leaves open.
-const LEAF_BOUNDS: u64 = 1024;
 
 /// Absolute margin on the stability index (degrees of rounding are far below it).
 const ANGLE_MARGIN: f64 = 1e-10;
@@ -234,14 +232,19 @@ impl<'a> CellBounds<'a> {
             distance(&positions[a], &positions[b]) - rp[a] - rp[b] <= 2.0 * COINCIDENCE_TOLERANCE
         });
 
-        let mut buf = [0.0; MAX_B];
-        let (rows, cols) = self.blocks.grasp(&mid[..nf], &mut buf);
-        let gmat = DMatrix::from_row_slice(rows, cols, &buf[..rows * cols]);
-        let g = SingularBrackets::weyl(gmat.singular_values().as_slice(), rg2.sqrt());
+        // Brackets at the middle candidate, widened by the cell's perturbation radius.
+        let mid = &mid[..nf];
+        let (rows, cols) = self.blocks.grasp_dims(nf);
+        let g = singular_brackets(Kind::Grasp, rows, cols, |k, out| {
+            self.blocks.grasp_line(mid, k, out)
+        })
+        .map_or(SingularBrackets::UNKNOWN, |g| g.widened(rg2.sqrt()));
         let cut_g = cut_off(rows, cols);
-        let (rows, cols) = self.blocks.stiffness(&mid[..nf], &mut buf);
-        let bmat = DMatrix::from_row_slice(rows, cols, &buf[..rows * cols]);
-        let b = SingularBrackets::weyl(bmat.singular_values().as_slice(), rb2.sqrt());
+        let (rows, cols) = self.blocks.stiffness_dims(nf);
+        let b = singular_brackets(Kind::Stiffness, rows, cols, |k, out| {
+            self.blocks.stiffness_line(mid, k, out)
+        })
+        .map_or(SingularBrackets::UNKNOWN, |b| b.widened(rb2.sqrt()));
         let cut_b = cut_off(rows, cols);
         let mut lo = [0.0; N_INDICES];
         let mut hi = [0.0; N_INDICES];
@@ -523,7 +526,7 @@ pub(crate) fn pruned_bounds<K: Kernel>(
                     pending.add(vol);
                     continue;
                 }
-                if vol > LEAF_BOUNDS {
+                if vol > K::PASS1_LEAF {
                     if let Some(f) = info.split {
                         let (a, b) = cell.halves(f);
                         stack.push(b);

@@ -22,8 +22,37 @@
 /// Largest Gram dimension handled (21: spatial frictionless `B` has 21 rows).
 pub(crate) const MAX_N: usize = 21;
 
+/// Power and inverse iteration steps from a fixed start, and from the previous call's
+/// vectors (a warm start: consecutive candidates of a search differ in one contact).
 const POWER_STEPS: usize = 8;
 const INVERSE_STEPS: usize = 6;
+const WARM_STEPS: usize = 2;
+
+/// The last iteration vectors of one kind of matrix, per thread.
+#[derive(Clone, Copy)]
+struct Warm {
+    n: usize,
+    top: [f64; MAX_N],
+    bottom: [f64; MAX_N],
+}
+
+thread_local! {
+    /// One [`Warm`] per matrix kind ([`Kind`]).
+    static WARM: std::cell::RefCell<[Warm; 2]> = const {
+        std::cell::RefCell::new(
+            [Warm { n: 0, top: [0.0; MAX_N], bottom: [0.0; MAX_N] }; 2],
+        )
+    };
+}
+
+/// Which matrix a bracket is for: each keeps its own warm start.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Kind {
+    /// The grasp Jacobian `G`.
+    Grasp = 0,
+    /// The stiffness mapping `B`.
+    Stiffness = 1,
+}
 
 /// A symmetric `n x n` matrix (`n <= N`) on the stack.
 struct Sym<const N: usize> {
@@ -51,24 +80,19 @@ pub(crate) fn cut_off(rows: usize, cols: usize) -> f64 {
 }
 
 impl SingularBrackets {
-    /// Brackets over a cell: the singular values `sv` of its middle candidate's matrix,
-    /// each within `r` (Weyl) over the cell.
-    pub(crate) fn weyl(sv: &[f64], r: f64) -> Self {
-        let (mut lo, mut hi) = (f64::INFINITY, 0.0_f64);
-        for &v in sv {
-            lo = lo.min(v);
-            hi = hi.max(v);
-        }
-        if !(lo.is_finite() && hi.is_finite()) {
-            return SingularBrackets {
-                min: (0.0, f64::INFINITY),
-                max: (0.0, f64::INFINITY),
-            };
-        }
+    /// Nothing known: every singular value in `[0, inf)`.
+    pub(crate) const UNKNOWN: SingularBrackets = SingularBrackets {
+        min: (0.0, f64::INFINITY),
+        max: (0.0, f64::INFINITY),
+    };
+
+    /// The brackets widened by `r` on both sides: over a cell whose matrices are all within
+    /// `r` (in norm) of the one these brackets are for (Weyl).
+    pub(crate) fn widened(self, r: f64) -> Self {
         let r = r * (1.0 + 1e-10);
         SingularBrackets {
-            min: ((lo - r).max(0.0), lo + r),
-            max: ((hi - r).max(0.0), hi + r),
+            min: ((self.min.0 - r).max(0.0), self.min.1 + r),
+            max: ((self.max.0 - r).max(0.0), self.max.1 + r),
         }
     }
 
@@ -160,6 +184,7 @@ macro_rules! with_capacity {
 /// dimension (row `k` when `cols <= rows`, else column `k`): `min(rows, cols)` entries.
 #[inline]
 pub(crate) fn singular_brackets(
+    kind: Kind,
     rows: usize,
     cols: usize,
     line: impl Fn(usize, &mut [f64]),
@@ -168,7 +193,10 @@ pub(crate) fn singular_brackets(
     if n == 0 || n > MAX_N {
         return None;
     }
-    Some(with_capacity!(n, |CAP| Sym::<CAP>::gram(rows, cols, &line).brackets()))
+    Some(WARM.with(|w| {
+        let warm = &mut w.borrow_mut()[kind as usize];
+        with_capacity!(n, |CAP| Sym::<CAP>::gram(rows, cols, &line).brackets(warm))
+    }))
 }
 
 impl<const N: usize> Sym<N> {
@@ -301,8 +329,9 @@ impl<const N: usize> Sym<N> {
 
     /// Brackets of the extreme eigenvalues of the exact Gram matrix, as singular values of
     /// the matrix it was formed from.
-    fn brackets(&self) -> SingularBrackets {
+    fn brackets(&self, warm: &mut Warm) -> SingularBrackets {
         let n = self.n;
+        let warm_start = warm.n == n;
         let tr = self.trace();
         let k = (self.inner + n + 2) as f64;
         let delta = 4.0 * k * (n as f64 + 1.0) * f64::EPSILON * tr + f64::MIN_POSITIVE;
@@ -312,16 +341,22 @@ impl<const N: usize> Sym<N> {
         // Largest: power iteration for a lower bound, then tests of tau I - A above it.
         let mut x = [0.0; N];
         for (i, v) in x[..n].iter_mut().enumerate() {
-            *v = 1.0 + 0.137 * i as f64;
+            *v = if warm_start {
+                warm.top[i]
+            } else {
+                1.0 + 0.137 * i as f64
+            };
         }
         let mut y = [0.0; N];
-        for _ in 0..POWER_STEPS {
+        for _ in 0..if warm_start { WARM_STEPS } else { POWER_STEPS } {
             self.apply(&x, &mut y);
             if !Self::normalize(&mut y, n) {
                 break;
             }
             x = y;
         }
+        warm.top[..n].copy_from_slice(&x[..n]);
+        warm.n = 0; // valid again once the bottom vector is stored too
         let (rq, _) = self.rayleigh(&x);
         let max_lo = if rq.is_finite() {
             (rq - delta).max(0.0)
@@ -352,9 +387,17 @@ impl<const N: usize> Sym<N> {
         if self.cholesky(0.0, 1.0, &mut l, &mut inv).is_some() {
             let mut x = [0.0; N];
             for (i, v) in x[..n].iter_mut().enumerate() {
-                *v = if i % 2 == 0 { 1.0 } else { -0.9 } + 0.01 * i as f64;
+                *v = if warm_start {
+                    warm.bottom[i]
+                } else {
+                    (if i % 2 == 0 { 1.0 } else { -0.9 }) + 0.01 * i as f64
+                };
             }
-            for _ in 0..INVERSE_STEPS {
+            for _ in 0..if warm_start {
+                WARM_STEPS
+            } else {
+                INVERSE_STEPS
+            } {
                 let mut z = x;
                 Self::solve(&l, &inv, n, &mut z);
                 if !Self::normalize(&mut z, n) {
@@ -362,6 +405,8 @@ impl<const N: usize> Sym<N> {
                 }
                 x = z;
             }
+            warm.bottom[..n].copy_from_slice(&x[..n]);
+            warm.n = n;
             let (rq, res) = self.rayleigh(&x);
             if rq.is_finite() {
                 min_hi = min_hi.min(rq + delta);
@@ -427,7 +472,7 @@ mod tests {
             let sv = DMatrix::from_row_slice(rows, cols, &m).singular_values();
             let smin = sv.iter().copied().fold(f64::INFINITY, f64::min);
             let smax = sv.iter().copied().fold(0.0, f64::max);
-            let b = singular_brackets(rows, cols, |k, out| {
+            let b = singular_brackets(Kind::Grasp, rows, cols, |k, out| {
                 for (i, v) in out.iter_mut().enumerate() {
                     *v = if cols <= rows {
                         m[k * cols + i]
@@ -474,7 +519,7 @@ mod tests {
             ] {
                 let (rows, cols) = (m.nrows(), m.ncols());
                 let flat: Vec<f64> = (0..rows * cols).map(|i| m[(i / cols, i % cols)]).collect();
-                let b = singular_brackets(rows, cols, |k, out| {
+                let b = singular_brackets(Kind::Grasp, rows, cols, |k, out| {
                     for (i, v) in out.iter_mut().enumerate() {
                         *v = if cols <= rows {
                             flat[k * cols + i]
