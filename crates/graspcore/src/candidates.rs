@@ -20,7 +20,10 @@ use crate::indices::{
 use crate::jacobian::{grasp_matrix_model, stiffness_matrix, stiffness_matrix_model};
 use crate::planar::{self, MAX_FINGERS};
 use crate::problem::{ContactModel, Problem};
-use crate::spectrum::{cut_off, grasp_intervals, ratio_interval, singular_brackets, Kind, MARGIN};
+use crate::spectrum::{
+    certainly_inside, cut_off, grasp_intervals, ratio_interval, singular_brackets, Inside, Kind,
+    MARGIN,
+};
 
 /// Two contacts closer than this (metres) coincide: the candidate is excluded.
 pub const COINCIDENCE_TOLERANCE: f64 = 1e-12;
@@ -426,6 +429,95 @@ impl<'a> GenericKernel<'a> {
         }
     }
 
+    /// Whether `force_ratio` and `task_isotropy` certainly lie strictly inside `bounds`, by
+    /// the single-test check of [`certainly_inside`].
+    #[inline]
+    fn grasp_inside(&self, digits: &[usize], bounds: &Bounds) -> bool {
+        let (r, c) = self.blocks.grasp_dims(digits.len());
+        // force = 1 / sigma_min in (min, max); task = sigma_min / sigma_max in (min, max).
+        let need = Inside {
+            lo_abs: (1.0 / bounds.max[2]) * (1.0 + 1e-15),
+            hi_abs: (1.0 / bounds.min[2]) * (1.0 - 1e-15),
+            lo_rel: bounds.min[3],
+            hi_rel: bounds.max[3],
+            cut: cut_off(r, c),
+            any: false,
+        };
+        need.lo_abs.is_finite()
+            && certainly_inside(
+                Kind::Grasp,
+                r,
+                c,
+                |k, out| self.blocks.grasp_line(digits, k, out),
+                need,
+            )
+    }
+
+    /// Whether certainly `sigma_min(G) < sigma` or `sigma_min(G) < ratio sigma_max(G)` (0:
+    /// no such alternative), as the kernel computes them.
+    #[inline]
+    fn grasp_small(&self, digits: &[usize], sigma: f64, ratio: f64) -> bool {
+        let (r, c) = self.blocks.grasp_dims(digits.len());
+        let need = Inside {
+            lo_abs: 0.0,
+            lo_rel: 0.0,
+            hi_abs: sigma,
+            hi_rel: ratio,
+            cut: cut_off(r, c),
+            any: true,
+        };
+        certainly_inside(
+            Kind::Grasp,
+            r,
+            c,
+            |k, out| self.blocks.grasp_line(digits, k, out),
+            need,
+        )
+    }
+
+    /// Whether `stiffness_isotropy` is certainly below `ratio`.
+    #[inline]
+    fn stiffness_small(&self, digits: &[usize], ratio: f64) -> bool {
+        let (r, c) = self.blocks.stiffness_dims(digits.len());
+        let need = Inside {
+            lo_abs: 0.0,
+            lo_rel: 0.0,
+            hi_abs: 0.0,
+            hi_rel: ratio,
+            cut: cut_off(r, c),
+            any: true,
+        };
+        certainly_inside(
+            Kind::Stiffness,
+            r,
+            c,
+            |k, out| self.blocks.stiffness_line(digits, k, out),
+            need,
+        )
+    }
+
+    /// Whether `stiffness_isotropy` certainly lies strictly inside `bounds`, as
+    /// [`GenericKernel::grasp_inside`].
+    #[inline]
+    fn stiffness_inside(&self, digits: &[usize], bounds: &Bounds) -> bool {
+        let (r, c) = self.blocks.stiffness_dims(digits.len());
+        let need = Inside {
+            lo_abs: 0.0,
+            hi_abs: f64::INFINITY,
+            lo_rel: bounds.min[4],
+            hi_rel: bounds.max[4],
+            cut: cut_off(r, c),
+            any: false,
+        };
+        certainly_inside(
+            Kind::Stiffness,
+            r,
+            c,
+            |k, out| self.blocks.stiffness_line(digits, k, out),
+            need,
+        )
+    }
+
     /// Intervals of `(force_ratio, task_isotropy)` holding the values [`Kernel::raw`]
     /// computes, or `None` when the Gram matrix is too large to bracket.
     #[inline]
@@ -488,6 +580,7 @@ impl Kernel for GenericKernel<'_> {
         let normals = self.normals(digits);
         let (p, n) = (&p[..nf], normals.as_ref().map(|n| &n[..nf]));
         if (wanted[2] || wanted[3])
+            && !self.grasp_inside(digits, bounds)
             && self.grasp_intervals(digits).is_none_or(|[force, task]| {
                 !(bounds.strictly_contains(2, force.0, force.1)
                     && bounds.strictly_contains(3, task.0, task.1))
@@ -498,6 +591,7 @@ impl Kernel for GenericKernel<'_> {
             bounds.include_one(3, task);
         }
         if wanted[4]
+            && !self.stiffness_inside(digits, bounds)
             && self
                 .stiffness_interval(digits)
                 .is_none_or(|si| !bounds.strictly_contains(4, si.0, si.1))
@@ -528,6 +622,22 @@ impl Kernel for GenericKernel<'_> {
         };
         if !take(1, unc, true) || (nf >= 3 && !take(0, self.stability_of(&p[..nf]), true)) {
             return Scored::Below;
+        }
+        // Certainly at most the threshold by one term: one factorization, no bracket.
+        let (force_t, task_t) = (scorer.cutoff(2, threshold), scorer.cutoff(3, threshold));
+        if (force_t.is_some() || task_t.is_some())
+            && self.grasp_small(
+                digits,
+                force_t.map_or(0.0, |f| (1.0 / f) * (1.0 - 1e-15)),
+                task_t.unwrap_or(0.0),
+            )
+        {
+            return Scored::Below;
+        }
+        if let Some(si_t) = scorer.cutoff(4, threshold) {
+            if self.stiffness_small(digits, si_t) {
+                return Scored::Below;
+            }
         }
         if scorer.used(2) || scorer.used(3) {
             if let Some([force, task]) = self.grasp_intervals(digits) {

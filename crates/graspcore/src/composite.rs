@@ -205,6 +205,29 @@ impl Scorer {
         self.composite(&self.normalize(raw))
     }
 
+    /// A raw value of index `k` past which (below it for an index to maximize, above it for
+    /// one to minimize) the index's term `Itilde_k ^ w_k`, and so the composite, is at most
+    /// `threshold`; checked with this scorer's own arithmetic. `None` when the index is
+    /// unused or constant, or `threshold` is not positive.
+    pub fn cutoff(&self, k: usize, threshold: f64) -> Option<f64> {
+        let span = self.span[k];
+        if !self.used[k] || span == 0.0 || !(threshold > 0.0 && threshold.is_finite()) {
+            return None;
+        }
+        let w = self.weights[k];
+        let n = if w == 1.0 {
+            threshold
+        } else {
+            threshold.powf(1.0 / w)
+        };
+        let v = match DIRECTIONS[k] {
+            Direction::Maximize => self.bounds.min[k] + span * n - 1e-9 * span,
+            Direction::Minimize => self.bounds.max[k] - span * n + 1e-9 * span,
+        };
+        let term = self.weighted(k, self.normalize_one(k, v).max(0.0));
+        (v.is_finite() && term <= threshold * (1.0 - 1e-12)).then_some(v)
+    }
+
     /// The composite of raw values if it is above `threshold`, else `None`. Equal to
     /// [`Scorer::score`] (the minimum is exact in any order); the weight-1 indices come first
     /// and the `powf` terms are skipped once the minimum has fallen to the threshold.

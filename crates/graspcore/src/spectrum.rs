@@ -199,6 +199,52 @@ pub(crate) fn singular_brackets(
     }))
 }
 
+/// What the *computed* extreme singular values (an SVD's, good to `SLACK sigma_max`) of a
+/// candidate must satisfy for it to leave pass 1's bounds unchanged: `sigma_min > lo_abs`,
+/// `sigma_min > lo_rel sigma_max`, `sigma_min < hi_abs`, `sigma_min < hi_rel sigma_max`
+/// (0 and infinity for no requirement), with `sigma_min` not cut to 0 when `lo_rel > 0`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Inside {
+    pub(crate) lo_abs: f64,
+    pub(crate) lo_rel: f64,
+    pub(crate) hi_abs: f64,
+    pub(crate) hi_rel: f64,
+    /// The kernels' rank cut-off factor ([`cut_off`]).
+    pub(crate) cut: f64,
+    /// Whether one of the two upper requirements suffices (with no lower ones): the test
+    /// that a candidate's term of the composite is at most a threshold.
+    pub(crate) any: bool,
+}
+
+/// How far (relative to `sigma_max`) a computed singular value or ratio may be from the
+/// exact one, rounding of the ratio included.
+const SLACK: f64 = 4.0 * MARGIN;
+
+/// Whether the exact singular values of the matrix certainly satisfy `need`, decided with
+/// the warm-start vectors of this `kind` and a single Cholesky test: Rayleigh quotients
+/// bound `sigma_min` from above and `sigma_max` from below, Gershgorin `sigma_max` from
+/// above, and the test `sigma_min` from below. `false`
+/// means "not shown", never "violated"; it is also the answer without a warm start.
+#[inline]
+pub(crate) fn certainly_inside(
+    kind: Kind,
+    rows: usize,
+    cols: usize,
+    line: impl Fn(usize, &mut [f64]),
+    need: Inside,
+) -> bool {
+    let n = rows.min(cols);
+    if n == 0 || n > MAX_N {
+        return false;
+    }
+    WARM.with(|w| {
+        let warm = &mut w.borrow_mut()[kind as usize];
+        warm.n == n
+            && with_capacity!(n, |CAP| Sym::<CAP>::gram(rows, cols, &line)
+                .inside(warm, need))
+    })
+}
+
 impl<const N: usize> Sym<N> {
     /// The Gram matrix of the smaller dimension (`n = min(rows, cols) <= N`): a sum of
     /// rank-one terms, one per line of the larger dimension, zeros skipped.
@@ -327,14 +373,74 @@ impl<const N: usize> Sym<N> {
         true
     }
 
+    /// The rounding bound `delta` of the module docs.
+    fn delta(&self) -> f64 {
+        let n = self.n;
+        let k = (self.inner + n + 2) as f64;
+        4.0 * k * (n as f64 + 1.0) * f64::EPSILON * self.trace() + f64::MIN_POSITIVE
+    }
+
+    /// See [`certainly_inside`]. One step of power and of inverse iteration from the warm
+    /// vectors (the inverse step on the factor the test computes anyway) keeps them fresh.
+    fn inside(&self, warm: &mut Warm, need: Inside) -> bool {
+        let n = self.n;
+        let delta = self.delta();
+        // Exact eigenvalues: lambda_max <= max_hi (Gershgorin).
+        let max_hi = (0..n)
+            .map(|i| self.a[i][..n].iter().map(|v| v.abs()).sum::<f64>())
+            .fold(0.0, f64::max)
+            + delta;
+        // The requirements on the computed values, moved to the exact ones.
+        let s = SLACK * max_hi.sqrt();
+        let lo_abs = need.lo_abs + s;
+        let hi_abs = need.hi_abs - s;
+        let lo_rel = if need.lo_rel > 0.0 {
+            need.lo_rel.max(2.0 * need.cut) * (1.0 + SLACK) + SLACK
+        } else {
+            0.0
+        };
+        let hi_rel = need.hi_rel * (1.0 - SLACK) - SLACK;
+        if !(need.any || (hi_abs > 0.0 && hi_rel > 0.0)) {
+            return false;
+        }
+        // lambda_min > tau: a successful factorization of A - tau I.
+        let tau = (lo_abs * lo_abs).max(lo_rel * lo_rel * max_hi) + 2.0 * delta;
+        let mut l = [[0.0; N]; N];
+        let mut inv = [0.0; N];
+        if self.cholesky(tau, 1.0, &mut l, &mut inv).is_none() {
+            return false;
+        }
+        // lambda_min <= min_hi and lambda_max >= max_lo: Rayleigh quotients.
+        let mut z = [0.0; N];
+        z[..n].copy_from_slice(&warm.bottom[..n]);
+        Self::solve(&l, &inv, n, &mut z);
+        let mut y = [0.0; N];
+        let mut x = [0.0; N];
+        x[..n].copy_from_slice(&warm.top[..n]);
+        self.apply(&x, &mut y);
+        if !(Self::normalize(&mut z, n) && Self::normalize(&mut y, n)) {
+            return false;
+        }
+        warm.bottom[..n].copy_from_slice(&z[..n]);
+        warm.top[..n].copy_from_slice(&y[..n]);
+        let min_hi = self.rayleigh(&z).0 + delta;
+        let max_lo = (self.rayleigh(&y).0 - delta).max(0.0);
+        let abs_ok = hi_abs > 0.0 && min_hi < hi_abs * hi_abs;
+        let rel_ok = hi_rel > 0.0 && min_hi < hi_rel * hi_rel * max_lo;
+        if need.any {
+            abs_ok || rel_ok
+        } else {
+            abs_ok && rel_ok
+        }
+    }
+
     /// Brackets of the extreme eigenvalues of the exact Gram matrix, as singular values of
     /// the matrix it was formed from.
     fn brackets(&self, warm: &mut Warm) -> SingularBrackets {
         let n = self.n;
         let warm_start = warm.n == n;
         let tr = self.trace();
-        let k = (self.inner + n + 2) as f64;
-        let delta = 4.0 * k * (n as f64 + 1.0) * f64::EPSILON * tr + f64::MIN_POSITIVE;
+        let delta = self.delta();
         let mut l = [[0.0; N]; N];
         let mut inv = [0.0; N];
 
