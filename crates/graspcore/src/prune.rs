@@ -41,7 +41,7 @@ use rayon::prelude::*;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Cells of at most this many candidates are evaluated candidate by candidate.
-const LEAF: u64 = 16;
+const LEAF: u64 = 32;
 
 /// Absolute margin on the stability index (degrees of rounding are far below it).
 const ANGLE_MARGIN: f64 = 1e-10;
