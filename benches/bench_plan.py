@@ -13,6 +13,8 @@ Usage::
 The NumPy reference is timed on the first ``--numpy-limit`` candidates of the large
 problems and its rate extrapolated to the whole problem (marked ``*`` in the table).
 Before timing, both implementations must return the same best index on small problems.
+``graspidx`` rows are the default pruned search; ``no-prune`` visits every candidate
+(``prune=False``; same plan, bit for bit).
 """
 
 from __future__ import annotations
@@ -90,7 +92,7 @@ def worker(spec: dict) -> dict:
     for _ in range(repeat):
         t0 = time.perf_counter()
         res = gi.plan(problem, task, keep="best", top=10, threads=spec.get("threads"),
-                      progress=spec.get("progress"))
+                      progress=spec.get("progress"), prune=spec.get("prune", True))
         times.append(time.perf_counter() - t0)
     return dict(seconds=min(times), timed=res.count, best=res.best.index,
                 composite=res.best.composite, peak=maxrss_bytes() - base,
@@ -153,12 +155,12 @@ def main() -> None:
         return
 
     if args.quick:
-        sizes = {"seed peg-in-hole 3f": 31, "box 4f": 11, "cube 3f spatial": 15,
-                 "cube 4f spatial": 7}
+        sizes = [("seed peg-in-hole 3f", 31), ("box 4f", 11), ("cube 3f spatial", 15),
+                 ("cube 4f spatial", 7)]
         limit, repeat = args.numpy_limit, 1
     else:
-        sizes = {"seed peg-in-hole 3f": 101, "box 4f": 31, "cube 3f spatial": 41,
-                 "cube 4f spatial": 15}
+        sizes = [("seed peg-in-hole 3f", 101), ("box 4f", 31), ("cube 3f spatial", 41),
+                 ("cube 4f spatial", 15), ("cube 4f spatial", 31)]
         limit, repeat = args.numpy_limit or 200_000, 3
 
     import graspidx as gi
@@ -174,7 +176,7 @@ def main() -> None:
     print(header)
     print("-" * len(header))
     extrapolated = False
-    for name, samples in sizes.items():
+    for name, samples in sizes:
         nf = len(PROBLEMS[name][0])
         total = samples ** nf
         np_res = run(dict(impl="numpy", problem=name, samples=samples, limit=limit, repeat=1))
@@ -184,9 +186,11 @@ def main() -> None:
         extrapolated |= star == "*"
         rows = [("numpy" + star, np_secs, np_rate, np_res["peak"], None)]
         gi_best = None
-        for label, threads in (("graspidx", None), ("graspidx t=1", 1), ("graspidx t=2", 2)):
+        variants = (("graspidx", None, True), ("graspidx t=1", 1, True),
+                    ("graspidx t=2", 2, True), ("no-prune t=2", 2, False))
+        for label, threads, prune in variants:
             r = run(dict(impl="graspidx", problem=name, samples=samples, threads=threads,
-                         repeat=repeat))
+                         repeat=repeat, prune=prune))
             rate = r["timed"] / r["seconds"]
             rows.append((label, r["seconds"], rate, r["peak"], rate / np_rate))
             if gi_best is None:

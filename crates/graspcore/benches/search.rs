@@ -1,8 +1,8 @@
-//! Criterion benches of the exhaustive search (`cargo bench -p graspcore`).
+//! Criterion benches of the search (`cargo bench -p graspcore`).
 //!
-//! Each bench plans one problem end to end (both passes); criterion reports the time per
-//! plan, from which candidates per second follow (the group's throughput is set to the
-//! candidate count, so criterion prints elements/s directly).
+//! Each bench plans one problem end to end (both passes), pruned (the default) and visiting
+//! every candidate (`prune(false)`); criterion reports the time per plan and, the group's
+//! throughput being the candidate count, candidates per second directly.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop)]
 
@@ -62,20 +62,23 @@ fn spatial_four(samples: usize) -> Problem {
 
 fn bench(c: &mut Criterion) {
     let task = Task::new(&[1.0, 1.5, 1.0, 1.0, 1.0]).expect("valid task");
-    let opts = SearchOptions::default();
+    let pruned = SearchOptions::default();
+    let every = SearchOptions::default().prune(false);
     let mut group = c.benchmark_group("plan");
     group.sample_size(10);
     for (name, problem) in [
         ("planar3_101", peg(101)),
         ("planar4_31", four_finger(31)),
-        ("spatial4_9", spatial_four(9)),
+        ("spatial4_15", spatial_four(15)),
     ] {
         group.throughput(Throughput::Elements(
             problem.candidate_count().expect("count"),
         ));
-        group.bench_function(name, |b| {
-            b.iter(|| black_box(plan(&problem, &task, &opts, &Silent).expect("plan")))
-        });
+        for (variant, opts) in [("pruned", &pruned), ("every_candidate", &every)] {
+            group.bench_function(format!("{name}/{variant}"), |b| {
+                b.iter(|| black_box(plan(&problem, &task, opts, &Silent).expect("plan")))
+            });
+        }
     }
     group.finish();
 }
