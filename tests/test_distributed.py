@@ -15,7 +15,7 @@ import pytest
 
 import graspidx as gi
 from graspidx import cli
-from graspidx.distributed import chunk_size, plan_distributed
+from graspidx.distributed import MIN_CHUNK, chunk_size, plan_distributed
 from graspidx.exceptions import (
     InvalidArgumentError,
     InvalidProblemError,
@@ -114,7 +114,7 @@ def test_progress_reports_chunks_as_they_finish(cluster):
 def test_default_chunk_size():
     assert chunk_size(1331, 2) == 1331  # small problems: one chunk
     assert chunk_size(10**9, 2) == 62_500_000  # 8 chunks per thread
-    assert chunk_size(10**8, 1000) == 1_000_000  # never below MIN_CHUNK
+    assert chunk_size(10**9, 1000) == MIN_CHUNK  # never below MIN_CHUNK
     assert chunk_size(1, 4) == 1
 
 

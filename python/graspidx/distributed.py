@@ -65,9 +65,9 @@ __all__ = [
 CHUNKS_PER_THREAD = 8
 #: ... but never fewer candidates per chunk than this: the overhead of a chunk's two Dask
 #: tasks, measured at about 8 ms on a LocalCluster (``benches/bench_distributed.py``), is
-#: then about 2% of the ~0.36 s a single thread spends on 1e6 candidates (under 5% from
-#: about 4e5 candidates per chunk).
-MIN_CHUNK = 1_000_000
+#: then about 2.5% of the ~0.33 s a single thread spends on 4e6 planar candidates (under 5%
+#: from about 1.8e6 candidates per chunk).
+MIN_CHUNK = 4_000_000
 #: Refuse to submit more tasks per pass than this (a chunk size far too small).
 MAX_CHUNKS = 1_000_000
 

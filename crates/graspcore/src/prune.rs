@@ -646,10 +646,11 @@ mod tests {
         Region::Segment(Segment::new([a[0], a[1], 0.0], [b[0], b[1], 0.0]))
     }
 
-    /// Every candidate's raw indices lie in its cell's intervals, for cells of every size.
+    /// Every candidate's raw indices lie in its cell's intervals, for cells of every size,
+    /// planar (point contacts) and spatial (soft fingers, normals varying over a point set).
     #[test]
     fn cell_intervals_hold_every_candidate() {
-        let problem = Problem::new(
+        let planar = Problem::new(
             Dim::Planar,
             vec![
                 seg([-0.03, -0.07], [-0.03, -0.03]),
@@ -659,33 +660,73 @@ mod tests {
             vec![21; 3],
         )
         .unwrap();
-        let s = Sampled::new(&problem).unwrap();
-        let kern = GenericKernel::new(&s);
-        let cb = CellBounds::new(&s);
-        let mut cells = range_cells(&s.counts, 0, 21 * 21 * 21);
-        let mut checked = 0;
-        while let Some(cell) = cells.pop() {
-            let info = cb.bound(&cell);
-            cb.each(&cell, |d, _| {
-                let raw = kern.raw(d).unwrap();
-                for k in 0..N_INDICES {
-                    assert!(
-                        info.lo[k] <= raw[k] && raw[k] <= info.hi[k],
-                        "index {k}: {} not in [{}, {}] for {d:?} in {cell:?}",
-                        raw[k],
-                        info.lo[k],
-                        info.hi[k]
-                    );
+        let spatial = Problem::new(
+            Dim::Spatial,
+            vec![
+                Region::Segment(
+                    Segment::new([-0.05, -0.03, -0.02], [-0.05, 0.031, 0.017])
+                        .with_normal([1.0, 0.0, 0.0]),
+                ),
+                Region::Points {
+                    points: (0..9)
+                        .map(|j| {
+                            let t = j as f64 / 8.0;
+                            [
+                                0.05 - 0.01 * t * (1.0 - t),
+                                -0.026 + 0.056 * t,
+                                0.02 - 0.033 * t,
+                            ]
+                        })
+                        .collect(),
+                    normals: Some(
+                        (0..9)
+                            .map(|j| {
+                                let a = 0.6 * (j as f64 / 8.0 - 0.5);
+                                [-a.cos(), a.sin(), 0.0]
+                            })
+                            .collect(),
+                    ),
+                },
+                Region::Segment(
+                    Segment::new([-0.018, 0.05, -0.03], [0.024, 0.05, 0.029])
+                        .with_normal([0.0, -1.0, 0.0]),
+                ),
+            ],
+            vec![9; 3],
+        )
+        .unwrap()
+        .with_contact(crate::problem::ContactModel::SoftFinger)
+        .unwrap();
+        for problem in [planar, spatial] {
+            let s = Sampled::new(&problem).unwrap();
+            let kern = GenericKernel::new(&s);
+            let cb = CellBounds::new(&s);
+            let count = problem.candidate_count().unwrap();
+            let mut cells = range_cells(&s.counts, 0, count);
+            let mut checked = 0;
+            while let Some(cell) = cells.pop() {
+                let info = cb.bound(&cell);
+                cb.each(&cell, |d, _| {
+                    let raw = kern.raw(d).unwrap();
+                    for k in 0..N_INDICES {
+                        assert!(
+                            info.lo[k] <= raw[k] && raw[k] <= info.hi[k],
+                            "index {k}: {} not in [{}, {}] for {d:?} in {cell:?}",
+                            raw[k],
+                            info.lo[k],
+                            info.hi[k]
+                        );
+                    }
+                    checked += 1;
+                });
+                if let Some(f) = info.split {
+                    let (a, b) = cell.halves(f);
+                    cells.push(a);
+                    cells.push(b);
                 }
-                checked += 1;
-            });
-            if let Some(f) = info.split {
-                let (a, b) = cell.halves(f);
-                cells.push(a);
-                cells.push(b);
             }
+            assert!(checked as u64 > count);
         }
-        assert!(checked > 21 * 21 * 21);
     }
 
     #[test]

@@ -6,19 +6,8 @@ use graspcore::candidates::raw_indices;
 use graspcore::indices::reference_raw;
 use graspcore::{plan, Dim, Keep, Point, Problem, Region, SearchOptions, Segment, Silent, Task};
 
-/// A small deterministic generator (xorshift) so the tests need no extra crate.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-}
+mod common;
+use common::Rng;
 
 #[test]
 fn fast_kernel_agrees_with_svd_reference() {

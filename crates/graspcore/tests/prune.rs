@@ -11,22 +11,8 @@ use graspcore::{
     Segment, Silent, Task,
 };
 
-/// A small deterministic generator (xorshift) so the tests need no extra crate.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-    fn pick(&mut self, n: usize) -> usize {
-        ((self.next() * n as f64) as usize).min(n - 1)
-    }
-}
+mod common;
+use common::Rng;
 
 fn point(rng: &mut Rng, dim: Dim, r: f64) -> Point {
     let z = if dim == Dim::Spatial {
@@ -147,21 +133,19 @@ fn run_all(problem: &Problem, task: &Task, top: usize) -> Option<Plan> {
 fn same(a: &Plan, b: &Plan, what: &str) {
     assert_eq!(a.count, b.count, "{what}: count");
     assert_eq!(a.excluded, b.excluded, "{what}: excluded");
-    for k in 0..5 {
-        assert_eq!(
-            a.bounds.min[k].to_bits(),
-            b.bounds.min[k].to_bits(),
-            "{what}: min of index {k}: {} vs {}",
-            a.bounds.min[k],
-            b.bounds.min[k]
-        );
-        assert_eq!(
-            a.bounds.max[k].to_bits(),
-            b.bounds.max[k].to_bits(),
-            "{what}: max of index {k}: {} vs {}",
-            a.bounds.max[k],
-            b.bounds.max[k]
-        );
+    for (side, x, y) in [
+        ("min", &a.bounds.min, &b.bounds.min),
+        ("max", &a.bounds.max, &b.bounds.max),
+    ] {
+        for k in 0..5 {
+            assert_eq!(
+                x[k].to_bits(),
+                y[k].to_bits(),
+                "{what}: {side} of index {k}: {} vs {}",
+                x[k],
+                y[k]
+            );
+        }
     }
     let ia: Vec<(u64, u64)> = a
         .top
