@@ -10,8 +10,8 @@ echo "== cargo fmt --check"
 cargo fmt --all --check
 echo "== cargo clippy"
 cargo clippy --workspace --all-targets --quiet -- -D warnings
-echo "== cargo test"
-cargo test --workspace --quiet
+echo "== cargo test (release: the numeric tests are slow unoptimized)"
+cargo test --workspace --release --quiet
 echo "== build the extension (maturin develop --release)"
 VIRTUAL_ENV="$PWD/.venv" PATH="$PWD/.venv/bin:$PATH" .venv/bin/maturin develop --release --quiet
 echo "== pytest"

@@ -458,13 +458,16 @@ impl Drop for Pending<'_, '_> {
     }
 }
 
-/// Candidates spread over the cells (a lattice of at most about [`SEEDS`]), calling
-/// `f(digits, flat index)`. Evaluating them first gives the passes bounds and a threshold
-/// close to the final ones, so that far fewer candidates look as if they could move them.
+/// Candidates spread over the cells (a lattice of at most about [`SEEDS`], and of at most
+/// one in [`SEED_SHARE`] candidates), calling `f(digits, flat index)`. Evaluating them first
+/// gives the passes bounds and a threshold close to the final ones, so that far fewer
+/// candidates look as if they could move them.
 #[allow(clippy::needless_range_loop)]
 fn each_seed(cb: &CellBounds, cells: &[Cell], mut f: impl FnMut(&[usize], u64)) {
     let nf = cb.nf;
-    let per = ((SEEDS as f64).powf(1.0 / nf as f64).floor() as usize).max(1);
+    let total: u64 = cells.iter().map(|c| c.volume(nf)).sum();
+    let budget = (SEEDS as u64).min(total / SEED_SHARE).max(1);
+    let per = ((budget as f64).powf(1.0 / nf as f64).floor() as usize).max(1);
     for cell in cells {
         let mut lattice = *cell;
         let mut picks = [[0usize; 8]; MAX_FINGERS];
@@ -487,8 +490,10 @@ fn each_seed(cb: &CellBounds, cells: &[Cell], mut f: impl FnMut(&[usize], u64)) 
     }
 }
 
-/// About how many candidates seed each pass.
+/// About how many candidates seed each pass...
 const SEEDS: usize = 256;
+/// ... but no more than one in this many of the candidates.
+const SEED_SHARE: u64 = 64;
 
 /// Pass 1 over the cells: the bounds and the excluded count, exactly as the exhaustive
 /// pass gives them.
