@@ -331,7 +331,7 @@ pub fn approx_atan2_for_tests(y: f64, x: f64) -> f64 {
 
 /// Any dimension, finger count and contact model: the reference definitions (SVDs of the
 /// dense `G` and `B`) for every value it returns. Pass 1 and pass 2 first bracket the
-/// singular values from the Gram matrices ([`crate::spectrum`], a few hundred flops) and
+/// singular values from the Gram matrices (`spectrum.rs`, a few hundred flops) and
 /// run the SVDs only for candidates whose brackets could move the bounds or reach the
 /// threshold.
 pub struct GenericKernel<'a> {

@@ -1,12 +1,14 @@
 //! Exhaustive optimal-grasp search (seed section 3, ARCHITECTURE.md "How data flows").
 //!
-//! Start at [`plan`]. The problem is sampled once into a [`Sampled`] table; the flat
-//! candidate range `0..count` (finger 1 slowest, MODEL.md section 4) is cut into fixed-size
-//! chunks that rayon spreads over the threads. Pass 1 reduces the [`Bounds`] of every raw
-//! index, pass 2 normalizes, scores and keeps a top-k per chunk; the chunk lists are merged in
-//! chunk order. Chunk boundaries never depend on the thread count, and min, max and the
-//! top-k merge are exact, so results are bit-identical for any number of threads.
-//! Memory is O(k) unless [`Keep::All`] asks for every candidate's values.
+//! Start at [`plan`]. The problem is sampled once into a [`Sampled`] table. Pass 1 reduces
+//! the [`Bounds`] of every raw index over the flat candidate range `0..count` (finger 1
+//! slowest, MODEL.md section 4), pass 2 normalizes, scores and keeps a top-k. With
+//! [`Keep::Best`] both passes run over cells of candidates (`prune.rs`) and decide
+//! whole cells, or single candidates, without exact work wherever certified bounds show it
+//! cannot change the result; otherwise (or with [`SearchOptions::prune`] off) the range is
+//! cut into fixed-size chunks that rayon spreads over the threads. Min, max and the top-k
+//! merge are exact, so the plan is the same, bit for bit, for either way and any number of
+//! threads. Memory is O(k) unless [`Keep::All`] asks for every candidate's values.
 
 pub use crate::candidates::COINCIDENCE_TOLERANCE;
 use crate::candidates::{raw_indices, GenericKernel, Kernel, PlanarKernel, Sampled, Scored};
@@ -100,7 +102,7 @@ impl SearchOptions {
     }
 
     /// Whether [`Keep::Best`] skips cells of candidates that provably cannot change the
-    /// result ([`crate::prune`], the default) or evaluates every candidate. Both give the same
+    /// result (`prune.rs`, the default) or evaluates every candidate. Both give the same
     /// plan, bit for bit; `false` is there to measure and check that.
     #[must_use]
     pub fn prune(mut self, prune: bool) -> Self {
@@ -385,8 +387,8 @@ pub(crate) fn candidate_of<K: Kernel>(kern: &K, scorer: &Scorer, index: u64) -> 
     }
 }
 
-/// Plans the optimal grasp: evaluates every candidate of `problem` and ranks them by the
-/// composite index of `task`.
+/// Plans the optimal grasp: ranks every candidate of `problem` by the composite index of
+/// `task` (exactly as if each were evaluated; see the module docs for what is skipped).
 ///
 /// # Errors
 /// [`GraspError::InvalidArgument`] for `top == 0` or a bad thread count,
@@ -466,7 +468,7 @@ fn finish_plan(
     Scorer::new(bounds, task, s.fingers())
 }
 
-/// Pass 1 over `start..end`: pruned ([`crate::prune`]) or every candidate in parallel
+/// Pass 1 over `start..end`: pruned (`prune.rs`) or every candidate in parallel
 /// chunks; both give the same result.
 pub(crate) fn range_bounds<K: Kernel>(
     kern: &K,
