@@ -5,6 +5,9 @@
 
 use crate::candidates::Sampled;
 use crate::jacobian::{grasp_matrix_model, stiffness_matrix_model};
+use crate::spectrum::{
+    certainly_inside, cut_off, singular_brackets, Inside, Kind, SingularBrackets,
+};
 
 /// Per finger, per sample: the blocks of `G` and `B`, row-major.
 pub(crate) struct Blocks {
@@ -56,20 +59,20 @@ impl Blocks {
 
     /// `(rows, cols)` of `G` for `nf` fingers.
     #[inline]
-    pub(crate) fn grasp_dims(&self, nf: usize) -> (usize, usize) {
+    fn grasp_dims(&self, nf: usize) -> (usize, usize) {
         (self.m * nf, self.t)
     }
 
     /// `(rows, cols)` of `B` for `nf` fingers.
     #[inline]
-    pub(crate) fn stiffness_dims(&self, nf: usize) -> (usize, usize) {
+    fn stiffness_dims(&self, nf: usize) -> (usize, usize) {
         (self.rows, self.m * nf)
     }
 
     /// Line `k` of the larger dimension of the candidate's `G` (see
     /// [`crate::spectrum::singular_brackets`]).
     #[inline]
-    pub(crate) fn grasp_line(&self, digits: &[usize], k: usize, out: &mut [f64]) {
+    fn grasp_line(&self, digits: &[usize], k: usize, out: &mut [f64]) {
         let (rows, cols) = self.grasp_dims(digits.len());
         if cols <= rows {
             let (f, r) = (k / self.m, k % self.m);
@@ -85,7 +88,7 @@ impl Blocks {
     /// Line `k` of the larger dimension of the candidate's `B`, as
     /// [`Blocks::grasp_line`].
     #[inline]
-    pub(crate) fn stiffness_line(&self, digits: &[usize], k: usize, out: &mut [f64]) {
+    fn stiffness_line(&self, digits: &[usize], k: usize, out: &mut [f64]) {
         let (rows, cols) = self.stiffness_dims(digits.len());
         let m = self.m;
         if cols <= rows {
@@ -99,5 +102,46 @@ impl Blocks {
                 *v = block[r * m + a];
             }
         }
+    }
+
+    /// `(rows, cols)` of the candidate's matrix of this kind, for `nf` fingers.
+    #[inline]
+    fn dims(&self, kind: Kind, nf: usize) -> (usize, usize) {
+        match kind {
+            Kind::Grasp => self.grasp_dims(nf),
+            Kind::Stiffness => self.stiffness_dims(nf),
+        }
+    }
+
+    /// Line `k` of the larger dimension of the candidate's matrix of this kind.
+    #[inline]
+    fn line(&self, kind: Kind, digits: &[usize], k: usize, out: &mut [f64]) {
+        match kind {
+            Kind::Grasp => self.grasp_line(digits, k, out),
+            Kind::Stiffness => self.stiffness_line(digits, k, out),
+        }
+    }
+
+    /// Certified brackets of the extreme singular values of the candidate's matrix of this
+    /// kind ([`singular_brackets`]), with the kernels' rank cut-off factor for it.
+    #[inline]
+    pub(crate) fn brackets(&self, kind: Kind, digits: &[usize]) -> Option<(SingularBrackets, f64)> {
+        let (rows, cols) = self.dims(kind, digits.len());
+        let b = singular_brackets(kind, rows, cols, |k, out| self.line(kind, digits, k, out))?;
+        Some((b, cut_off(rows, cols)))
+    }
+
+    /// Whether the candidate's matrix of this kind certainly satisfies `need`
+    /// ([`certainly_inside`]).
+    #[inline]
+    pub(crate) fn certainly(&self, kind: Kind, digits: &[usize], need: Inside) -> bool {
+        let (rows, cols) = self.dims(kind, digits.len());
+        certainly_inside(
+            kind,
+            rows,
+            cols,
+            |k, out| self.line(kind, digits, k, out),
+            need,
+        )
     }
 }

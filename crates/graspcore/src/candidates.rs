@@ -20,10 +20,7 @@ use crate::indices::{
 use crate::jacobian::{grasp_matrix_model, stiffness_matrix, stiffness_matrix_model};
 use crate::planar::{self, MAX_FINGERS};
 use crate::problem::{ContactModel, Problem};
-use crate::spectrum::{
-    certainly_inside, cut_off, grasp_intervals, ratio_interval, singular_brackets, Inside, Kind,
-    MARGIN,
-};
+use crate::spectrum::{grasp_intervals, ratio_interval, Inside, Kind, MARGIN};
 
 /// Two contacts closer than this (metres) coincide: the candidate is excluded.
 pub const COINCIDENCE_TOLERANCE: f64 = 1e-12;
@@ -429,115 +426,61 @@ impl<'a> GenericKernel<'a> {
         }
     }
 
-    /// Whether `force_ratio` and `task_isotropy` certainly lie strictly inside `bounds`, by
-    /// the single-test check of [`certainly_inside`].
+    /// Whether `force_ratio` and `task_isotropy` certainly lie strictly inside `bounds`
+    /// (one factorization, [`Blocks::certainly`]).
     #[inline]
     fn grasp_inside(&self, digits: &[usize], bounds: &Bounds) -> bool {
-        let (r, c) = self.blocks.grasp_dims(digits.len());
         // force = 1 / sigma_min in (min, max); task = sigma_min / sigma_max in (min, max).
         let need = Inside {
             lo_abs: (1.0 / bounds.max[2]) * (1.0 + 1e-15),
             hi_abs: (1.0 / bounds.min[2]) * (1.0 - 1e-15),
             lo_rel: bounds.min[3],
             hi_rel: bounds.max[3],
-            cut: cut_off(r, c),
             any: false,
         };
-        need.lo_abs.is_finite()
-            && certainly_inside(
-                Kind::Grasp,
-                r,
-                c,
-                |k, out| self.blocks.grasp_line(digits, k, out),
-                need,
-            )
+        need.lo_abs.is_finite() && self.blocks.certainly(Kind::Grasp, digits, need)
     }
 
-    /// Whether certainly `sigma_min(G) < sigma` or `sigma_min(G) < ratio sigma_max(G)` (0:
-    /// no such alternative), as the kernel computes them.
-    #[inline]
-    fn grasp_small(&self, digits: &[usize], sigma: f64, ratio: f64) -> bool {
-        let (r, c) = self.blocks.grasp_dims(digits.len());
-        let need = Inside {
-            lo_abs: 0.0,
-            lo_rel: 0.0,
-            hi_abs: sigma,
-            hi_rel: ratio,
-            cut: cut_off(r, c),
-            any: true,
-        };
-        certainly_inside(
-            Kind::Grasp,
-            r,
-            c,
-            |k, out| self.blocks.grasp_line(digits, k, out),
-            need,
-        )
-    }
-
-    /// Whether `stiffness_isotropy` is certainly below `ratio`.
-    #[inline]
-    fn stiffness_small(&self, digits: &[usize], ratio: f64) -> bool {
-        let (r, c) = self.blocks.stiffness_dims(digits.len());
-        let need = Inside {
-            lo_abs: 0.0,
-            lo_rel: 0.0,
-            hi_abs: 0.0,
-            hi_rel: ratio,
-            cut: cut_off(r, c),
-            any: true,
-        };
-        certainly_inside(
-            Kind::Stiffness,
-            r,
-            c,
-            |k, out| self.blocks.stiffness_line(digits, k, out),
-            need,
-        )
-    }
-
-    /// Whether `stiffness_isotropy` certainly lies strictly inside `bounds`, as
-    /// [`GenericKernel::grasp_inside`].
+    /// Whether `stiffness_isotropy` certainly lies strictly inside `bounds`.
     #[inline]
     fn stiffness_inside(&self, digits: &[usize], bounds: &Bounds) -> bool {
-        let (r, c) = self.blocks.stiffness_dims(digits.len());
         let need = Inside {
             lo_abs: 0.0,
             hi_abs: f64::INFINITY,
             lo_rel: bounds.min[4],
             hi_rel: bounds.max[4],
-            cut: cut_off(r, c),
             any: false,
         };
-        certainly_inside(
-            Kind::Stiffness,
-            r,
-            c,
-            |k, out| self.blocks.stiffness_line(digits, k, out),
-            need,
-        )
+        self.blocks.certainly(Kind::Stiffness, digits, need)
+    }
+
+    /// Whether certainly `sigma_min < sigma` or `sigma_min < ratio sigma_max` (0: no such
+    /// alternative) for the candidate's matrix of this kind, as the kernel computes them.
+    #[inline]
+    fn certainly_small(&self, kind: Kind, digits: &[usize], sigma: f64, ratio: f64) -> bool {
+        let need = Inside {
+            lo_abs: 0.0,
+            lo_rel: 0.0,
+            hi_abs: sigma,
+            hi_rel: ratio,
+            any: true,
+        };
+        self.blocks.certainly(kind, digits, need)
     }
 
     /// Intervals of `(force_ratio, task_isotropy)` holding the values [`Kernel::raw`]
     /// computes, or `None` when the Gram matrix is too large to bracket.
     #[inline]
     fn grasp_intervals(&self, digits: &[usize]) -> Option<[(f64, f64); 2]> {
-        let (r, c) = self.blocks.grasp_dims(digits.len());
-        let g = singular_brackets(Kind::Grasp, r, c, |k, out| {
-            self.blocks.grasp_line(digits, k, out)
-        })?;
-        let [force, task] = grasp_intervals(g, cut_off(r, c));
-        Some([force, task])
+        let (g, cut) = self.blocks.brackets(Kind::Grasp, digits)?;
+        Some(grasp_intervals(g, cut))
     }
 
     /// The interval of `stiffness_isotropy`, as [`GenericKernel::grasp_intervals`].
     #[inline]
     fn stiffness_interval(&self, digits: &[usize]) -> Option<(f64, f64)> {
-        let (r, c) = self.blocks.stiffness_dims(digits.len());
-        let b = singular_brackets(Kind::Stiffness, r, c, |k, out| {
-            self.blocks.stiffness_line(digits, k, out)
-        })?;
-        Some(ratio_interval(b, cut_off(r, c)))
+        let (b, cut) = self.blocks.brackets(Kind::Stiffness, digits)?;
+        Some(ratio_interval(b, cut))
     }
 }
 
@@ -626,7 +569,8 @@ impl Kernel for GenericKernel<'_> {
         // Certainly at most the threshold by one term: one factorization, no bracket.
         let (force_t, task_t) = (scorer.cutoff(2, threshold), scorer.cutoff(3, threshold));
         if (force_t.is_some() || task_t.is_some())
-            && self.grasp_small(
+            && self.certainly_small(
+                Kind::Grasp,
                 digits,
                 force_t.map_or(0.0, |f| (1.0 / f) * (1.0 - 1e-15)),
                 task_t.unwrap_or(0.0),
@@ -635,7 +579,7 @@ impl Kernel for GenericKernel<'_> {
             return Scored::Below;
         }
         if let Some(si_t) = scorer.cutoff(4, threshold) {
-            if self.stiffness_small(digits, si_t) {
+            if self.certainly_small(Kind::Stiffness, digits, 0.0, si_t) {
                 return Scored::Below;
             }
         }

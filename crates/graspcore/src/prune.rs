@@ -34,9 +34,7 @@ use crate::geometry::distance;
 use crate::indices::{stability_constants, vertex_angle, Direction, Raw, DIRECTIONS, N_INDICES};
 use crate::planar::MAX_FINGERS;
 use crate::search::{Progress, TopK};
-use crate::spectrum::{
-    cut_off, grasp_intervals, ratio_interval, singular_brackets, Kind, SingularBrackets, MARGIN,
-};
+use crate::spectrum::{grasp_intervals, ratio_interval, Kind, SingularBrackets, MARGIN};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -234,18 +232,12 @@ impl<'a> CellBounds<'a> {
 
         // Brackets at the middle candidate, widened by the cell's perturbation radius.
         let mid = &mid[..nf];
-        let (rows, cols) = self.blocks.grasp_dims(nf);
-        let g = singular_brackets(Kind::Grasp, rows, cols, |k, out| {
-            self.blocks.grasp_line(mid, k, out)
-        })
-        .map_or(SingularBrackets::UNKNOWN, |g| g.widened(rg2.sqrt()));
-        let cut_g = cut_off(rows, cols);
-        let (rows, cols) = self.blocks.stiffness_dims(nf);
-        let b = singular_brackets(Kind::Stiffness, rows, cols, |k, out| {
-            self.blocks.stiffness_line(mid, k, out)
-        })
-        .map_or(SingularBrackets::UNKNOWN, |b| b.widened(rb2.sqrt()));
-        let cut_b = cut_off(rows, cols);
+        let widened = |kind, r: f64| match self.blocks.brackets(kind, mid) {
+            Some((b, cut)) => (b.widened(r), cut),
+            None => (SingularBrackets::UNKNOWN, 0.0),
+        };
+        let (g, cut_g) = widened(Kind::Grasp, rg2.sqrt());
+        let (b, cut_b) = widened(Kind::Stiffness, rb2.sqrt());
         let mut lo = [0.0; N_INDICES];
         let mut hi = [0.0; N_INDICES];
         (lo[0], hi[0]) = self.stability(positions, &rp);

@@ -202,15 +202,14 @@ pub(crate) fn singular_brackets(
 /// What the *computed* extreme singular values (an SVD's, good to `SLACK sigma_max`) of a
 /// candidate must satisfy for it to leave pass 1's bounds unchanged: `sigma_min > lo_abs`,
 /// `sigma_min > lo_rel sigma_max`, `sigma_min < hi_abs`, `sigma_min < hi_rel sigma_max`
-/// (0 and infinity for no requirement), with `sigma_min` not cut to 0 when `lo_rel > 0`.
+/// (0 and infinity for no requirement), with `sigma_min` not cut to 0 ([`cut_off`]) when
+/// `lo_rel > 0`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Inside {
     pub(crate) lo_abs: f64,
     pub(crate) lo_rel: f64,
     pub(crate) hi_abs: f64,
     pub(crate) hi_rel: f64,
-    /// The kernels' rank cut-off factor ([`cut_off`]).
-    pub(crate) cut: f64,
     /// Whether one of the two upper requirements suffices (with no lower ones): the test
     /// that a candidate's term of the composite is at most a threshold.
     pub(crate) any: bool,
@@ -240,8 +239,11 @@ pub(crate) fn certainly_inside(
     WARM.with(|w| {
         let warm = &mut w.borrow_mut()[kind as usize];
         warm.n == n
-            && with_capacity!(n, |CAP| Sym::<CAP>::gram(rows, cols, &line)
-                .inside(warm, need))
+            && with_capacity!(n, |CAP| Sym::<CAP>::gram(rows, cols, &line).inside(
+                warm,
+                need,
+                cut_off(rows, cols)
+            ))
     })
 }
 
@@ -382,7 +384,7 @@ impl<const N: usize> Sym<N> {
 
     /// See [`certainly_inside`]. One step of power and of inverse iteration from the warm
     /// vectors (the inverse step on the factor the test computes anyway) keeps them fresh.
-    fn inside(&self, warm: &mut Warm, need: Inside) -> bool {
+    fn inside(&self, warm: &mut Warm, need: Inside, cut: f64) -> bool {
         let n = self.n;
         let delta = self.delta();
         // Exact eigenvalues: lambda_max <= max_hi (Gershgorin).
@@ -395,7 +397,7 @@ impl<const N: usize> Sym<N> {
         let lo_abs = need.lo_abs + s;
         let hi_abs = need.hi_abs - s;
         let lo_rel = if need.lo_rel > 0.0 {
-            need.lo_rel.max(2.0 * need.cut) * (1.0 + SLACK) + SLACK
+            need.lo_rel.max(2.0 * cut) * (1.0 + SLACK) + SLACK
         } else {
             0.0
         };

@@ -4,10 +4,10 @@
 
 use graspcore::candidates::raw_indices;
 use graspcore::indices::reference_raw;
-use graspcore::{plan, Dim, Keep, Point, Problem, Region, SearchOptions, Segment, Silent, Task};
+use graspcore::{plan, Dim, Keep, Point, Problem, SearchOptions, Silent, Task};
 
 mod common;
-use common::Rng;
+use common::{seg, Rng};
 
 #[test]
 fn fast_kernel_agrees_with_svd_reference() {
@@ -41,9 +41,6 @@ fn fast_kernel_agrees_with_svd_reference() {
 
 #[test]
 fn results_do_not_depend_on_thread_count() {
-    let seg = |a: [f64; 2], b: [f64; 2]| {
-        Region::Segment(Segment::new([a[0], a[1], 0.0], [b[0], b[1], 0.0]))
-    };
     let problem = Problem::new(
         Dim::Planar,
         vec![
@@ -64,9 +61,9 @@ fn results_do_not_depend_on_thread_count() {
     let best = plan(&problem, &task, &SearchOptions::default().top(25), &Silent).unwrap();
     assert_eq!(best.top, one.top);
     assert_eq!(best.bounds, one.bounds);
-    // Keep::Best streams (pass 1 prunes the exact solves that cannot move the bounds, pass 2
-    // prunes what cannot enter the top-k); Keep::All keeps and scores every candidate: the
-    // two agree exactly, for any thread count.
+    // Keep::Best prunes (cells and exact work that provably cannot change the result);
+    // Keep::All keeps and scores every candidate: the two agree exactly, for any thread
+    // count.
     for threads in [1, 2] {
         let opts = SearchOptions::default().top(25).threads(Some(threads));
         let streamed = plan(&problem, &task, &opts, &Silent).unwrap();
@@ -79,9 +76,6 @@ fn results_do_not_depend_on_thread_count() {
 #[test]
 fn ranges_cut_anywhere_reassemble_the_local_plan() {
     use graspcore::ranges::{assemble, bounds_in_range, top_in_range};
-    let seg = |a: [f64; 2], b: [f64; 2]| {
-        Region::Segment(Segment::new([a[0], a[1], 0.0], [b[0], b[1], 0.0]))
-    };
     // Two regions share an end point, so some candidates are excluded.
     let problem = Problem::new(
         Dim::Planar,

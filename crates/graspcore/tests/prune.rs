@@ -12,7 +12,7 @@ use graspcore::{
 };
 
 mod common;
-use common::Rng;
+use common::{seg, Rng};
 
 fn point(rng: &mut Rng, dim: Dim, r: f64) -> Point {
     let z = if dim == Dim::Spatial {
@@ -190,9 +190,6 @@ fn pruned_plan_equals_exhaustive_plan() {
 
 #[test]
 fn seed_sized_planar_problem_agrees() {
-    let seg = |a: [f64; 2], b: [f64; 2]| {
-        Region::Segment(Segment::new([a[0], a[1], 0.0], [b[0], b[1], 0.0]))
-    };
     let problem = Problem::new(
         Dim::Planar,
         vec![

@@ -2,11 +2,10 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop)]
 
-use graspcore::{plan, Dim, Keep, Problem, Region, SearchOptions, Segment, Silent, Task};
+use graspcore::{plan, Dim, Keep, Problem, SearchOptions, Silent, Task};
 
-fn seg(a: [f64; 2], b: [f64; 2]) -> Region {
-    Region::Segment(Segment::new([a[0], a[1], 0.0], [b[0], b[1], 0.0]))
-}
+mod common;
+use common::seg;
 
 fn peg(case: char) -> Problem {
     let (f1, f2) = match case {

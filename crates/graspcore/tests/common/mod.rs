@@ -1,5 +1,13 @@
 //! Helpers shared by the integration tests.
 
+use graspcore::{Region, Segment};
+
+/// A planar segment region from `a` to `b`.
+#[allow(dead_code)] // each test binary uses its own subset
+pub fn seg(a: [f64; 2], b: [f64; 2]) -> Region {
+    Region::Segment(Segment::new([a[0], a[1], 0.0], [b[0], b[1], 0.0]))
+}
+
 /// A small deterministic generator (xorshift) so the tests need no extra crate.
 pub struct Rng(pub u64);
 
