@@ -2,11 +2,11 @@
 
 use crate::convert::{problem_of, task_of, RegionSpec};
 use crate::error::to_py;
-use crate::search::plan_dict;
+use crate::search::{bounds_array, plan_dict};
 use graspcore::ranges;
 use graspcore::search::Silent;
 use graspcore::{Bounds, N_INDICES};
-use numpy::{IntoPyArray, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{IntoPyArray, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -47,9 +47,7 @@ pub fn bounds_range<'py>(
         .detach(|| ranges::bounds_in_range(&problem, start, end, threads, &Silent))
         .map_err(|e| to_py(py, e))?;
     let d = PyDict::new(py);
-    let mut flat = out.bounds.min.to_vec();
-    flat.extend_from_slice(&out.bounds.max);
-    d.set_item("bounds", flat.into_pyarray(py).reshape([2, N_INDICES])?)?;
+    d.set_item("bounds", bounds_array(py, &out.bounds)?)?;
     d.set_item("excluded", out.excluded)?;
     Ok(d)
 }

@@ -3,7 +3,7 @@
 use crate::convert::{contact_sets, problem_of, task_of, RegionSpec};
 use crate::error::{problem, to_py};
 use graspcore::search::{self, Keep, Observer, SearchOptions};
-use graspcore::{Candidate, GraspError, Plan, N_INDICES};
+use graspcore::{Bounds, Candidate, GraspError, Plan, N_INDICES};
 use numpy::{IntoPyArray, PyArray1, PyArrayMethods, PyReadonlyArray3};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -34,6 +34,13 @@ fn array2<'py>(py: Python<'py>, data: Vec<f64>, cols: usize) -> PyResult<Bound<'
     Ok(data.into_pyarray(py).reshape([rows, cols])?.into_any())
 }
 
+/// Bounds as the `(2, 5)` array the Python side reads: minima, then maxima.
+pub fn bounds_array<'py>(py: Python<'py>, bounds: &Bounds) -> PyResult<Bound<'py, PyAny>> {
+    let mut flat = bounds.min.to_vec();
+    flat.extend_from_slice(&bounds.max);
+    array2(py, flat, N_INDICES)
+}
+
 fn candidate_dict<'py>(py: Python<'py>, c: &Candidate, dim: usize) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("index", c.index)?;
@@ -51,9 +58,7 @@ pub fn plan_dict<'py>(py: Python<'py>, plan: Plan, dim: usize) -> PyResult<Bound
     let d = PyDict::new(py);
     d.set_item("count", plan.count)?;
     d.set_item("excluded", plan.excluded)?;
-    let mut bounds = plan.bounds.min.to_vec();
-    bounds.extend_from_slice(&plan.bounds.max);
-    d.set_item("bounds", array2(py, bounds, N_INDICES)?)?;
+    d.set_item("bounds", bounds_array(py, &plan.bounds)?)?;
     let top = plan
         .top
         .iter()
