@@ -67,13 +67,19 @@ impl Cell {
     }
 }
 
+/// How far the flat index moves per sample of each finger (finger 1 slowest).
+fn strides(counts: &[usize]) -> [u64; MAX_FINGERS] {
+    let mut strides = [1u64; MAX_FINGERS];
+    for f in (0..counts.len().saturating_sub(1)).rev() {
+        strides[f] = strides[f + 1] * counts[f + 1] as u64;
+    }
+    strides
+}
+
 /// The flat range `start..end` (finger 1 slowest) as disjoint cells, at most `2 nf - 1`.
 pub(crate) fn range_cells(counts: &[usize], start: u64, end: u64) -> Vec<Cell> {
     let nf = counts.len();
-    let mut strides = [1u64; MAX_FINGERS];
-    for f in (0..nf.saturating_sub(1)).rev() {
-        strides[f] = strides[f + 1] * counts[f + 1] as u64;
-    }
+    let strides = strides(counts);
     let mut out = Vec::new();
     let mut cell = Cell {
         lo: [0; MAX_FINGERS],
@@ -168,10 +174,7 @@ fn sq_diff(a: &[f64], b: &[f64]) -> f64 {
 impl<'a> CellBounds<'a> {
     pub(crate) fn new(s: &'a Sampled) -> Self {
         let nf = s.fingers();
-        let mut strides = [1u64; MAX_FINGERS];
-        for f in (0..nf.saturating_sub(1)).rev() {
-            strides[f] = strides[f + 1] * s.counts[f + 1] as u64;
-        }
+        let strides = strides(&s.counts);
         CellBounds {
             s,
             nf,
@@ -282,14 +285,23 @@ impl<'a> CellBounds<'a> {
         ((lo / max - ANGLE_MARGIN).max(0.0), hi / max + ANGLE_MARGIN)
     }
 
-    /// Calls `f(digits, flat index)` for every candidate of the cell in index order.
-    fn each(&self, cell: &Cell, mut f: impl FnMut(&[usize], u64)) {
+    /// The flat index of the candidate with these sample indices (finger 1 slowest).
+    #[inline]
+    fn index(&self, digits: &[usize]) -> u64 {
+        digits
+            .iter()
+            .zip(&self.strides)
+            .map(|(&d, &s)| d as u64 * s)
+            .sum()
+    }
+
+    /// Calls `f(digits)` for every candidate of the cell in index order.
+    fn each(&self, cell: &Cell, mut f: impl FnMut(&[usize])) {
         let nf = self.nf;
         let mut d = [0usize; MAX_FINGERS];
         d[..nf].copy_from_slice(&cell.lo[..nf]);
         loop {
-            let index = (0..nf).map(|k| d[k] as u64 * self.strides[k]).sum();
-            f(&d[..nf], index);
+            f(&d[..nf]);
             let mut k = nf;
             loop {
                 if k == 0 {
@@ -471,13 +483,12 @@ fn each_seed(cb: &CellBounds, cells: &[Cell], mut f: impl FnMut(&[usize], u64)) 
             }
             (lattice.lo[d], lattice.hi[d]) = (0, k);
         }
-        cb.each(&lattice, |ix, _| {
+        cb.each(&lattice, |ix| {
             let mut digits = [0usize; MAX_FINGERS];
             for d in 0..nf {
                 digits[d] = picks[d][ix[d]];
             }
-            let index = (0..nf).map(|d| digits[d] as u64 * cb.strides[d]).sum();
-            f(&digits[..nf], index);
+            f(&digits[..nf], cb.index(&digits[..nf]));
         });
     }
 }
@@ -533,7 +544,7 @@ pub(crate) fn pruned_bounds<K: Kernel>(
                 }
                 // Indices the cell's intervals settle need no work per candidate.
                 let before = bounds;
-                cb.each(&cell, |d, _| {
+                cb.each(&cell, |d| {
                     if !kern.include_some(d, &mut bounds, &want) {
                         excluded += 1;
                     }
@@ -609,9 +620,9 @@ pub(crate) fn pruned_top<K: Kernel>(
                 }
                 // Ties at the threshold may still enter with a lower index.
                 let mut t = t.next_down();
-                cb.each(&cell, |d, index| match kern.score_above(d, scorer, t) {
+                cb.each(&cell, |d| match kern.score_above(d, scorer, t) {
                     Scored::Above(score) => {
-                        top.push(score, index);
+                        top.push(score, cb.index(d));
                         t = t.max(top.threshold().next_down());
                     }
                     Scored::Below => {}
@@ -703,7 +714,7 @@ mod tests {
             let mut checked = 0;
             while let Some(cell) = cells.pop() {
                 let info = cb.bound(&cell);
-                cb.each(&cell, |d, _| {
+                cb.each(&cell, |d| {
                     let raw = kern.raw(d).unwrap();
                     for k in 0..N_INDICES {
                         assert!(
@@ -745,7 +756,7 @@ mod tests {
                 let cb = CellBounds::new(&s);
                 let mut seen = Vec::new();
                 for c in &cells {
-                    cb.each(c, |_, i| seen.push(i));
+                    cb.each(c, |d| seen.push(cb.index(d)));
                 }
                 seen.sort_unstable();
                 assert_eq!(seen, (start..end).collect::<Vec<_>>(), "{start}..{end}");
