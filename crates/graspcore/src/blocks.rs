@@ -5,9 +5,7 @@
 
 use crate::candidates::Sampled;
 use crate::jacobian::{grasp_matrix_model, stiffness_matrix_model};
-use crate::spectrum::{
-    certainly_inside, cut_off, singular_brackets, Inside, Kind, SingularBrackets,
-};
+use crate::spectrum::{cut_off, decide, Decision, Inside, Kind, SingularBrackets};
 
 /// Per finger, per sample: the blocks of `G` and `B`, row-major.
 pub(crate) struct Blocks {
@@ -70,7 +68,7 @@ impl Blocks {
     }
 
     /// Line `k` of the larger dimension of the candidate's `G` (see
-    /// [`crate::spectrum::singular_brackets`]).
+    /// [`crate::spectrum::decide`]).
     #[inline]
     fn grasp_line(&self, digits: &[usize], k: usize, out: &mut [f64]) {
         let (rows, cols) = self.grasp_dims(digits.len());
@@ -122,26 +120,33 @@ impl Blocks {
         }
     }
 
-    /// Certified brackets of the extreme singular values of the candidate's matrix of this
-    /// kind ([`singular_brackets`]), with the kernels' rank cut-off factor for it.
+    /// [`decide`] for the candidate's matrix of this kind, with the kernels' rank cut-off
+    /// factor for it.
     #[inline]
-    pub(crate) fn brackets(&self, kind: Kind, digits: &[usize]) -> Option<(SingularBrackets, f64)> {
+    pub(crate) fn decide(
+        &self,
+        kind: Kind,
+        digits: &[usize],
+        need: Option<Inside>,
+    ) -> Option<(Decision, f64)> {
         let (rows, cols) = self.dims(kind, digits.len());
-        let b = singular_brackets(kind, rows, cols, |k, out| self.line(kind, digits, k, out))?;
-        Some((b, cut_off(rows, cols)))
-    }
-
-    /// Whether the candidate's matrix of this kind certainly satisfies `need`
-    /// ([`certainly_inside`]).
-    #[inline]
-    pub(crate) fn certainly(&self, kind: Kind, digits: &[usize], need: Inside) -> bool {
-        let (rows, cols) = self.dims(kind, digits.len());
-        certainly_inside(
+        let d = decide(
             kind,
             rows,
             cols,
             |k, out| self.line(kind, digits, k, out),
             need,
-        )
+        )?;
+        Some((d, cut_off(rows, cols)))
+    }
+
+    /// Certified brackets of the extreme singular values of the candidate's matrix of this
+    /// kind, with the rank cut-off factor.
+    #[inline]
+    pub(crate) fn brackets(&self, kind: Kind, digits: &[usize]) -> Option<(SingularBrackets, f64)> {
+        match self.decide(kind, digits, None)? {
+            (Decision::Brackets(b), cut) => Some((b, cut)),
+            (Decision::Certain, _) => None, // not reached: nothing was asked
+        }
     }
 }

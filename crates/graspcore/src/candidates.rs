@@ -20,7 +20,7 @@ use crate::indices::{
 use crate::jacobian::{grasp_matrix_model, stiffness_matrix, stiffness_matrix_model};
 use crate::planar::{self, MAX_FINGERS};
 use crate::problem::{ContactModel, Problem};
-use crate::spectrum::{grasp_intervals, ratio_interval, Inside, Kind, MARGIN};
+use crate::spectrum::{grasp_intervals, ratio_interval, Decision, Inside, Kind, MARGIN};
 
 /// Two contacts closer than this (metres) coincide: the candidate is excluded.
 pub const COINCIDENCE_TOLERANCE: f64 = 1e-12;
@@ -426,8 +426,9 @@ impl<'a> GenericKernel<'a> {
         }
     }
 
-    /// Whether `force_ratio` and `task_isotropy` certainly lie strictly inside `bounds`
-    /// (one factorization, [`Blocks::certainly`]).
+    /// Whether `force_ratio` and `task_isotropy` certainly lie strictly inside `bounds`:
+    /// one Gram matrix of `G`, a single-factorization test, then its brackets
+    /// ([`Blocks::decide`]).
     #[inline]
     fn grasp_inside(&self, digits: &[usize], bounds: &Bounds) -> bool {
         // force = 1 / sigma_min in (min, max); task = sigma_min / sigma_max in (min, max).
@@ -438,10 +439,20 @@ impl<'a> GenericKernel<'a> {
             hi_rel: bounds.max[3],
             any: false,
         };
-        need.lo_abs.is_finite() && self.blocks.certainly(Kind::Grasp, digits, need)
+        let need = need.lo_abs.is_finite().then_some(need);
+        match self.blocks.decide(Kind::Grasp, digits, need) {
+            Some((Decision::Certain, _)) => true,
+            Some((Decision::Brackets(g), cut)) => {
+                let [force, task] = grasp_intervals(g, cut);
+                bounds.strictly_contains(2, force.0, force.1)
+                    && bounds.strictly_contains(3, task.0, task.1)
+            }
+            None => false,
+        }
     }
 
-    /// Whether `stiffness_isotropy` certainly lies strictly inside `bounds`.
+    /// Whether `stiffness_isotropy` certainly lies strictly inside `bounds`, as
+    /// [`GenericKernel::grasp_inside`].
     #[inline]
     fn stiffness_inside(&self, digits: &[usize], bounds: &Bounds) -> bool {
         let need = Inside {
@@ -451,36 +462,53 @@ impl<'a> GenericKernel<'a> {
             hi_rel: bounds.max[4],
             any: false,
         };
-        self.blocks.certainly(Kind::Stiffness, digits, need)
+        match self.blocks.decide(Kind::Stiffness, digits, Some(need)) {
+            Some((Decision::Certain, _)) => true,
+            Some((Decision::Brackets(b), cut)) => {
+                let si = ratio_interval(b, cut);
+                bounds.strictly_contains(4, si.0, si.1)
+            }
+            None => false,
+        }
     }
 
-    /// Whether certainly `sigma_min < sigma` or `sigma_min < ratio sigma_max` (0: no such
-    /// alternative) for the candidate's matrix of this kind, as the kernel computes them.
+    /// Upper bounds of the composite's terms from the candidate's matrix of this kind:
+    /// `Some(0.0)` when a term is certainly at most the threshold (`sigma_min < sigma` or
+    /// `sigma_min < ratio sigma_max`, 0: no such alternative), else the smallest upper bound
+    /// of its terms from the brackets (`None`: nothing known).
     #[inline]
-    fn certainly_small(&self, kind: Kind, digits: &[usize], sigma: f64, ratio: f64) -> bool {
-        let need = Inside {
+    fn term_bound(
+        &self,
+        kind: Kind,
+        digits: &[usize],
+        scorer: &Scorer,
+        sigma: f64,
+        ratio: f64,
+    ) -> Option<f64> {
+        let need = (sigma > 0.0 || ratio > 0.0).then_some(Inside {
             lo_abs: 0.0,
             lo_rel: 0.0,
             hi_abs: sigma,
             hi_rel: ratio,
             any: true,
+        });
+        let upper = |k: usize, v: f64| {
+            if scorer.used(k) {
+                scorer.weighted(k, scorer.normalize_one(k, v)) * (1.0 + MARGIN) + MARGIN
+            } else {
+                f64::INFINITY
+            }
         };
-        self.blocks.certainly(kind, digits, need)
-    }
-
-    /// Intervals of `(force_ratio, task_isotropy)` holding the values [`Kernel::raw`]
-    /// computes, or `None` when the Gram matrix is too large to bracket.
-    #[inline]
-    fn grasp_intervals(&self, digits: &[usize]) -> Option<[(f64, f64); 2]> {
-        let (g, cut) = self.blocks.brackets(Kind::Grasp, digits)?;
-        Some(grasp_intervals(g, cut))
-    }
-
-    /// The interval of `stiffness_isotropy`, as [`GenericKernel::grasp_intervals`].
-    #[inline]
-    fn stiffness_interval(&self, digits: &[usize]) -> Option<(f64, f64)> {
-        let (b, cut) = self.blocks.brackets(Kind::Stiffness, digits)?;
-        Some(ratio_interval(b, cut))
+        match self.blocks.decide(kind, digits, need)? {
+            (Decision::Certain, _) => Some(0.0),
+            (Decision::Brackets(m), cut) => Some(match kind {
+                Kind::Grasp => {
+                    let [force, task] = grasp_intervals(m, cut);
+                    upper(2, force.0).min(upper(3, task.1))
+                }
+                Kind::Stiffness => upper(4, ratio_interval(m, cut).1),
+            }),
+        }
     }
 }
 
@@ -519,26 +547,16 @@ impl Kernel for GenericKernel<'_> {
             bounds.include_one(0, self.stability_of(&p[..nf]));
         }
         bounds.include_one(1, unc);
-        // The exact values only where the brackets cannot rule out a change of the bounds.
+        // The exact values only where the tests and brackets cannot rule out a change of
+        // the bounds.
         let normals = self.normals(digits);
         let (p, n) = (&p[..nf], normals.as_ref().map(|n| &n[..nf]));
-        if (wanted[2] || wanted[3])
-            && !self.grasp_inside(digits, bounds)
-            && self.grasp_intervals(digits).is_none_or(|[force, task]| {
-                !(bounds.strictly_contains(2, force.0, force.1)
-                    && bounds.strictly_contains(3, task.0, task.1))
-            })
-        {
+        if (wanted[2] || wanted[3]) && !self.grasp_inside(digits, bounds) {
             let (force, task) = self.exact_grasp(p, n);
             bounds.include_one(2, force);
             bounds.include_one(3, task);
         }
-        if wanted[4]
-            && !self.stiffness_inside(digits, bounds)
-            && self
-                .stiffness_interval(digits)
-                .is_none_or(|si| !bounds.strictly_contains(4, si.0, si.1))
-        {
+        if wanted[4] && !self.stiffness_inside(digits, bounds) {
             bounds.include_one(4, self.exact_stiffness(p, n));
         }
         true
@@ -549,50 +567,36 @@ impl Kernel for GenericKernel<'_> {
             return Scored::Excluded;
         };
         let nf = self.s.fingers();
-        // Each term bounds the composite (a minimum) from above: exact terms first, then
-        // the upper ends of the bracketed ones.
+        // Each term bounds the composite (a minimum) from above: the exact cheap terms
+        // first, then the upper bounds of the Jacobian ones.
         let mut best = f64::INFINITY;
-        let mut take = |k: usize, v: f64, exact: bool| {
+        let mut take = |k: usize, v: f64| {
             if scorer.used(k) {
-                let w = scorer.weighted(k, scorer.normalize_one(k, v));
-                best = best.min(if exact {
-                    w
-                } else {
-                    w * (1.0 + MARGIN) + MARGIN
-                });
+                best = best.min(scorer.weighted(k, scorer.normalize_one(k, v)));
             }
             best > threshold
         };
-        if !take(1, unc, true) || (nf >= 3 && !take(0, self.stability_of(&p[..nf]), true)) {
+        if !take(1, unc) || (nf >= 3 && !take(0, self.stability_of(&p[..nf]))) {
             return Scored::Below;
         }
-        // Certainly at most the threshold by one term: one factorization, no bracket.
-        let (force_t, task_t) = (scorer.cutoff(2, threshold), scorer.cutoff(3, threshold));
-        if (force_t.is_some() || task_t.is_some())
-            && self.certainly_small(
-                Kind::Grasp,
-                digits,
-                force_t.map_or(0.0, |f| (1.0 / f) * (1.0 - 1e-15)),
-                task_t.unwrap_or(0.0),
-            )
-        {
-            return Scored::Below;
-        }
-        if let Some(si_t) = scorer.cutoff(4, threshold) {
-            if self.certainly_small(Kind::Stiffness, digits, 0.0, si_t) {
-                return Scored::Below;
-            }
-        }
+        // The Jacobian terms: certainly at most the threshold by a single-factorization
+        // test, or bounded from above by the brackets of the same Gram matrix.
         if scorer.used(2) || scorer.used(3) {
-            if let Some([force, task]) = self.grasp_intervals(digits) {
-                if !take(2, force.0, false) || !take(3, task.1, false) {
+            let force_t = scorer.cutoff(2, threshold);
+            let sigma = force_t.map_or(0.0, |f| (1.0 / f) * (1.0 - 1e-15));
+            let ratio = scorer.cutoff(3, threshold).unwrap_or(0.0);
+            if let Some(ub) = self.term_bound(Kind::Grasp, digits, scorer, sigma, ratio) {
+                best = best.min(ub);
+                if best <= threshold {
                     return Scored::Below;
                 }
             }
         }
         if scorer.used(4) {
-            if let Some(si) = self.stiffness_interval(digits) {
-                if !take(4, si.1, false) {
+            let ratio = scorer.cutoff(4, threshold).unwrap_or(0.0);
+            if let Some(ub) = self.term_bound(Kind::Stiffness, digits, scorer, 0.0, ratio) {
+                best = best.min(ub);
+                if best <= threshold {
                     return Scored::Below;
                 }
             }

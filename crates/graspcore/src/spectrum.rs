@@ -179,26 +179,6 @@ macro_rules! with_capacity {
     };
 }
 
-/// Brackets of the extreme singular values of a `rows x cols` matrix, or `None` when its
-/// smaller dimension exceeds [`MAX_N`]. `line(k, out)` writes line `k` of the larger
-/// dimension (row `k` when `cols <= rows`, else column `k`): `min(rows, cols)` entries.
-#[inline]
-pub(crate) fn singular_brackets(
-    kind: Kind,
-    rows: usize,
-    cols: usize,
-    line: impl Fn(usize, &mut [f64]),
-) -> Option<SingularBrackets> {
-    let n = rows.min(cols);
-    if n == 0 || n > MAX_N {
-        return None;
-    }
-    Some(WARM.with(|w| {
-        let warm = &mut w.borrow_mut()[kind as usize];
-        with_capacity!(n, |CAP| Sym::<CAP>::gram(rows, cols, &line).brackets(warm))
-    }))
-}
-
 /// What the *computed* extreme singular values (an SVD's, good to `SLACK sigma_max`) of a
 /// candidate must satisfy for it to leave pass 1's bounds unchanged: `sigma_min > lo_abs`,
 /// `sigma_min > lo_rel sigma_max`, `sigma_min < hi_abs`, `sigma_min < hi_rel sigma_max`
@@ -219,32 +199,48 @@ pub(crate) struct Inside {
 /// exact one, rounding of the ratio included.
 const SLACK: f64 = 4.0 * MARGIN;
 
-/// Whether the exact singular values of the matrix certainly satisfy `need`, decided with
-/// the warm-start vectors of this `kind` and a single Cholesky test: Rayleigh quotients
-/// bound `sigma_min` from above and `sigma_max` from below, Gershgorin `sigma_max` from
-/// above, and the test `sigma_min` from below. `false`
-/// means "not shown", never "violated"; it is also the answer without a warm start.
+/// What [`decide`] found about a matrix.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Decision {
+    /// Its exact singular values certainly satisfy the [`Inside`] asked for.
+    Certain,
+    /// Not shown (never "violated"): certified brackets of its extreme singular values.
+    Brackets(SingularBrackets),
+}
+
+/// Decides `need` for a `rows x cols` matrix from
+/// one Gram matrix: first with the warm-start vectors of this `kind` and a single Cholesky
+/// test (Rayleigh quotients bound `sigma_min` from above and `sigma_max` from below,
+/// Gershgorin `sigma_max` from above, the test `sigma_min` from below), and where that does
+/// not settle it (or `need` is `None`, or there is no warm start yet) the brackets of the
+/// same Gram matrix. `line(k, out)` writes line `k` of the larger dimension (row `k` when
+/// `cols <= rows`, else column `k`): `min(rows, cols)` entries. `None` when the smaller
+/// dimension exceeds [`MAX_N`].
 #[inline]
-pub(crate) fn certainly_inside(
+pub(crate) fn decide(
     kind: Kind,
     rows: usize,
     cols: usize,
     line: impl Fn(usize, &mut [f64]),
-    need: Inside,
-) -> bool {
+    need: Option<Inside>,
+) -> Option<Decision> {
     let n = rows.min(cols);
     if n == 0 || n > MAX_N {
-        return false;
+        return None;
     }
-    WARM.with(|w| {
+    Some(WARM.with(|w| {
         let warm = &mut w.borrow_mut()[kind as usize];
-        warm.n == n
-            && with_capacity!(n, |CAP| Sym::<CAP>::gram(rows, cols, &line).inside(
-                warm,
-                need,
-                cut_off(rows, cols)
-            ))
-    })
+        with_capacity!(n, |CAP| {
+            let gram = Sym::<CAP>::gram(rows, cols, &line);
+            let certain = need
+                .is_some_and(|need| warm.n == n && gram.inside(warm, need, cut_off(rows, cols)));
+            if certain {
+                Decision::Certain
+            } else {
+                Decision::Brackets(gram.brackets(warm))
+            }
+        })
+    }))
 }
 
 impl<const N: usize> Sym<N> {
@@ -382,7 +378,7 @@ impl<const N: usize> Sym<N> {
         4.0 * k * (n as f64 + 1.0) * f64::EPSILON * self.trace() + f64::MIN_POSITIVE
     }
 
-    /// See [`certainly_inside`]. One step of power and of inverse iteration from the warm
+    /// See [`decide`]. One step of power and of inverse iteration from the warm
     /// vectors (the inverse step on the factor the test computes anyway) keeps them fresh.
     fn inside(&self, warm: &mut Warm, need: Inside, cut: f64) -> bool {
         let n = self.n;
@@ -546,6 +542,17 @@ mod tests {
     use super::*;
     use nalgebra::DMatrix;
 
+    fn singular_brackets(
+        rows: usize,
+        cols: usize,
+        line: impl Fn(usize, &mut [f64]),
+    ) -> Option<SingularBrackets> {
+        match decide(Kind::Grasp, rows, cols, line, None)? {
+            Decision::Brackets(b) => Some(b),
+            Decision::Certain => None,
+        }
+    }
+
     struct Rng(u64);
     impl Rng {
         fn next(&mut self) -> f64 {
@@ -580,7 +587,7 @@ mod tests {
             let sv = DMatrix::from_row_slice(rows, cols, &m).singular_values();
             let smin = sv.iter().copied().fold(f64::INFINITY, f64::min);
             let smax = sv.iter().copied().fold(0.0, f64::max);
-            let b = singular_brackets(Kind::Grasp, rows, cols, |k, out| {
+            let b = singular_brackets(rows, cols, |k, out| {
                 for (i, v) in out.iter_mut().enumerate() {
                     *v = if cols <= rows {
                         m[k * cols + i]
@@ -627,7 +634,7 @@ mod tests {
             ] {
                 let (rows, cols) = (m.nrows(), m.ncols());
                 let flat: Vec<f64> = (0..rows * cols).map(|i| m[(i / cols, i % cols)]).collect();
-                let b = singular_brackets(Kind::Grasp, rows, cols, |k, out| {
+                let b = singular_brackets(rows, cols, |k, out| {
                     for (i, v) in out.iter_mut().enumerate() {
                         *v = if cols <= rows {
                             flat[k * cols + i]
