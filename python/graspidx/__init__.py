@@ -41,6 +41,7 @@ from .problem import (
     Region,
     Segment,
     normals_array,
+    positions_array,
 )
 from .progress import ProgressBar, as_progress
 from .results import Grasp, Result
@@ -230,18 +231,7 @@ def evaluate(
     nearest sample's)."""
     if not isinstance(problem, Problem):
         raise InvalidProblemError(f"problem must be a graspidx.Problem, got {type(problem).__name__}")
-    try:
-        arr = np.asarray(positions, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise InvalidProblemError(f"positions must be a numeric array: {exc}") from exc
-    single = arr.ndim == 2
-    if single:
-        arr = arr[None]
-    want = f"(M, {problem.fingers}, {problem.dim}) or ({problem.fingers}, {problem.dim})"
-    if arr.ndim != 3 or arr.shape[1] != problem.fingers or arr.shape[2] != problem.dim:
-        raise InvalidProblemError(f"positions must have shape {want}, got {np.shape(positions)}")
-    if not np.all(np.isfinite(arr)):
-        raise InvalidProblemError("positions contain a non-finite coordinate")
+    arr, single = positions_array(problem, positions)
     if threads is not None:
         threads = _check_int("threads", threads, 1)
     dim, regions, samples, uncertainty = problem._native()

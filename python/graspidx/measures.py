@@ -217,25 +217,12 @@ def evaluate_measures(
     ``normals`` (inward, unit, the shape of ``positions``) default to the regions' normals
     (:func:`contact_normals`: the coinciding or nearest sample's). ``centre`` is the object
     centre of ``centroid_distance`` (default the origin ``O_o``)."""
-    from .problem import Problem, normals_array
+    from .problem import Problem, normals_array, positions_array
 
     if not isinstance(problem, Problem):
         raise InvalidProblemError(f"problem must be a graspidx.Problem, got {type(problem).__name__}")
     names = _check_names(measures)
-    try:
-        arr = np.asarray(positions, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise InvalidProblemError(f"positions must be a numeric array: {exc}") from exc
-    single = arr.ndim == 2
-    if single:
-        arr = arr[None]
-    if arr.ndim != 3 or arr.shape[1] != problem.fingers or arr.shape[2] != problem.dim:
-        raise InvalidProblemError(
-            f"positions must have shape (M, {problem.fingers}, {problem.dim}) or "
-            f"({problem.fingers}, {problem.dim}), got {np.shape(positions)}"
-        )
-    if not np.all(np.isfinite(arr)):
-        raise InvalidProblemError("positions contain a non-finite coordinate")
+    arr, single = positions_array(problem, positions)
     nrm = None if normals is None else normals_array(normals, arr, single)
     _check_params(friction, cone_edges, torque_scale)
     out = _evaluate_arrays(problem, arr, names, normals=nrm, friction=friction,

@@ -504,6 +504,27 @@ class Problem:
                           self._contact))
 
 
+def positions_array(problem: "Problem", positions: object) -> tuple[np.ndarray, bool]:
+    """``positions`` of contact sets for ``problem`` as a float array ``(M, nf, dim)``, and
+    whether one set ``(nf, dim)`` was given; :class:`InvalidProblemError` for anything else
+    (not numeric, wrong shape, a non-finite coordinate)."""
+    try:
+        arr = np.asarray(positions, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InvalidProblemError(f"positions must be a numeric array: {exc}") from exc
+    single = arr.ndim == 2
+    if single:
+        arr = arr[None]
+    if arr.ndim != 3 or arr.shape[1] != problem.fingers or arr.shape[2] != problem.dim:
+        raise InvalidProblemError(
+            f"positions must have shape (M, {problem.fingers}, {problem.dim}) or "
+            f"({problem.fingers}, {problem.dim}), got {np.shape(positions)}"
+        )
+    if not np.all(np.isfinite(arr)):
+        raise InvalidProblemError("positions contain a non-finite coordinate")
+    return arr, single
+
+
 def normals_array(normals: object, positions: np.ndarray, single: bool) -> np.ndarray:
     """``normals`` as a contiguous float array of the shape of ``positions`` ``(M, nf, dim)``;
     ``single``: they were given for one grasp ``(nf, dim)``."""
