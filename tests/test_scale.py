@@ -71,7 +71,7 @@ def test_ctrl_c_stops_a_long_search_and_leaves_the_interpreter_usable():
         print("ready", flush=True)
         t0 = time.perf_counter()
         try:
-            gi.plan(problem, task)
+            gi.plan(problem, task, prune=False)   # every candidate: minutes
             print("finished?!", flush=True)
         except KeyboardInterrupt:
             print(f"interrupted after {time.perf_counter() - t0:.2f}", flush=True)

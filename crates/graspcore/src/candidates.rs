@@ -153,7 +153,7 @@ pub trait Kernel: Sync {
     /// Pass 1 of the pruned search stops splitting cells of this many candidates; each
     /// candidate then computes only the indices its cell leaves open. Small when a
     /// candidate costs much more than bounding a cell.
-    const PASS1_LEAF: u64 = 128;
+    const PASS1_LEAF: u64 = 64;
 
     /// The sampled problem.
     fn sampled(&self) -> &Sampled;
@@ -656,7 +656,7 @@ impl<'a, const NF: usize> PlanarKernel<'a, NF> {
 }
 
 impl<const NF: usize> Kernel for PlanarKernel<'_, NF> {
-    const PASS1_LEAF: u64 = 1024;
+    const PASS1_LEAF: u64 = 256;
 
     fn sampled(&self) -> &Sampled {
         self.s

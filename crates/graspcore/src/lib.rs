@@ -31,6 +31,7 @@ pub mod planar;
 pub mod problem;
 mod prune;
 pub mod ranges;
+mod relative;
 pub mod search;
 mod spectrum;
 

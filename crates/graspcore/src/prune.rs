@@ -33,6 +33,7 @@ use crate::composite::{Bounds, Scorer};
 use crate::geometry::distance;
 use crate::indices::{stability_constants, vertex_angle, Direction, Raw, DIRECTIONS, N_INDICES};
 use crate::planar::MAX_FINGERS;
+use crate::relative;
 use crate::search::{Progress, TopK};
 use crate::spectrum::{grasp_intervals, ratio_interval, Kind, SingularBrackets, MARGIN};
 use rayon::prelude::*;
@@ -235,8 +236,16 @@ impl<'a> CellBounds<'a> {
 
         // Brackets at the middle candidate, widened by the cell's perturbation radius.
         let mid = &mid[..nf];
+        // Weyl's absolute bound, and the relative one where it applies.
+        let (lo_f, hi_f) = (&cell.lo[..nf], &cell.hi[..nf]);
         let widened = |kind, r: f64| match self.blocks.brackets(kind, mid) {
-            Some((b, cut)) => (b.widened(r), cut),
+            Some((b, cut)) => {
+                let w = b.widened(r);
+                match relative::factors(&self.blocks, kind, lo_f, hi_f, mid, b.min.0) {
+                    Some((fa, fb)) => (w.intersect(b.scaled(fa, fb)), cut),
+                    None => (w, cut),
+                }
+            }
             None => (SingularBrackets::UNKNOWN, 0.0),
         };
         let (g, cut_g) = widened(Kind::Grasp, rg2.sqrt());

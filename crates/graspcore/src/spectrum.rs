@@ -96,6 +96,28 @@ impl SingularBrackets {
         }
     }
 
+    /// The brackets scaled by factors `a <= 1 <= b`: over a cell whose matrices have every
+    /// singular value within `[a, b]` times the one these brackets are for
+    /// ([`crate::relative`]).
+    pub(crate) fn scaled(self, a: f64, b: f64) -> Self {
+        let (a, b) = (
+            a * (1.0 - 2.0 * f64::EPSILON),
+            b * (1.0 + 2.0 * f64::EPSILON),
+        );
+        SingularBrackets {
+            min: (self.min.0 * a, self.min.1 * b),
+            max: (self.max.0 * a, self.max.1 * b),
+        }
+    }
+
+    /// What both brackets say.
+    pub(crate) fn intersect(self, o: Self) -> Self {
+        SingularBrackets {
+            min: (self.min.0.max(o.min.0), self.min.1.min(o.min.1)),
+            max: (self.max.0.max(o.max.0), self.max.1.min(o.max.1)),
+        }
+    }
+
     /// Widened by the kernels' rounding (an SVD is good to a few `eps sigma_max`), with the
     /// rank cut-off applied to the lower end of the smallest value.
     fn as_computed(self, cut: f64) -> Self {
