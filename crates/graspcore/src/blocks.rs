@@ -7,10 +7,13 @@ use crate::candidates::Sampled;
 use crate::jacobian::{grasp_matrix_model, stiffness_matrix_model};
 use crate::spectrum::{cut_off, decide, Decision, Inside, Kind, SingularBrackets};
 
-/// Per finger, per sample: the blocks of `G` and `B`, row-major.
+/// Per finger, per sample: the blocks of `G` and `B`, row-major, and the tables their Gram
+/// matrices are assembled from.
 pub(crate) struct Blocks {
     g: Vec<Vec<f64>>,
     b: Vec<Vec<f64>>,
+    /// One per [`Kind`].
+    grams: [GramTable; 2],
     /// Rows of `G` (columns of `B`) per contact.
     pub(crate) m: usize,
     /// Columns of `G`: 3 planar, 6 spatial.
@@ -38,7 +41,19 @@ impl Blocks {
             g.push(gf);
             b.push(bf);
         }
-        Blocks { g, b, m, t, rows }
+        let mut blocks = Blocks {
+            g,
+            b,
+            grams: [GramTable::EMPTY, GramTable::EMPTY],
+            m,
+            t,
+            rows,
+        };
+        blocks.grams = [
+            GramTable::new(&blocks, Kind::Grasp, &s.counts),
+            GramTable::new(&blocks, Kind::Stiffness, &s.counts),
+        ];
+        blocks
     }
 
     /// Finger `f`'s block of `G` at sample `j` (`m x t`).
@@ -55,69 +70,31 @@ impl Blocks {
         &self.b[f][j * len..(j + 1) * len]
     }
 
-    /// `(rows, cols)` of `G` for `nf` fingers.
+    /// Element `(a, c)` of finger `f`'s block at sample `j` as rows, `N_f` (`m x q0`): the
+    /// block of `G` itself, the transposed block of `B`.
     #[inline]
-    fn grasp_dims(&self, nf: usize) -> (usize, usize) {
-        (self.m * nf, self.t)
-    }
-
-    /// `(rows, cols)` of `B` for `nf` fingers.
-    #[inline]
-    fn stiffness_dims(&self, nf: usize) -> (usize, usize) {
-        (self.rows, self.m * nf)
-    }
-
-    /// Line `k` of the larger dimension of the candidate's `G` (see
-    /// [`crate::spectrum::decide`]).
-    #[inline]
-    fn grasp_line(&self, digits: &[usize], k: usize, out: &mut [f64]) {
-        let (rows, cols) = self.grasp_dims(digits.len());
-        if cols <= rows {
-            let (f, r) = (k / self.m, k % self.m);
-            out.copy_from_slice(&self.g(f, digits[f])[r * self.t..(r + 1) * self.t]);
-        } else {
-            for (i, v) in out.iter_mut().enumerate() {
-                let (f, r) = (i / self.m, i % self.m);
-                *v = self.g(f, digits[f])[r * self.t + k];
-            }
+    pub(crate) fn n_at(&self, kind: Kind, f: usize, j: usize, a: usize, c: usize) -> f64 {
+        match kind {
+            Kind::Grasp => self.g(f, j)[a * self.t + c],
+            Kind::Stiffness => self.b(f, j)[c * self.m + a],
         }
     }
 
-    /// Line `k` of the larger dimension of the candidate's `B`, as
-    /// [`Blocks::grasp_line`].
+    /// `q0`, the columns of the blocks as rows (see [`Blocks::n_at`]).
     #[inline]
-    fn stiffness_line(&self, digits: &[usize], k: usize, out: &mut [f64]) {
-        let (rows, cols) = self.stiffness_dims(digits.len());
-        let m = self.m;
-        if cols <= rows {
-            for (f, &j) in digits.iter().enumerate() {
-                out[f * m..(f + 1) * m].copy_from_slice(&self.b(f, j)[k * m..(k + 1) * m]);
-            }
-        } else {
-            let (f, a) = (k / m, k % m);
-            let block = self.b(f, digits[f]);
-            for (r, v) in out.iter_mut().enumerate() {
-                *v = block[r * m + a];
-            }
+    pub(crate) fn q0(&self, kind: Kind) -> usize {
+        match kind {
+            Kind::Grasp => self.t,
+            Kind::Stiffness => self.rows,
         }
     }
 
-    /// `(rows, cols)` of the candidate's matrix of this kind, for `nf` fingers.
+    /// `(n, inner)` of the candidate's matrix of this kind for `nf` fingers: its smaller and
+    /// larger dimension.
     #[inline]
     fn dims(&self, kind: Kind, nf: usize) -> (usize, usize) {
-        match kind {
-            Kind::Grasp => self.grasp_dims(nf),
-            Kind::Stiffness => self.stiffness_dims(nf),
-        }
-    }
-
-    /// Line `k` of the larger dimension of the candidate's matrix of this kind.
-    #[inline]
-    fn line(&self, kind: Kind, digits: &[usize], k: usize, out: &mut [f64]) {
-        match kind {
-            Kind::Grasp => self.grasp_line(digits, k, out),
-            Kind::Stiffness => self.stiffness_line(digits, k, out),
-        }
+        let (a, b) = (self.m * nf, self.q0(kind));
+        (a.min(b), a.max(b))
     }
 
     /// [`decide`] for the candidate's matrix of this kind, with the kernels' rank cut-off
@@ -129,15 +106,16 @@ impl Blocks {
         digits: &[usize],
         need: Option<Inside>,
     ) -> Option<(Decision, f64)> {
-        let (rows, cols) = self.dims(kind, digits.len());
+        let (n, inner) = self.dims(kind, digits.len());
+        let table = &self.grams[kind as usize];
         let d = decide(
             kind,
-            rows,
-            cols,
-            |k, out| self.line(kind, digits, k, out),
+            n,
+            inner,
+            |a, stride| table.fill(self, kind, digits, a, stride),
             need,
         )?;
-        Some((d, cut_off(rows, cols)))
+        Some((d, cut_off(n, inner)))
     }
 
     /// Certified brackets of the extreme singular values of the candidate's matrix of this
@@ -147,6 +125,169 @@ impl Blocks {
         match self.decide(kind, digits, None)? {
             (Decision::Brackets(b), cut) => Some((b, cut)),
             (Decision::Certain, _) => None, // not reached: nothing was asked
+        }
+    }
+}
+
+/// Most table entries a column-layout [`GramTable`] keeps for the pairs of fingers (64 MiB);
+/// beyond it the pair blocks are computed when needed.
+const MAX_PAIR_ENTRIES: usize = 1 << 23;
+
+/// What a candidate's Gram matrix of the smaller dimension is assembled from. With the
+/// blocks as rows `N_f` (`m x q0`, [`Blocks::n_at`]) stacked into `N` (`m nf x q0`):
+/// * row layout (`m nf >= q0`): `N^T N = sum_f N_f^T N_f`, one `q0 x q0` table per sample;
+/// * column layout (`m nf < q0`): `N N^T`, whose `m x m` blocks `N_f N_g^T` are tabled per
+///   sample (`f = g`) and per pair of samples (`f < g`).
+///
+/// Every entry is a sum of at most `inner` products in some order, so the rounding bound
+/// of [`crate::spectrum`] (`gamma_inner |N|^T |N|`) holds as for a Gram matrix formed
+/// directly.
+struct GramTable {
+    rows_layout: bool,
+    /// Per finger, per sample: the `q0 x q0` (row layout) or `m x m` (column layout) block.
+    diag: Vec<Vec<f64>>,
+    /// Column layout, pair `f < g` at `f * nf + g`: `N_f(j) N_g(k)^T` at `(j n_g + k) m^2`.
+    pairs: Vec<Vec<f64>>,
+    /// Samples per finger.
+    counts: Vec<usize>,
+}
+
+impl GramTable {
+    const EMPTY: GramTable = GramTable {
+        rows_layout: true,
+        diag: Vec::new(),
+        pairs: Vec::new(),
+        counts: Vec::new(),
+    };
+
+    fn new(blocks: &Blocks, kind: Kind, counts: &[usize]) -> Self {
+        let (m, q0, nf) = (blocks.m, blocks.q0(kind), counts.len());
+        let rows_layout = m * nf >= q0;
+        let dot = |f: usize, j: usize, a: usize, g: usize, k: usize, b: usize| -> f64 {
+            (0..q0)
+                .map(|c| blocks.n_at(kind, f, j, a, c) * blocks.n_at(kind, g, k, b, c))
+                .sum()
+        };
+        let mut diag = Vec::with_capacity(nf);
+        for (f, &n) in counts.iter().enumerate() {
+            let mut d = Vec::new();
+            for j in 0..n {
+                if rows_layout {
+                    let mut t = vec![0.0; q0 * q0];
+                    for a in 0..m {
+                        for i in 0..q0 {
+                            let v = blocks.n_at(kind, f, j, a, i);
+                            if v == 0.0 {
+                                continue;
+                            }
+                            for c in 0..=i {
+                                t[i * q0 + c] += v * blocks.n_at(kind, f, j, a, c);
+                            }
+                        }
+                    }
+                    for i in 0..q0 {
+                        for c in 0..i {
+                            t[c * q0 + i] = t[i * q0 + c];
+                        }
+                    }
+                    d.extend(t);
+                } else {
+                    for a in 0..m {
+                        for b in 0..m {
+                            d.push(dot(f, j, a.min(b), f, j, a.max(b)));
+                        }
+                    }
+                }
+            }
+            diag.push(d);
+        }
+        let mut pairs = vec![Vec::new(); nf * nf];
+        let entries: usize = (0..nf)
+            .flat_map(|f| (f + 1..nf).map(move |g| (f, g)))
+            .map(|(f, g)| counts[f] * counts[g] * m * m)
+            .sum();
+        if !rows_layout && entries <= MAX_PAIR_ENTRIES {
+            for f in 0..nf {
+                for g in f + 1..nf {
+                    let mut t = Vec::with_capacity(counts[f] * counts[g] * m * m);
+                    for j in 0..counts[f] {
+                        for k in 0..counts[g] {
+                            for a in 0..m {
+                                for b in 0..m {
+                                    t.push(dot(f, j, a, g, k, b));
+                                }
+                            }
+                        }
+                    }
+                    pairs[f * nf + g] = t;
+                }
+            }
+        }
+        GramTable {
+            rows_layout,
+            diag,
+            pairs,
+            counts: counts.to_vec(),
+        }
+    }
+
+    /// The candidate's Gram matrix into `out`, entry `(i, k)` at `out[i * stride + k]`.
+    #[inline]
+    fn fill(&self, blocks: &Blocks, kind: Kind, digits: &[usize], out: &mut [f64], stride: usize) {
+        let (m, nf) = (blocks.m, digits.len());
+        if self.rows_layout {
+            let q = blocks.q0(kind);
+            for i in 0..q {
+                out[i * stride..i * stride + q].fill(0.0);
+            }
+            for (f, &j) in digits.iter().enumerate() {
+                let t = &self.diag[f][j * q * q..][..q * q];
+                for i in 0..q {
+                    for (o, v) in out[i * stride..i * stride + q]
+                        .iter_mut()
+                        .zip(&t[i * q..][..q])
+                    {
+                        *o += v;
+                    }
+                }
+            }
+            return;
+        }
+        let mm = m * m;
+        for f in 0..nf {
+            // Diagonal block.
+            let d = &self.diag[f][digits[f] * mm..][..mm];
+            for a in 0..m {
+                out[(f * m + a) * stride + f * m..][..m].copy_from_slice(&d[a * m..][..m]);
+            }
+            for g in f + 1..nf {
+                let table = &self.pairs[f * nf + g];
+                let mut block = [0.0; 16];
+                if table.is_empty() {
+                    let q0 = blocks.q0(kind);
+                    for a in 0..m {
+                        for b in 0..m {
+                            block[a * m + b] = (0..q0)
+                                .map(|c| {
+                                    blocks.n_at(kind, f, digits[f], a, c)
+                                        * blocks.n_at(kind, g, digits[g], b, c)
+                                })
+                                .sum();
+                        }
+                    }
+                } else {
+                    let base = (digits[f] * self.counts[g] + digits[g]) * mm;
+                    block[..mm].copy_from_slice(&table[base..base + mm]);
+                }
+                // Block (f, g) and its transpose (g, f).
+                for a in 0..m {
+                    for b in 0..m {
+                        let v = block[a * m + b];
+                        out[(f * m + a) * stride + g * m + b] = v;
+                        out[(g * m + b) * stride + f * m + a] = v;
+                    }
+                }
+            }
         }
     }
 }

@@ -230,32 +230,31 @@ pub(crate) enum Decision {
     Brackets(SingularBrackets),
 }
 
-/// Decides `need` for a `rows x cols` matrix from
+/// Decides `need` for a matrix whose smaller dimension is `n` and larger `inner` from
 /// one Gram matrix: first with the warm-start vectors of this `kind` and a single Cholesky
 /// test (Rayleigh quotients bound `sigma_min` from above and `sigma_max` from below,
 /// Gershgorin `sigma_max` from above, the test `sigma_min` from below), and where that does
 /// not settle it (or `need` is `None`, or there is no warm start yet) the brackets of the
-/// same Gram matrix. `line(k, out)` writes line `k` of the larger dimension (row `k` when
-/// `cols <= rows`, else column `k`): `min(rows, cols)` entries. `None` when the smaller
-/// dimension exceeds [`MAX_N`].
+/// same Gram matrix. `fill(a, stride)` writes the Gram matrix of the smaller dimension
+/// (`n x n`, symmetric, entry `(i, j)` at `a[i * stride + j]`), each entry a sum of at most
+/// `inner` products (the rounding bound assumes it). `None` when `n` exceeds [`MAX_N`].
 #[inline]
 pub(crate) fn decide(
     kind: Kind,
-    rows: usize,
-    cols: usize,
-    line: impl Fn(usize, &mut [f64]),
+    n: usize,
+    inner: usize,
+    fill: impl Fn(&mut [f64], usize),
     need: Option<Inside>,
 ) -> Option<Decision> {
-    let n = rows.min(cols);
     if n == 0 || n > MAX_N {
         return None;
     }
     Some(WARM.with(|w| {
         let warm = &mut w.borrow_mut()[kind as usize];
         with_capacity!(n, |CAP| {
-            let gram = Sym::<CAP>::gram(rows, cols, &line);
-            let certain = need
-                .is_some_and(|need| warm.n == n && gram.inside(warm, need, cut_off(rows, cols)));
+            let gram = Sym::<CAP>::filled(n, inner, &fill);
+            let certain =
+                need.is_some_and(|need| warm.n == n && gram.inside(warm, need, cut_off(n, inner)));
             if certain {
                 Decision::Certain
             } else {
@@ -266,34 +265,15 @@ pub(crate) fn decide(
 }
 
 impl<const N: usize> Sym<N> {
-    /// The Gram matrix of the smaller dimension (`n = min(rows, cols) <= N`): a sum of
-    /// rank-one terms, one per line of the larger dimension, zeros skipped.
-    #[inline]
-    fn gram(rows: usize, cols: usize, fill: &impl Fn(usize, &mut [f64])) -> Sym<N> {
-        let (n, inner) = (rows.min(cols), rows.max(cols));
+    /// The Gram matrix (`n <= N`) as `fill` writes it ([`decide`]).
+    #[inline(always)]
+    fn filled(n: usize, inner: usize, fill: &impl Fn(&mut [f64], usize)) -> Sym<N> {
         let mut s = Sym {
             n,
             a: [[0.0; N]; N],
             inner,
         };
-        let mut line = [0.0; N];
-        for k in 0..inner {
-            fill(k, &mut line[..n]);
-            for i in 0..n {
-                let v = line[i];
-                if v == 0.0 {
-                    continue;
-                }
-                for j in i..n {
-                    s.a[i][j] += v * line[j];
-                }
-            }
-        }
-        for i in 0..n {
-            for j in i + 1..n {
-                s.a[j][i] = s.a[i][j];
-            }
-        }
+        fill(s.a.as_flattened_mut(), N);
         s
     }
 
@@ -569,7 +549,24 @@ mod tests {
         cols: usize,
         line: impl Fn(usize, &mut [f64]),
     ) -> Option<SingularBrackets> {
-        match decide(Kind::Grasp, rows, cols, line, None)? {
+        // The Gram matrix of the smaller dimension, one rank-one term per line.
+        let (n, inner) = (rows.min(cols), rows.max(cols));
+        let mut gram = vec![0.0; n * n];
+        let mut l = vec![0.0; n];
+        for k in 0..inner {
+            line(k, &mut l);
+            for i in 0..n {
+                for j in 0..n {
+                    gram[i * n + j] += l[i] * l[j];
+                }
+            }
+        }
+        let fill = |a: &mut [f64], stride: usize| {
+            for i in 0..n {
+                a[i * stride..i * stride + n].copy_from_slice(&gram[i * n..(i + 1) * n]);
+            }
+        };
+        match decide(Kind::Grasp, n, inner, fill, None)? {
             Decision::Brackets(b) => Some(b),
             Decision::Certain => None,
         }
