@@ -288,10 +288,10 @@ impl<const N: usize> Sym<N> {
 
     /// `y = A x`.
     #[inline]
+    /// (Over the full capacity: the entries past `n` are zero, in `A` and in `x`.)
     fn apply(&self, x: &[f64; N], y: &mut [f64; N]) {
-        let n = self.n;
-        for i in 0..n {
-            y[i] = self.a[i][..n].iter().zip(&x[..n]).map(|(a, b)| a * b).sum();
+        for i in 0..N {
+            y[i] = self.a[i].iter().zip(x).map(|(a, b)| a * b).sum();
         }
     }
 
@@ -312,50 +312,99 @@ impl<const N: usize> Sym<N> {
         (theta, (res / den).sqrt())
     }
 
-    /// Cholesky factor of `sign (A - shift I)`: `L` strictly below its diagonal, the
-    /// reciprocals of its diagonal in `inv` (multiplications instead of divisions on the
-    /// dependent chains); `None` when a pivot is not positive.
+    /// Cholesky factor of `sign (A - shift I)`, stored by columns (`c[k][i] = L_ik` for
+    /// `i > k`), the reciprocals of its diagonal in `inv` (multiplications instead of
+    /// divisions on the dependent chains); `None` when a pivot is not positive. Right-looking:
+    /// each step updates the trailing columns with independent, contiguous multiply-subtracts
+    /// (the same operations in the same order as the textbook row-by-row loops, so the same
+    /// result to the bit).
     fn cholesky(
         &self,
         shift: f64,
         sign: f64,
-        l: &mut [[f64; N]; N],
+        c: &mut [[f64; N]; N],
         inv: &mut [f64; N],
     ) -> Option<()> {
         let n = self.n;
-        for i in 0..n {
-            for j in 0..i {
-                let mut v = sign * self.at(i, j);
-                for k in 0..j {
-                    v -= l[i][k] * l[j][k];
-                }
-                l[i][j] = v * inv[j];
+        for k in 0..n {
+            for i in k + 1..n {
+                c[k][i] = sign * self.a[i][k];
             }
-            let mut v = sign * (self.at(i, i) - shift);
-            for k in 0..i {
-                v -= l[i][k] * l[i][k];
-            }
-            if v.is_nan() || v <= 0.0 {
+            c[k][k] = sign * (self.a[k][k] - shift);
+        }
+        for k in 0..n {
+            let d = c[k][k];
+            if d.is_nan() || d <= 0.0 {
                 return None;
             }
-            inv[i] = 1.0 / v.sqrt();
+            let r = 1.0 / d.sqrt();
+            inv[k] = r;
+            let (done, rest) = c.split_at_mut(k + 1);
+            let col = &mut done[k];
+            for v in &mut col[k + 1..n] {
+                *v *= r;
+            }
+            for (off, cj) in rest[..n - k - 1].iter_mut().enumerate() {
+                let j = k + 1 + off;
+                let ljk = col[j];
+                for (w, l) in cj[j..n].iter_mut().zip(&col[j..n]) {
+                    *w -= l * ljk;
+                }
+            }
         }
         Some(())
     }
 
-    /// Solves `L L^T z = x` in place, `L` as [`Sym::cholesky`] leaves it.
-    fn solve(l: &[[f64; N]; N], inv: &[f64; N], n: usize, x: &mut [f64; N]) {
-        for i in 0..n {
-            let mut v = x[i];
-            for k in 0..i {
-                v -= l[i][k] * x[k];
+    /// [`Sym::cholesky`] of `A - shift I` over the full capacity: the `N - n` padding rows
+    /// and columns (zero in `A`) get a unit diagonal, a block of `I` decoupled from the
+    /// rest, so the factor of the leading `n x n` block is the same, and every loop has a
+    /// compile-time length. Solve with [`Sym::solve`] and `N`; padding entries of the
+    /// right-hand side must be zero (they stay zero).
+    #[inline(always)]
+    fn cholesky_padded(&self, shift: f64, c: &mut [[f64; N]; N], inv: &mut [f64; N]) -> bool {
+        let n = self.n;
+        for k in 0..N {
+            for i in k + 1..N {
+                c[k][i] = self.a[i][k];
             }
-            x[i] = v * inv[i];
+            c[k][k] = if k < n { self.a[k][k] - shift } else { 1.0 };
+        }
+        for k in 0..N {
+            let d = c[k][k];
+            if d.is_nan() || d <= 0.0 {
+                return false;
+            }
+            let r = 1.0 / d.sqrt();
+            inv[k] = r;
+            let (done, rest) = c.split_at_mut(k + 1);
+            let col = &mut done[k];
+            for v in &mut col[k + 1..] {
+                *v *= r;
+            }
+            for (off, cj) in rest.iter_mut().enumerate() {
+                let j = k + 1 + off;
+                let ljk = col[j];
+                for (w, l) in cj[j..].iter_mut().zip(&col[j..]) {
+                    *w -= l * ljk;
+                }
+            }
+        }
+        true
+    }
+
+    /// Solves `L L^T z = x` in place, `L` as [`Sym::cholesky`] leaves it.
+    fn solve(c: &[[f64; N]; N], inv: &[f64; N], n: usize, x: &mut [f64; N]) {
+        for k in 0..n {
+            let v = x[k] * inv[k];
+            x[k] = v;
+            for (xi, l) in x[k + 1..n].iter_mut().zip(&c[k][k + 1..n]) {
+                *xi -= l * v;
+            }
         }
         for i in (0..n).rev() {
             let mut v = x[i];
             for k in i + 1..n {
-                v -= l[k][i] * x[k];
+                v -= c[i][k] * x[k];
             }
             x[i] = v * inv[i];
         }
@@ -367,8 +416,9 @@ impl<const N: usize> Sym<N> {
         if !(norm > 0.0 && norm.is_finite()) {
             return false;
         }
+        let r = 1.0 / norm;
         for v in &mut x[..n] {
-            *v /= norm;
+            *v *= r;
         }
         true
     }
@@ -386,8 +436,8 @@ impl<const N: usize> Sym<N> {
         let n = self.n;
         let delta = self.delta();
         // Exact eigenvalues: lambda_max <= max_hi (Gershgorin).
-        let max_hi = (0..n)
-            .map(|i| self.a[i][..n].iter().map(|v| v.abs()).sum::<f64>())
+        let max_hi = (0..N)
+            .map(|i| self.a[i].iter().map(|v| v.abs()).sum::<f64>())
             .fold(0.0, f64::max)
             + delta;
         // The requirements on the computed values, moved to the exact ones.
@@ -407,24 +457,38 @@ impl<const N: usize> Sym<N> {
         let tau = (lo_abs * lo_abs).max(lo_rel * lo_rel * max_hi) + 2.0 * delta;
         let mut l = [[0.0; N]; N];
         let mut inv = [0.0; N];
-        if self.cholesky(tau, 1.0, &mut l, &mut inv).is_none() {
+        if !self.cholesky_padded(tau, &mut l, &mut inv) {
             return false;
         }
-        // lambda_min <= min_hi and lambda_max >= max_lo: Rayleigh quotients.
+        // lambda_min <= min_hi and lambda_max >= max_lo: Rayleigh quotients, of the inverse
+        // step z = (A - tau I)^-1 b from the warm vector b, whose `z^T A z = z^T b + tau z^T z`
+        // needs no product with A, and of the warm vector t, whose power step A t is the
+        // next warm vector. `delta` covers the Gram matrix; `solve_err` the backward error of
+        // the solve, `(A - tau I + E) z = b` with `|E| <= gamma_{3n+1} |L| |L^T|`
+        // (`||E|| <= gamma_{3n+1} tr`), and the rounding of the dot products, generously.
+        let solve_err = 64.0 * (n as f64 + 1.0) * f64::EPSILON * self.trace();
         let mut z = [0.0; N];
         z[..n].copy_from_slice(&warm.bottom[..n]);
-        Self::solve(&l, &inv, n, &mut z);
+        Self::solve(&l, &inv, N, &mut z);
+        let zb: f64 = z[..n]
+            .iter()
+            .zip(&warm.bottom[..n])
+            .map(|(a, b)| a * b)
+            .sum();
+        let zz: f64 = z.iter().map(|a| a * a).sum();
         let mut y = [0.0; N];
         let mut x = [0.0; N];
         x[..n].copy_from_slice(&warm.top[..n]);
         self.apply(&x, &mut y);
-        if !(Self::normalize(&mut z, n) && Self::normalize(&mut y, n)) {
+        let xy: f64 = x.iter().zip(&y).map(|(a, b)| a * b).sum();
+        let xx: f64 = x.iter().map(|a| a * a).sum();
+        if !(Self::normalize(&mut z, n) && Self::normalize(&mut y, n) && xx > 0.0) {
             return false;
         }
         warm.bottom[..n].copy_from_slice(&z[..n]);
         warm.top[..n].copy_from_slice(&y[..n]);
-        let min_hi = self.rayleigh(&z).0 + delta;
-        let max_lo = (self.rayleigh(&y).0 - delta).max(0.0);
+        let min_hi = zb / zz + tau + solve_err + delta;
+        let max_lo = (xy / xx - solve_err - delta).max(0.0);
         let abs_ok = hi_abs > 0.0 && min_hi < hi_abs * hi_abs;
         let rel_ok = hi_rel > 0.0 && min_hi < hi_rel * hi_rel * max_lo;
         if need.any {
