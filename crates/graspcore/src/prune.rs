@@ -166,6 +166,11 @@ pub(crate) struct CellBounds<'a> {
     nf: usize,
     blocks: Blocks,
     strides: [u64; MAX_FINGERS],
+    /// Whether the relative bounds apply to `B` ([`relative`]); if not, Weyl's alone.
+    b_relative: bool,
+    /// A stiffness isotropy no cell interval with a larger upper end can help with (the
+    /// pass's bounds' maximum), infinity when unknown; see [`CellBounds::bound`].
+    stiffness_cap: f64,
 }
 
 fn sq_diff(a: &[f64], b: &[f64]) -> f64 {
@@ -176,11 +181,22 @@ impl<'a> CellBounds<'a> {
     pub(crate) fn new(s: &'a Sampled) -> Self {
         let nf = s.fingers();
         let strides = strides(&s.counts);
+        let blocks = Blocks::new(s);
         CellBounds {
             s,
             nf,
-            blocks: Blocks::new(s),
+            b_relative: relative::applies(&blocks, Kind::Stiffness, nf),
+            blocks,
             strides,
+            stiffness_cap: f64::INFINITY,
+        }
+    }
+
+    /// Sets the stiffness cap: a pass whose bounds put the stiffness isotropy at most at
+    /// `max` (exactly, or from below: an interval reaching above it settles nothing there).
+    pub(crate) fn cap_stiffness(&mut self, max: f64) {
+        if max.is_finite() {
+            self.stiffness_cap = max;
         }
     }
 
@@ -191,6 +207,7 @@ impl<'a> CellBounds<'a> {
         let mut rp = [0.0f64; MAX_FINGERS];
         let (mut rg2, mut rb2) = (0.0, 0.0);
         let (mut ulo, mut uhi) = (0.0, 0.0);
+        let mut b_mid2 = 0.0; // ||B(mid)||_F^2
         let mut split: Option<(usize, f64, usize)> = None;
         for f in 0..nf {
             let (a, z) = (cell.lo[f], cell.hi[f]);
@@ -198,6 +215,7 @@ impl<'a> CellBounds<'a> {
             mid[f] = c;
             let pts = &self.s.points[f];
             let (gc, bc) = (self.blocks.g(f, c), self.blocks.b(f, c));
+            b_mid2 += bc.iter().map(|v| v * v).sum::<f64>();
             let unc = &self.s.uncertainty[f];
             let (mut p2, mut g2, mut b2) = (0.0f64, 0.0f64, 0.0f64);
             let (mut umin, mut umax) = (f64::INFINITY, f64::NEG_INFINITY);
@@ -249,7 +267,16 @@ impl<'a> CellBounds<'a> {
             None => (SingularBrackets::UNKNOWN, 0.0),
         };
         let (g, cut_g) = widened(Kind::Grasp, rg2.sqrt());
-        let (b, cut_b) = widened(Kind::Stiffness, rb2.sqrt());
+        // Weyl's interval of the stiffness isotropy reaches at least r / (sigma_max + r) <=
+        // r / (||B||_F + r): above the cap, it cannot settle anything, and its brackets
+        // (several factorizations) are not worth computing.
+        let rb = rb2.sqrt();
+        let weyl_useless = rb >= self.stiffness_cap * (b_mid2.sqrt() + rb);
+        let (b, cut_b) = if !self.b_relative && weyl_useless {
+            (SingularBrackets::UNKNOWN, 0.0)
+        } else {
+            widened(Kind::Stiffness, rb)
+        };
         let mut lo = [0.0; N_INDICES];
         let mut hi = [0.0; N_INDICES];
         (lo[0], hi[0]) = self.stability(positions, &rp);
@@ -514,7 +541,7 @@ pub(crate) fn pruned_bounds<K: Kernel>(
     cells: Vec<Cell>,
     progress: &Progress,
 ) -> (Bounds, u64) {
-    let cb = CellBounds::new(kern.sampled());
+    let mut cb = CellBounds::new(kern.sampled());
     let nf = cb.nf;
     let total: u64 = cells.iter().map(|c| c.volume(nf)).sum();
     let shared = SharedBounds::new();
@@ -523,6 +550,8 @@ pub(crate) fn pruned_bounds<K: Kernel>(
         kern.include(d, &mut seeded);
     });
     shared.publish(&seeded);
+    // The running maximum only grows from the seeds'.
+    cb.cap_stiffness(seeded.max[4]);
     let work = units(&cb, cells, unit_limit(total));
     let excluded: u64 = work
         .par_iter()
@@ -581,7 +610,8 @@ pub(crate) fn pruned_top<K: Kernel>(
     k: usize,
     progress: &Progress,
 ) -> (Vec<(f64, u64)>, u64) {
-    let cb = CellBounds::new(kern.sampled());
+    let mut cb = CellBounds::new(kern.sampled());
+    cb.cap_stiffness(scorer.bounds().max[4]);
     let nf = cb.nf;
     let total: u64 = cells.iter().map(|c| c.volume(nf)).sum();
     // The seeds' own top-k: its threshold is a lower bound of the final one. They are met

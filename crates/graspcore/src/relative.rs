@@ -107,6 +107,15 @@ fn forward(c: &[f64; MAX_Q * MAX_Q], q: usize, v: &mut [f64]) {
     }
 }
 
+/// Whether [`factors`] can bound the matrix of this kind for `nf` fingers (row blocks).
+pub(crate) fn applies(blocks: &Blocks, kind: Kind, nf: usize) -> bool {
+    let q0 = match kind {
+        Kind::Grasp => blocks.t,
+        Kind::Stiffness => blocks.rows,
+    };
+    blocks.m * nf >= q0 && q0 <= MAX_Q
+}
+
 /// Factors `(a, b)` such that every candidate of the cell (finger `f`'s samples
 /// `lo[f]..hi[f]`, middle sample `mid[f]`) has `sigma_i` in `[a, b] sigma_i(mid)` for every
 /// `i`, the singular values being the `min(rows, cols)` of the matrix of this kind.
@@ -137,7 +146,7 @@ pub(crate) fn factors(
         return None;
     }
     // Column blocks (see the module docs): no bound, Weyl's alone applies.
-    if m * nf < q0 {
+    if !applies(blocks, kind, nf) {
         return None;
     }
     row_blocks(&rows, lo, hi, mid, lambda_lo)
