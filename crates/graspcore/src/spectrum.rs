@@ -355,13 +355,16 @@ impl<const N: usize> Sym<N> {
         Some(())
     }
 
-    /// [`Sym::cholesky`] of `A - shift I` over the full capacity: the `N - n` padding rows
+    /// `L D L^T` factors of `A - shift I` (unit `L` by columns, `c[k][i] = L_ik`, and the
+    /// reciprocal pivots `1 / d_k` in `inv`) over the full capacity: the `N - n` padding rows
     /// and columns (zero in `A`) get a unit diagonal, a block of `I` decoupled from the
-    /// rest, so the factor of the leading `n x n` block is the same, and every loop has a
-    /// compile-time length. Solve with [`Sym::solve`] and `N`; padding entries of the
-    /// right-hand side must be zero (they stay zero).
+    /// rest, so the factors of the leading `n x n` block are unchanged, and every loop has a
+    /// compile-time length. No square roots on the dependent chain; every pivot positive
+    /// proves `A - shift I + E` positive definite with the same backward error bound as
+    /// Cholesky's (`|E| <= gamma_{n+1} |L| |D| |L^T|`). Solve with [`Sym::solve_ldl`];
+    /// padding entries of the right-hand side must be zero (they stay zero).
     #[inline(always)]
-    fn cholesky_padded(&self, shift: f64, c: &mut [[f64; N]; N], inv: &mut [f64; N]) -> bool {
+    fn ldl_padded(&self, shift: f64, c: &mut [[f64; N]; N], inv: &mut [f64; N]) -> bool {
         let n = self.n;
         for k in 0..N {
             for i in k + 1..N {
@@ -374,22 +377,45 @@ impl<const N: usize> Sym<N> {
             if d.is_nan() || d <= 0.0 {
                 return false;
             }
-            let r = 1.0 / d.sqrt();
+            let r = 1.0 / d;
             inv[k] = r;
+            // Column k holds d_k L_jk; the trailing update subtracts L_ik (d_k L_jk).
             let (done, rest) = c.split_at_mut(k + 1);
             let col = &mut done[k];
-            for v in &mut col[k + 1..] {
-                *v *= r;
-            }
             for (off, cj) in rest.iter_mut().enumerate() {
                 let j = k + 1 + off;
-                let ljk = col[j];
+                let ljk = col[j] * r;
                 for (w, l) in cj[j..].iter_mut().zip(&col[j..]) {
                     *w -= l * ljk;
                 }
             }
+            for v in &mut col[k + 1..] {
+                *v *= r;
+            }
         }
         true
+    }
+
+    /// Solves `L D L^T z = x` in place, the factors as [`Sym::ldl_padded`] leaves them.
+    #[inline(always)]
+    fn solve_ldl(c: &[[f64; N]; N], inv: &[f64; N], x: &mut [f64; N]) {
+        for k in 0..N {
+            let v = x[k];
+            for (xi, l) in x[k + 1..].iter_mut().zip(&c[k][k + 1..]) {
+                *xi -= l * v;
+            }
+        }
+        for (v, r) in x.iter_mut().zip(inv) {
+            *v *= r;
+        }
+        // Backward, the oldest terms first: each row's chain waits only on its last term.
+        for i in (0..N).rev() {
+            let mut v = x[i];
+            for k in (i + 1..N).rev() {
+                v -= c[i][k] * x[k];
+            }
+            x[i] = v;
+        }
     }
 
     /// Solves `L L^T z = x` in place, `L` as [`Sym::cholesky`] leaves it.
@@ -457,19 +483,19 @@ impl<const N: usize> Sym<N> {
         let tau = (lo_abs * lo_abs).max(lo_rel * lo_rel * max_hi) + 2.0 * delta;
         let mut l = [[0.0; N]; N];
         let mut inv = [0.0; N];
-        if !self.cholesky_padded(tau, &mut l, &mut inv) {
+        if !self.ldl_padded(tau, &mut l, &mut inv) {
             return false;
         }
         // lambda_min <= min_hi and lambda_max >= max_lo: Rayleigh quotients, of the inverse
         // step z = (A - tau I)^-1 b from the warm vector b, whose `z^T A z = z^T b + tau z^T z`
         // needs no product with A, and of the warm vector t, whose power step A t is the
         // next warm vector. `delta` covers the Gram matrix; `solve_err` the backward error of
-        // the solve, `(A - tau I + E) z = b` with `|E| <= gamma_{3n+1} |L| |L^T|`
+        // the solve, `(A - tau I + E) z = b` with `|E| <= gamma_{3n+1} |L| |D| |L^T|`
         // (`||E|| <= gamma_{3n+1} tr`), and the rounding of the dot products, generously.
         let solve_err = 64.0 * (n as f64 + 1.0) * f64::EPSILON * self.trace();
         let mut z = [0.0; N];
         z[..n].copy_from_slice(&warm.bottom[..n]);
-        Self::solve(&l, &inv, N, &mut z);
+        Self::solve_ldl(&l, &inv, &mut z);
         let zb: f64 = z[..n]
             .iter()
             .zip(&warm.bottom[..n])
