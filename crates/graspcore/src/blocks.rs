@@ -231,15 +231,14 @@ impl GramTable {
         }
     }
 
-    /// The candidate's Gram matrix into `out`, entry `(i, k)` at `out[i * stride + k]`.
+    /// The candidate's Gram matrix into `out` (zero on entry), entry `(i, k)` at
+    /// `out[i * stride + k]`.
     #[inline]
     fn fill(&self, blocks: &Blocks, kind: Kind, digits: &[usize], out: &mut [f64], stride: usize) {
-        let (m, nf) = (blocks.m, digits.len());
+        let m = blocks.m;
         if self.rows_layout {
+            // `out` is zero on entry ([`decide`]).
             let q = blocks.q0(kind);
-            for i in 0..q {
-                out[i * stride..i * stride + q].fill(0.0);
-            }
             for (f, &j) in digits.iter().enumerate() {
                 let t = &self.diag[f][j * q * q..][..q * q];
                 for i in 0..q {
@@ -253,21 +252,48 @@ impl GramTable {
             }
             return;
         }
-        let mm = m * m;
+        // The block size as a compile-time constant: the small copies are then moves (with
+        // a run-time `m` they compile to calls to memcpy, a tenth of the search's time).
+        match m {
+            1 => self.fill_columns::<1>(blocks, kind, digits, out, stride),
+            2 => self.fill_columns::<2>(blocks, kind, digits, out, stride),
+            3 => self.fill_columns::<3>(blocks, kind, digits, out, stride),
+            _ => self.fill_columns::<4>(blocks, kind, digits, out, stride),
+        }
+    }
+
+    /// [`GramTable::fill`] for the column layout with `M = m` rows per contact (`M <= 4`).
+    #[inline(always)]
+    fn fill_columns<const M: usize>(
+        &self,
+        blocks: &Blocks,
+        kind: Kind,
+        digits: &[usize],
+        out: &mut [f64],
+        stride: usize,
+    ) {
+        debug_assert_eq!(blocks.m, M);
+        let nf = digits.len();
+        let mm = M * M;
         for f in 0..nf {
             // Diagonal block.
             let d = &self.diag[f][digits[f] * mm..][..mm];
-            for a in 0..m {
-                out[(f * m + a) * stride + f * m..][..m].copy_from_slice(&d[a * m..][..m]);
+            for a in 0..M {
+                let row: &mut [f64; M] = (&mut out[(f * M + a) * stride + f * M..][..M])
+                    .try_into()
+                    .unwrap_or_else(|_| unreachable!());
+                for b in 0..M {
+                    row[b] = d[a * M + b];
+                }
             }
             for g in f + 1..nf {
                 let table = &self.pairs[f * nf + g];
-                let mut block = [0.0; 16];
+                let mut block = [[0.0; M]; M];
                 if table.is_empty() {
                     let q0 = blocks.q0(kind);
-                    for a in 0..m {
-                        for b in 0..m {
-                            block[a * m + b] = (0..q0)
+                    for (a, row) in block.iter_mut().enumerate() {
+                        for (b, v) in row.iter_mut().enumerate() {
+                            *v = (0..q0)
                                 .map(|c| {
                                     blocks.n_at(kind, f, digits[f], a, c)
                                         * blocks.n_at(kind, g, digits[g], b, c)
@@ -277,14 +303,18 @@ impl GramTable {
                     }
                 } else {
                     let base = (digits[f] * self.counts[g] + digits[g]) * mm;
-                    block[..mm].copy_from_slice(&table[base..base + mm]);
+                    let t = &table[base..base + mm];
+                    for (a, row) in block.iter_mut().enumerate() {
+                        for (b, v) in row.iter_mut().enumerate() {
+                            *v = t[a * M + b];
+                        }
+                    }
                 }
                 // Block (f, g) and its transpose (g, f).
-                for a in 0..m {
-                    for b in 0..m {
-                        let v = block[a * m + b];
-                        out[(f * m + a) * stride + g * m + b] = v;
-                        out[(g * m + b) * stride + f * m + a] = v;
+                for (a, row) in block.iter().enumerate() {
+                    for (b, &v) in row.iter().enumerate() {
+                        out[(f * M + a) * stride + g * M + b] = v;
+                        out[(g * M + b) * stride + f * M + a] = v;
                     }
                 }
             }

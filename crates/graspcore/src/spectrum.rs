@@ -28,7 +28,9 @@ const POWER_STEPS: usize = 8;
 const INVERSE_STEPS: usize = 6;
 const WARM_STEPS: usize = 2;
 
-/// The last iteration vectors of one kind of matrix, per thread.
+/// The last iteration vectors of one kind of matrix, per thread, stored over the whole Gram
+/// capacity `N` with zeros past `n` (what [`Sym::ldl_padded`]'s padding needs; copies of a
+/// compile-time length are also inlined, where `[..n]` ones call memcpy).
 #[derive(Clone, Copy)]
 struct Warm {
     n: usize,
@@ -236,7 +238,7 @@ pub(crate) enum Decision {
 /// Gershgorin `sigma_max` from above, the test `sigma_min` from below), and where that does
 /// not settle it (or `need` is `None`, or there is no warm start yet) the brackets of the
 /// same Gram matrix. `fill(a, stride)` writes the Gram matrix of the smaller dimension
-/// (`n x n`, symmetric, entry `(i, j)` at `a[i * stride + j]`), each entry a sum of at most
+/// (`n x n`, symmetric, entry `(i, j)` at `a[i * stride + j]`, `a` zero on entry), each entry a sum of at most
 /// `inner` products (the rounding bound assumes it). `None` when `n` exceeds [`MAX_N`].
 #[inline]
 pub(crate) fn decide(
@@ -494,7 +496,7 @@ impl<const N: usize> Sym<N> {
         // (`||E|| <= gamma_{3n+1} tr`), and the rounding of the dot products, generously.
         let solve_err = 64.0 * (n as f64 + 1.0) * f64::EPSILON * self.trace();
         let mut z = [0.0; N];
-        z[..n].copy_from_slice(&warm.bottom[..n]);
+        z.copy_from_slice(&warm.bottom[..N]);
         Self::solve_ldl(&l, &inv, &mut z);
         let zb: f64 = z[..n]
             .iter()
@@ -504,15 +506,15 @@ impl<const N: usize> Sym<N> {
         let zz: f64 = z.iter().map(|a| a * a).sum();
         let mut y = [0.0; N];
         let mut x = [0.0; N];
-        x[..n].copy_from_slice(&warm.top[..n]);
+        x.copy_from_slice(&warm.top[..N]);
         self.apply(&x, &mut y);
         let xy: f64 = x.iter().zip(&y).map(|(a, b)| a * b).sum();
         let xx: f64 = x.iter().map(|a| a * a).sum();
         if !(Self::normalize(&mut z, n) && Self::normalize(&mut y, n) && xx > 0.0) {
             return false;
         }
-        warm.bottom[..n].copy_from_slice(&z[..n]);
-        warm.top[..n].copy_from_slice(&y[..n]);
+        warm.bottom[..N].copy_from_slice(&z);
+        warm.top[..N].copy_from_slice(&y);
         let min_hi = zb / zz + tau + solve_err + delta;
         let max_lo = (xy / xx - solve_err - delta).max(0.0);
         let abs_ok = hi_abs > 0.0 && min_hi < hi_abs * hi_abs;
@@ -551,7 +553,7 @@ impl<const N: usize> Sym<N> {
             }
             x = y;
         }
-        warm.top[..n].copy_from_slice(&x[..n]);
+        warm.top[..N].copy_from_slice(&x);
         warm.n = 0; // valid again once the bottom vector is stored too
         let (rq, _) = self.rayleigh(&x);
         let max_lo = if rq.is_finite() {
@@ -601,7 +603,7 @@ impl<const N: usize> Sym<N> {
                 }
                 x = z;
             }
-            warm.bottom[..n].copy_from_slice(&x[..n]);
+            warm.bottom[..N].copy_from_slice(&x);
             warm.n = n;
             let (rq, res) = self.rayleigh(&x);
             if rq.is_finite() {
