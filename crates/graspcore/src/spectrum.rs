@@ -254,7 +254,13 @@ pub(crate) fn decide(
     Some(WARM.with(|w| {
         let warm = &mut w.borrow_mut()[kind as usize];
         with_capacity!(n, |CAP| {
-            let gram = Sym::<CAP>::filled(n, inner, &fill);
+            // Filled in place (a `Sym` returned by value is a 1 kB memcpy per candidate).
+            let mut gram = Sym::<CAP> {
+                n,
+                a: [[0.0; CAP]; CAP],
+                inner,
+            };
+            fill(gram.a.as_flattened_mut(), CAP);
             let certain =
                 need.is_some_and(|need| warm.n == n && gram.inside(warm, need, cut_off(n, inner)));
             if certain {
@@ -267,18 +273,6 @@ pub(crate) fn decide(
 }
 
 impl<const N: usize> Sym<N> {
-    /// The Gram matrix (`n <= N`) as `fill` writes it ([`decide`]).
-    #[inline(always)]
-    fn filled(n: usize, inner: usize, fill: &impl Fn(&mut [f64], usize)) -> Sym<N> {
-        let mut s = Sym {
-            n,
-            a: [[0.0; N]; N],
-            inner,
-        };
-        fill(s.a.as_flattened_mut(), N);
-        s
-    }
-
     #[inline]
     fn at(&self, i: usize, j: usize) -> f64 {
         self.a[i][j]
