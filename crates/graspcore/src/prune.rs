@@ -14,7 +14,9 @@
 //! - Singular values (Weyl): `|sigma_k(A + E) - sigma_k(A)| <= ||E||_2 <= ||E||_F`. `G`
 //!   stacks per-finger blocks `G_f` and `B` concatenates per-finger blocks `B_f`, so over a
 //!   cell `||E||_F^2 <= sum_f max_j ||X_f(j) - X_f(m_f)||_F^2`, `m_f` the finger's middle
-//!   sample. The singular values at the middle candidate are bracketed by
+//!   sample. Where the per-finger blocks are row blocks of the Gram matrix's factor, also
+//!   the relative bound of [`crate::relative`] (Ostrowski), and the tighter of the two
+//!   holds. The singular values at the middle candidate are bracketed by
 //!   [`crate::spectrum`].
 //! - Vertex angles: a vector that stays within `r < |u|` of `u` turns by at most
 //!   `asin(r / |u|)`, and the angle between two vectors is a metric on the sphere.

@@ -7,12 +7,14 @@
 //!   iteration gives a lower bound of `lambda_max`, inverse iteration an upper bound of
 //!   `lambda_min`;
 //! - a successful Cholesky factorization of `A - tau I` proves `lambda_min > tau`, one of
-//!   `tau I - A` proves `lambda_max < tau`.
+//!   `tau I - A` proves `lambda_max < tau` (the single-factorization test of [`decide`]
+//!   uses the square-root-free `L D L^T` form: all pivots positive, the same proof).
 //!
 //! Rounding is covered by `delta`, a bound on the error of the computed Gram matrix
 //! (`|fl(M^T M) - M^T M| <= gamma_k |M|^T |M|`, whose norm is at most `gamma_k ||M||_F^2`)
-//! plus the backward error of a Cholesky factorization that runs to completion
-//! (Demmel: `||E|| <= (n + 1) gamma_{n+1} tr`), both taken four times over. The bracket
+//! plus the backward error of a factorization that runs to completion
+//! (Demmel: `||E|| <= (n + 1) gamma_{n+1} tr`, for `L D L^T` as for Cholesky since
+//! `|L| |D| |L^T| = |L D^1/2| |D^1/2 L^T|`), both taken four times over. The bracket
 //! therefore holds the exact singular values of `M`; it is used to decide cheaply whether a
 //! candidate needs its exact (SVD) values at all, never as a value.
 
@@ -233,13 +235,14 @@ pub(crate) enum Decision {
 }
 
 /// Decides `need` for a matrix whose smaller dimension is `n` and larger `inner` from
-/// one Gram matrix: first with the warm-start vectors of this `kind` and a single Cholesky
-/// test (Rayleigh quotients bound `sigma_min` from above and `sigma_max` from below,
-/// Gershgorin `sigma_max` from above, the test `sigma_min` from below), and where that does
-/// not settle it (or `need` is `None`, or there is no warm start yet) the brackets of the
-/// same Gram matrix. `fill(a, stride)` writes the Gram matrix of the smaller dimension
-/// (`n x n`, symmetric, entry `(i, j)` at `a[i * stride + j]`, `a` zero on entry), each entry a sum of at most
-/// `inner` products (the rounding bound assumes it). `None` when `n` exceeds [`MAX_N`].
+/// one Gram matrix: first with the warm-start vectors of this `kind` and a single
+/// factorization test (Rayleigh quotients bound `sigma_min` from above and `sigma_max`
+/// from below, Gershgorin `sigma_max` from above, the test `sigma_min` from below), and
+/// where that does not settle it (or `need` is `None`, or there is no warm start yet) the
+/// brackets of the same Gram matrix. `fill(a, stride)` writes the Gram matrix of the
+/// smaller dimension (`n x n`, symmetric, entry `(i, j)` at `a[i * stride + j]`, `a` zero
+/// on entry), each entry a sum of at most `inner` products (the rounding bound assumes
+/// it). `None` when `n` exceeds [`MAX_N`].
 #[inline]
 pub(crate) fn decide(
     kind: Kind,
