@@ -7,8 +7,8 @@
 //!   iteration gives a lower bound of `lambda_max`, inverse iteration an upper bound of
 //!   `lambda_min`;
 //! - a successful Cholesky factorization of `A - tau I` proves `lambda_min > tau`, one of
-//!   `tau I - A` proves `lambda_max < tau` (the single-factorization test of [`decide`]
-//!   uses the square-root-free `L D L^T` form: all pivots positive, the same proof).
+//!   `tau I - A` proves `lambda_max < tau` (computed in the square-root-free `L D L^T`
+//!   form: all pivots positive, the same proof).
 //!
 //! Rounding is covered by `delta`, a bound on the error of the computed Gram matrix
 //! (`|fl(M^T M) - M^T M| <= gamma_k |M|^T |M|`, whose norm is at most `gamma_k ||M||_F^2`)
@@ -311,65 +311,27 @@ impl<const N: usize> Sym<N> {
         (theta, (res / den).sqrt())
     }
 
-    /// Cholesky factor of `sign (A - shift I)`, stored by columns (`c[k][i] = L_ik` for
-    /// `i > k`), the reciprocals of its diagonal in `inv` (multiplications instead of
-    /// divisions on the dependent chains); `None` when a pivot is not positive. Right-looking:
-    /// each step updates the trailing columns with independent, contiguous multiply-subtracts
-    /// (the same operations in the same order as the textbook row-by-row loops, so the same
-    /// result to the bit).
-    fn cholesky(
-        &self,
-        shift: f64,
-        sign: f64,
-        c: &mut [[f64; N]; N],
-        inv: &mut [f64; N],
-    ) -> Option<()> {
-        let n = self.n;
-        for k in 0..n {
-            for i in k + 1..n {
-                c[k][i] = sign * self.a[i][k];
-            }
-            c[k][k] = sign * (self.a[k][k] - shift);
-        }
-        for k in 0..n {
-            let d = c[k][k];
-            if d.is_nan() || d <= 0.0 {
-                return None;
-            }
-            let r = 1.0 / d.sqrt();
-            inv[k] = r;
-            let (done, rest) = c.split_at_mut(k + 1);
-            let col = &mut done[k];
-            for v in &mut col[k + 1..n] {
-                *v *= r;
-            }
-            for (off, cj) in rest[..n - k - 1].iter_mut().enumerate() {
-                let j = k + 1 + off;
-                let ljk = col[j];
-                for (w, l) in cj[j..n].iter_mut().zip(&col[j..n]) {
-                    *w -= l * ljk;
-                }
-            }
-        }
-        Some(())
-    }
-
-    /// `L D L^T` factors of `A - shift I` (unit `L` by columns, `c[k][i] = L_ik`, and the
-    /// reciprocal pivots `1 / d_k` in `inv`) over the full capacity: the `N - n` padding rows
-    /// and columns (zero in `A`) get a unit diagonal, a block of `I` decoupled from the
-    /// rest, so the factors of the leading `n x n` block are unchanged, and every loop has a
-    /// compile-time length. No square roots on the dependent chain; every pivot positive
-    /// proves `A - shift I + E` positive definite with the same backward error bound as
-    /// Cholesky's (`|E| <= gamma_{n+1} |L| |D| |L^T|`). Solve with [`Sym::solve_ldl`];
-    /// padding entries of the right-hand side must be zero (they stay zero).
+    /// `L D L^T` factors of `sign (A - shift I)` (unit `L` by columns, `c[k][i] = L_ik`, and
+    /// the reciprocal pivots `1 / d_k` in `inv`), right-looking, over the full capacity: the
+    /// `N - n` padding rows and columns (zero in `A`) get a unit diagonal, a block of `I`
+    /// decoupled from the rest, so the factors of the leading `n x n` block are unchanged,
+    /// and every loop has a compile-time length. No square roots on the dependent chain;
+    /// every pivot positive proves `sign (A - shift I) + E` positive definite with the same
+    /// backward error bound as Cholesky's (`|E| <= gamma_{n+1} |L| |D| |L^T|`). Solve with
+    /// [`Sym::solve_ldl`]; padding entries of the right-hand side must be zero (they stay
+    /// zero).
     #[inline(always)]
-    fn ldl_padded(&self, shift: f64, c: &mut [[f64; N]; N], inv: &mut [f64; N]) -> bool {
+    fn ldl_padded(&self, shift: f64, sign: f64, c: &mut [[f64; N]; N], inv: &mut [f64; N]) -> bool {
         let n = self.n;
         for k in 0..N {
             for i in k + 1..N {
-                c[k][i] = self.a[i][k];
+                c[k][i] = sign * self.a[i][k];
             }
-            c[k][k] = if k < n { self.a[k][k] - shift } else { 1.0 };
+            c[k][k] = if k < n {
+                sign * (self.a[k][k] - shift)
+            } else {
+                1.0
+            };
         }
         for k in 0..N {
             let d = c[k][k];
@@ -414,24 +376,6 @@ impl<const N: usize> Sym<N> {
                 v -= c[i][k] * x[k];
             }
             x[i] = v;
-        }
-    }
-
-    /// Solves `L L^T z = x` in place, `L` as [`Sym::cholesky`] leaves it.
-    fn solve(c: &[[f64; N]; N], inv: &[f64; N], n: usize, x: &mut [f64; N]) {
-        for k in 0..n {
-            let v = x[k] * inv[k];
-            x[k] = v;
-            for (xi, l) in x[k + 1..n].iter_mut().zip(&c[k][k + 1..n]) {
-                *xi -= l * v;
-            }
-        }
-        for i in (0..n).rev() {
-            let mut v = x[i];
-            for k in i + 1..n {
-                v -= c[i][k] * x[k];
-            }
-            x[i] = v * inv[i];
         }
     }
 
@@ -482,7 +426,7 @@ impl<const N: usize> Sym<N> {
         let tau = (lo_abs * lo_abs).max(lo_rel * lo_rel * max_hi) + 2.0 * delta;
         let mut l = [[0.0; N]; N];
         let mut inv = [0.0; N];
-        if !self.ldl_padded(tau, &mut l, &mut inv) {
+        if !self.ldl_padded(tau, 1.0, &mut l, &mut inv) {
             return false;
         }
         // lambda_min <= min_hi and lambda_max >= max_lo: Rayleigh quotients, of the inverse
@@ -569,7 +513,7 @@ impl<const N: usize> Sym<N> {
             if tau >= max_hi {
                 break;
             }
-            if self.cholesky(tau, -1.0, &mut l, &mut inv).is_some() {
+            if self.ldl_padded(tau, -1.0, &mut l, &mut inv) {
                 max_hi = tau + delta;
                 break;
             }
@@ -579,7 +523,7 @@ impl<const N: usize> Sym<N> {
         // A - tau I below it.
         let min_diag = (0..n).map(|i| self.at(i, i)).fold(f64::INFINITY, f64::min);
         let (mut min_lo, mut min_hi) = (0.0, min_diag + delta);
-        if self.cholesky(0.0, 1.0, &mut l, &mut inv).is_some() {
+        if self.ldl_padded(0.0, 1.0, &mut l, &mut inv) {
             let mut x = [0.0; N];
             for (i, v) in x[..n].iter_mut().enumerate() {
                 *v = if warm_start {
@@ -594,7 +538,7 @@ impl<const N: usize> Sym<N> {
                 INVERSE_STEPS
             } {
                 let mut z = x;
-                Self::solve(&l, &inv, n, &mut z);
+                Self::solve_ldl(&l, &inv, &mut z);
                 if !Self::normalize(&mut z, n) {
                     break;
                 }
@@ -613,7 +557,7 @@ impl<const N: usize> Sym<N> {
                 if tau <= 0.0 {
                     break;
                 }
-                if self.cholesky(tau, 1.0, &mut l, &mut inv).is_some() {
+                if self.ldl_padded(tau, 1.0, &mut l, &mut inv) {
                     min_lo = tau - delta;
                     break;
                 }
