@@ -80,6 +80,27 @@ impl Blocks {
         }
     }
 
+    /// Row `a` of `N_f` (see [`Blocks::n_at`]) at sample `j`, into `out[..q0]`.
+    #[inline]
+    pub(crate) fn n_row(&self, kind: Kind, f: usize, j: usize, a: usize, out: &mut [f64]) {
+        match kind {
+            Kind::Grasp => out[..self.t].copy_from_slice(&self.g(f, j)[a * self.t..][..self.t]),
+            Kind::Stiffness => {
+                let b = self.b(f, j);
+                for (c, v) in out[..self.rows].iter_mut().enumerate() {
+                    *v = b[c * self.m + a];
+                }
+            }
+        }
+    }
+
+    /// The candidate's Gram matrix of this kind (of the smaller dimension, as [`decide`]
+    /// forms it) into `out`, zero on entry, entry `(i, k)` at `out[i * stride + k]`.
+    #[inline]
+    pub(crate) fn gram(&self, kind: Kind, digits: &[usize], out: &mut [f64], stride: usize) {
+        self.grams[kind as usize].fill(self, kind, digits, out, stride);
+    }
+
     /// `q0`, the columns of the blocks as rows (see [`Blocks::n_at`]).
     #[inline]
     pub(crate) fn q0(&self, kind: Kind) -> usize {
@@ -107,12 +128,11 @@ impl Blocks {
         need: Option<Inside>,
     ) -> Option<(Decision, f64)> {
         let (n, inner) = self.dims(kind, digits.len());
-        let table = &self.grams[kind as usize];
         let d = decide(
             kind,
             n,
             inner,
-            |a, stride| table.fill(self, kind, digits, a, stride),
+            |a, stride| self.gram(kind, digits, a, stride),
             need,
         )?;
         Some((d, cut_off(n, inner)))

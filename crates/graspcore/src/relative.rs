@@ -43,33 +43,6 @@ fn gamma(n: usize) -> f64 {
 /// The largest relative allowance for rounding before the bound is refused.
 const MAX_ALLOWANCE: f64 = 1e-3;
 
-/// The per-finger blocks of one matrix kind as rows: `N_f` (`m x q0`), the block of `G`
-/// itself or the transposed block of `B`.
-struct Rows<'a> {
-    blocks: &'a Blocks,
-    kind: Kind,
-    m: usize,
-    q0: usize,
-}
-
-impl Rows<'_> {
-    /// Row `a` of finger `f`'s block at sample `j`, into `out[..q0]`.
-    #[inline]
-    fn row(&self, f: usize, j: usize, a: usize, out: &mut [f64]) {
-        match self.kind {
-            Kind::Grasp => {
-                out[..self.q0].copy_from_slice(&self.blocks.g(f, j)[a * self.q0..][..self.q0])
-            }
-            Kind::Stiffness => {
-                let b = self.blocks.b(f, j);
-                for (c, v) in out[..self.q0].iter_mut().enumerate() {
-                    *v = b[c * self.m + a];
-                }
-            }
-        }
-    }
-}
-
 /// Lower Cholesky factor of the `q x q` matrix `m` (row-major, full), or `None` when a pivot
 /// is not positive.
 fn cholesky(m: &[f64], q: usize) -> Option<[f64; MAX_Q * MAX_Q]> {
@@ -109,10 +82,7 @@ fn forward(c: &[f64; MAX_Q * MAX_Q], q: usize, v: &mut [f64]) {
 
 /// Whether [`factors`] can bound the matrix of this kind for `nf` fingers (row blocks).
 pub(crate) fn applies(blocks: &Blocks, kind: Kind, nf: usize) -> bool {
-    let q0 = match kind {
-        Kind::Grasp => blocks.t,
-        Kind::Stiffness => blocks.rows,
-    };
+    let q0 = blocks.q0(kind);
     blocks.m * nf >= q0 && q0 <= MAX_Q
 }
 
@@ -130,26 +100,15 @@ pub(crate) fn factors(
     sigma_min_lo: f64,
 ) -> Option<(f64, f64)> {
     let nf = mid.len();
-    let m = blocks.m;
-    let q0 = match kind {
-        Kind::Grasp => blocks.t,
-        Kind::Stiffness => blocks.rows,
-    };
-    let rows = Rows {
-        blocks,
-        kind,
-        m,
-        q0,
-    };
     let lambda_lo = sigma_min_lo * sigma_min_lo * (1.0 - 4.0 * f64::EPSILON);
-    if lambda_lo.is_nan() || lambda_lo <= 0.0 || q0 > MAX_Q || m > MAX_Q || nf == 0 {
+    if lambda_lo.is_nan() || lambda_lo <= 0.0 || blocks.m > MAX_Q || nf == 0 {
         return None;
     }
     // Column blocks (see the module docs): no bound, Weyl's alone applies.
     if !applies(blocks, kind, nf) {
         return None;
     }
-    row_blocks(&rows, lo, hi, mid, lambda_lo)
+    row_blocks(blocks, kind, lo, hi, mid, lambda_lo)
 }
 
 /// The rounding terms `(xi, tau)`: the relative backward error of the Gram matrix and its
@@ -171,41 +130,28 @@ fn rounding(trace: f64, lambda_lo: f64, p: usize, q: usize) -> Option<(f64, f64)
 }
 
 fn row_blocks(
-    rows: &Rows,
+    blocks: &Blocks,
+    kind: Kind,
     lo: &[usize],
     hi: &[usize],
     mid: &[usize],
     lambda_lo: f64,
 ) -> Option<(f64, f64)> {
-    let (m, q) = (rows.m, rows.q0);
+    let (m, q) = (blocks.m, blocks.q0(kind));
     let nf = mid.len();
-    let mut r = [0.0; MAX_Q];
-    // M = sum_f X_f^T X_f at the middle candidate.
+    // M = sum_f X_f^T X_f at the middle candidate, from the Gram tables; its computed
+    // diagonal (sums of squares) is within gamma_p of the exact trace.
     let mut gram = [0.0; MAX_Q * MAX_Q];
-    let mut trace = 0.0;
-    for (f, &c) in mid.iter().enumerate() {
-        for a in 0..m {
-            rows.row(f, c, a, &mut r);
-            for i in 0..q {
-                trace += r[i] * r[i];
-                for k in 0..=i {
-                    gram[i * q + k] += r[i] * r[k];
-                }
-            }
-        }
-    }
-    for i in 0..q {
-        for k in 0..i {
-            gram[k * q + i] = gram[i * q + k];
-        }
-    }
-    let (xi, tau) = rounding(trace, lambda_lo, m * nf, q)?;
+    blocks.gram(kind, mid, &mut gram, q);
+    let p = m * nf;
+    let trace = (0..q).map(|i| gram[i * q + i]).sum::<f64>() * (1.0 + gamma(p));
+    let (xi, tau) = rounding(trace, lambda_lo, p, q)?;
     let chol = cholesky(&gram, q)?;
     // W = C^-1 X_f^T, column a = C^-1 (row a of N_f).
     let solve = |f: usize, j: usize, w: &mut [[f64; MAX_Q]; MAX_Q]| {
         let mut norm2 = 0.0;
         for (a, col) in w.iter_mut().enumerate().take(m) {
-            rows.row(f, j, a, col);
+            blocks.n_row(kind, f, j, a, col);
             forward(&chol, q, col);
             norm2 += col[..q].iter().map(|v| v * v).sum::<f64>();
         }
