@@ -334,24 +334,30 @@ impl<'a> CellBounds<'a> {
     }
 
     /// Calls `f(digits)` for every candidate of the cell in index order.
-    fn each(&self, cell: &Cell, mut f: impl FnMut(&[usize])) {
-        let nf = self.nf;
-        let mut d = [0usize; MAX_FINGERS];
-        d[..nf].copy_from_slice(&cell.lo[..nf]);
+    fn each(&self, cell: &Cell, f: impl FnMut(&[usize])) {
+        each_digits(&cell.lo[..self.nf], &cell.hi[..self.nf], f);
+    }
+}
+
+/// Calls `f(digits)` for every `digits` with `lo[i] <= digits[i] < hi[i]` (all ranges
+/// non-empty, at most [`MAX_FINGERS`] of them), the last index fastest.
+pub(crate) fn each_digits(lo: &[usize], hi: &[usize], mut f: impl FnMut(&[usize])) {
+    let nf = lo.len();
+    let mut d = [0usize; MAX_FINGERS];
+    d[..nf].copy_from_slice(lo);
+    loop {
+        f(&d[..nf]);
+        let mut k = nf;
         loop {
-            f(&d[..nf]);
-            let mut k = nf;
-            loop {
-                if k == 0 {
-                    return;
-                }
-                k -= 1;
-                d[k] += 1;
-                if d[k] < cell.hi[k] {
-                    break;
-                }
-                d[k] = cell.lo[k];
+            if k == 0 {
+                return;
             }
+            k -= 1;
+            d[k] += 1;
+            if d[k] < hi[k] {
+                break;
+            }
+            d[k] = lo[k];
         }
     }
 }

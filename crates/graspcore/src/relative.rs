@@ -321,9 +321,8 @@ mod tests {
                     if a > 0.0 {
                         useful += 1;
                     }
-                    let mut d = lo.clone();
-                    loop {
-                        let sv = singular(&blocks, kind, &d);
+                    crate::prune::each_digits(&lo, &hi, |d| {
+                        let sv = singular(&blocks, kind, d);
                         for (i, (&v, &w)) in sv.iter().zip(&sm).enumerate() {
                             assert!(
                                 a * (w - slack) <= v + slack && v <= b * (w + slack) + slack,
@@ -332,22 +331,7 @@ mod tests {
                                 b * w
                             );
                         }
-                        let mut k = nf;
-                        loop {
-                            if k == 0 {
-                                break;
-                            }
-                            k -= 1;
-                            d[k] += 1;
-                            if d[k] < hi[k] {
-                                break;
-                            }
-                            d[k] = lo[k];
-                        }
-                        if d == lo {
-                            break;
-                        }
-                    }
+                    });
                 }
             }
         }
