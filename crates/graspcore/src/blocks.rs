@@ -80,6 +80,15 @@ impl Blocks {
         }
     }
 
+    /// The dot product of two block rows `(finger, sample, row)` of `N` ([`Blocks::n_at`]):
+    /// an entry of `N N^T`, in the one summation order the Gram tables use.
+    #[inline]
+    fn row_dot(&self, kind: Kind, x: (usize, usize, usize), y: (usize, usize, usize)) -> f64 {
+        (0..self.q0(kind))
+            .map(|c| self.n_at(kind, x.0, x.1, x.2, c) * self.n_at(kind, y.0, y.1, y.2, c))
+            .sum()
+    }
+
     /// Row `a` of `N_f` (see [`Blocks::n_at`]) at sample `j`, into `out[..q0]`.
     #[inline]
     pub(crate) fn n_row(&self, kind: Kind, f: usize, j: usize, a: usize, out: &mut [f64]) {
@@ -183,11 +192,7 @@ impl GramTable {
     fn new(blocks: &Blocks, kind: Kind, counts: &[usize]) -> Self {
         let (m, q0, nf) = (blocks.m, blocks.q0(kind), counts.len());
         let rows_layout = m * nf >= q0;
-        let dot = |f: usize, j: usize, a: usize, g: usize, k: usize, b: usize| -> f64 {
-            (0..q0)
-                .map(|c| blocks.n_at(kind, f, j, a, c) * blocks.n_at(kind, g, k, b, c))
-                .sum()
-        };
+        let dot = |f, j, a, g, k, b| blocks.row_dot(kind, (f, j, a), (g, k, b));
         let mut diag = Vec::with_capacity(nf);
         for (f, &n) in counts.iter().enumerate() {
             let mut d = Vec::new();
@@ -310,15 +315,9 @@ impl GramTable {
                 let table = &self.pairs[f * nf + g];
                 let mut block = [[0.0; M]; M];
                 if table.is_empty() {
-                    let q0 = blocks.q0(kind);
                     for (a, row) in block.iter_mut().enumerate() {
                         for (b, v) in row.iter_mut().enumerate() {
-                            *v = (0..q0)
-                                .map(|c| {
-                                    blocks.n_at(kind, f, digits[f], a, c)
-                                        * blocks.n_at(kind, g, digits[g], b, c)
-                                })
-                                .sum();
+                            *v = blocks.row_dot(kind, (f, digits[f], a), (g, digits[g], b));
                         }
                     }
                 } else {
