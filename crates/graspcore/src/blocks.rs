@@ -50,8 +50,8 @@ impl Blocks {
             rows,
         };
         blocks.grams = [
-            GramTable::new(&blocks, Kind::Grasp, &s.counts),
-            GramTable::new(&blocks, Kind::Stiffness, &s.counts),
+            GramTable::new(&blocks, Kind::Grasp, &s.counts, MAX_PAIR_ENTRIES),
+            GramTable::new(&blocks, Kind::Stiffness, &s.counts, MAX_PAIR_ENTRIES),
         ];
         blocks
     }
@@ -189,7 +189,8 @@ impl GramTable {
         counts: Vec::new(),
     };
 
-    fn new(blocks: &Blocks, kind: Kind, counts: &[usize]) -> Self {
+    /// The tables of this kind, pair blocks only up to `max_pairs` entries in all.
+    fn new(blocks: &Blocks, kind: Kind, counts: &[usize], max_pairs: usize) -> Self {
         let (m, q0, nf) = (blocks.m, blocks.q0(kind), counts.len());
         let rows_layout = m * nf >= q0;
         let dot = |f, j, a, g, k, b| blocks.row_dot(kind, (f, j, a), (g, k, b));
@@ -231,7 +232,7 @@ impl GramTable {
             .flat_map(|f| (f + 1..nf).map(move |g| (f, g)))
             .map(|(f, g)| counts[f] * counts[g] * m * m)
             .sum();
-        if !rows_layout && entries <= MAX_PAIR_ENTRIES {
+        if !rows_layout && entries <= max_pairs {
             for f in 0..nf {
                 for g in f + 1..nf {
                     let mut t = Vec::with_capacity(counts[f] * counts[g] * m * m);
@@ -337,6 +338,46 @@ impl GramTable {
                     }
                 }
             }
+        }
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+    use crate::geometry::{Dim, Region, Segment};
+    use crate::problem::Problem;
+
+    /// Without pair tables (beyond the cap) the Gram matrices are the tabled ones to the
+    /// bit: the same products summed in the same order.
+    #[test]
+    fn capped_pair_tables_give_the_same_gram_matrices() {
+        let seg = |a: [f64; 3], b: [f64; 3]| Region::Segment(Segment::new(a, b));
+        let problem = Problem::new(
+            Dim::Spatial,
+            vec![
+                seg([-0.05, -0.03, -0.02], [-0.05, 0.031, 0.017]),
+                seg([0.05, -0.026, 0.02], [0.05, 0.03, -0.013]),
+                seg([-0.018, 0.05, -0.03], [0.024, 0.05, 0.029]),
+                seg([0.02, -0.05, -0.027], [-0.021, -0.05, 0.026]),
+            ],
+            vec![5; 4],
+        )
+        .unwrap();
+        let s = Sampled::new(&problem).unwrap();
+        let blocks = Blocks::new(&s);
+        // Spatial point contacts, four fingers: B's blocks are columns (pair tables).
+        let capped = GramTable::new(&blocks, Kind::Stiffness, &s.counts, 0);
+        assert!(capped.pairs.iter().all(Vec::is_empty));
+        assert!(blocks.grams[1].pairs.iter().any(|t| !t.is_empty()));
+        let n = blocks.m * 4;
+        for digits in [[0, 1, 2, 3], [4, 4, 0, 2], [2, 0, 3, 1]] {
+            let (mut a, mut b) = (vec![0.0; n * n], vec![0.0; n * n]);
+            blocks.gram(Kind::Stiffness, &digits, &mut a, n);
+            capped.fill(&blocks, Kind::Stiffness, &digits, &mut b, n);
+            assert_eq!(a, b, "{digits:?}");
+            assert!(a.iter().all(|v| v.is_finite()) && a.iter().any(|&v| v != 0.0));
         }
     }
 }
