@@ -24,7 +24,7 @@
 //!
 //! Rounding: the Gram matrix and its Cholesky factor carry a backward error
 //! `||Gamma + Phi|| <= (gamma_p + gamma_{q+1}) tr(M)` (Higham, Thm. 10.3), the triangular
-//! solves one of `gamma_q |C|`; with `kappa = tr(M) / lambda_min(M)` these give relative
+//! solves one of `gamma_{q+1} |C|` (by rounded reciprocals of the diagonal); with `kappa = tr(M) / lambda_min(M)` these give relative
 //! errors of at most a few `gamma kappa` in the computed norms, which are added, four times
 //! over, to every term (and the bound is refused when they reach 1e-3).
 
@@ -68,15 +68,25 @@ fn cholesky(m: &[f64], q: usize) -> Option<[f64; MAX_Q * MAX_Q]> {
     Some(c)
 }
 
-/// Solves `C w = v` in place (forward substitution, `C` lower triangular).
+/// Solves `C w_a = v_a` in place for the first `m` columns `w[a]` (forward substitution,
+/// `C` lower triangular, `inv` the reciprocals of its diagonal), the columns side by side:
+/// their dependent chains overlap. Multiplying by a rounded reciprocal adds one rounding
+/// per step: the backward error is `gamma_{q+1} |C|`.
 #[inline]
-fn forward(c: &[f64; MAX_Q * MAX_Q], q: usize, v: &mut [f64]) {
+fn forward(
+    c: &[f64; MAX_Q * MAX_Q],
+    inv: &[f64; MAX_Q],
+    q: usize,
+    w: &mut [[f64; MAX_Q]; MAX_Q],
+    m: usize,
+) {
     for i in 0..q {
-        let mut t = v[i];
-        for k in 0..i {
-            t -= c[i * MAX_Q + k] * v[k];
+        let row = &c[i * MAX_Q..][..i];
+        for col in w[..m].iter_mut() {
+            let (done, rest) = col.split_at_mut(i);
+            let t: f64 = row.iter().zip(&*done).map(|(c, v)| c * v).sum();
+            rest[0] = (rest[0] - t) * inv[i];
         }
-        v[i] = t / c[i * MAX_Q + i];
     }
 }
 
@@ -122,8 +132,8 @@ fn rounding(trace: f64, lambda_lo: f64, p: usize, q: usize) -> Option<(f64, f64)
         return None;
     }
     let xi = xi / (1.0 - xi);
-    let tau = gamma(q) * (kappa * (1.0 + xi) / (1.0 - xi)).sqrt();
-    if 2.0 * gamma(q) * kappa >= MAX_ALLOWANCE {
+    let tau = gamma(q + 1) * (kappa * (1.0 + xi) / (1.0 - xi)).sqrt();
+    if 2.0 * gamma(q + 1) * kappa >= MAX_ALLOWANCE {
         return None;
     }
     Some((xi, tau))
@@ -147,15 +157,23 @@ fn row_blocks(
     let trace = (0..q).map(|i| gram[i * q + i]).sum::<f64>() * (1.0 + gamma(p));
     let (xi, tau) = rounding(trace, lambda_lo, p, q)?;
     let chol = cholesky(&gram, q)?;
+    let inv: [f64; MAX_Q] = std::array::from_fn(|i| {
+        if i < q {
+            1.0 / chol[i * MAX_Q + i]
+        } else {
+            0.0
+        }
+    });
     // W = C^-1 X_f^T, column a = C^-1 (row a of N_f).
     let solve = |f: usize, j: usize, w: &mut [[f64; MAX_Q]; MAX_Q]| {
-        let mut norm2 = 0.0;
         for (a, col) in w.iter_mut().enumerate().take(m) {
             blocks.n_row(kind, f, j, a, col);
-            forward(&chol, q, col);
-            norm2 += col[..q].iter().map(|v| v * v).sum::<f64>();
         }
-        norm2
+        forward(&chol, &inv, q, w, m);
+        w[..m]
+            .iter()
+            .map(|col| col[..q].iter().map(|v| v * v).sum::<f64>())
+            .sum::<f64>()
     };
     let err = 4.0 * (3.0 * tau + gamma(2 * m + 4));
     let mut eta = 0.0;
