@@ -110,6 +110,33 @@ impl Blocks {
         self.grams[kind as usize].fill(self, kind, digits, out, stride);
     }
 
+    /// Whether the candidate's Gram matrix of this kind is `N N^T` (`m x m` blocks per pair
+    /// of fingers, [`GramTable`]'s column layout): then a change of one finger changes one
+    /// block row and column only.
+    #[inline]
+    pub(crate) fn column_layout(&self, kind: Kind) -> bool {
+        !self.grams[kind as usize].rows_layout
+    }
+
+    /// Column layout, `M = m`: the `M x M` block `(f, g)` (`f <= g`) of a candidate's Gram
+    /// matrix whose fingers `f` and `g` are at samples `j` and `k`, as [`Blocks::gram`]
+    /// forms it (bit for bit).
+    #[inline(always)]
+    pub(crate) fn gram_block<const M: usize>(
+        &self,
+        kind: Kind,
+        (f, j): (usize, usize),
+        (g, k): (usize, usize),
+    ) -> [[f64; M]; M] {
+        let table = &self.grams[kind as usize];
+        debug_assert!(!table.rows_layout && self.m == M && f <= g);
+        if f == g {
+            table.diagonal::<M>(f, j)
+        } else {
+            table.pair::<M>(self, kind, (f, j), (g, k))
+        }
+    }
+
     /// `q0`, the columns of the blocks as rows (see [`Blocks::n_at`]).
     #[inline]
     pub(crate) fn q0(&self, kind: Kind) -> usize {
@@ -122,7 +149,7 @@ impl Blocks {
     /// `(n, inner)` of the candidate's matrix of this kind for `nf` fingers: its smaller and
     /// larger dimension.
     #[inline]
-    fn dims(&self, kind: Kind, nf: usize) -> (usize, usize) {
+    pub(crate) fn dims(&self, kind: Kind, nf: usize) -> (usize, usize) {
         let (a, b) = (self.m * nf, self.q0(kind));
         (a.min(b), a.max(b))
     }
@@ -288,6 +315,44 @@ impl GramTable {
         }
     }
 
+    /// Column layout: the block `N_f(j) N_g(k)^T` (`f < g`) of a candidate's Gram matrix,
+    /// `(f, j)` and `(g, k)` the fingers and their samples.
+    #[inline(always)]
+    fn pair<const M: usize>(
+        &self,
+        blocks: &Blocks,
+        kind: Kind,
+        (f, j): (usize, usize),
+        (g, k): (usize, usize),
+    ) -> [[f64; M]; M] {
+        let nf = self.counts.len();
+        let table = &self.pairs[f * nf + g];
+        let mut block = [[0.0; M]; M];
+        if table.is_empty() {
+            for (a, row) in block.iter_mut().enumerate() {
+                for (b, v) in row.iter_mut().enumerate() {
+                    *v = blocks.row_dot(kind, (f, j, a), (g, k, b));
+                }
+            }
+        } else {
+            let base = (j * self.counts[g] + k) * M * M;
+            let t = &table[base..base + M * M];
+            for (a, row) in block.iter_mut().enumerate() {
+                for (b, v) in row.iter_mut().enumerate() {
+                    *v = t[a * M + b];
+                }
+            }
+        }
+        block
+    }
+
+    /// Column layout: the diagonal block `N_f(j) N_f(j)^T`.
+    #[inline(always)]
+    fn diagonal<const M: usize>(&self, f: usize, j: usize) -> [[f64; M]; M] {
+        let d = &self.diag[f][j * M * M..][..M * M];
+        std::array::from_fn(|a| std::array::from_fn(|b| d[a * M + b]))
+    }
+
     /// [`GramTable::fill`] for the column layout with `M = m` rows per contact (`M <= 4`).
     #[inline(always)]
     fn fill_columns<const M: usize>(
@@ -300,36 +365,16 @@ impl GramTable {
     ) {
         debug_assert_eq!(blocks.m, M);
         let nf = digits.len();
-        let mm = M * M;
         for f in 0..nf {
-            // Diagonal block.
-            let d = &self.diag[f][digits[f] * mm..][..mm];
+            let d = self.diagonal::<M>(f, digits[f]);
             for a in 0..M {
                 let row: &mut [f64; M] = (&mut out[(f * M + a) * stride + f * M..][..M])
                     .try_into()
                     .unwrap_or_else(|_| unreachable!());
-                for b in 0..M {
-                    row[b] = d[a * M + b];
-                }
+                *row = d[a];
             }
             for g in f + 1..nf {
-                let table = &self.pairs[f * nf + g];
-                let mut block = [[0.0; M]; M];
-                if table.is_empty() {
-                    for (a, row) in block.iter_mut().enumerate() {
-                        for (b, v) in row.iter_mut().enumerate() {
-                            *v = blocks.row_dot(kind, (f, digits[f], a), (g, digits[g], b));
-                        }
-                    }
-                } else {
-                    let base = (digits[f] * self.counts[g] + digits[g]) * mm;
-                    let t = &table[base..base + mm];
-                    for (a, row) in block.iter_mut().enumerate() {
-                        for (b, v) in row.iter_mut().enumerate() {
-                            *v = t[a * M + b];
-                        }
-                    }
-                }
+                let block = self.pair::<M>(blocks, kind, (f, digits[f]), (g, digits[g]));
                 // Block (f, g) and its transpose (g, f).
                 for (a, row) in block.iter().enumerate() {
                     for (b, &v) in row.iter().enumerate() {

@@ -10,6 +10,7 @@
 //! [`Scorer::score`] gives for the candidate's raw indices.
 
 use crate::blocks::Blocks;
+use crate::bordered;
 use crate::composite::{Bounds, Scorer};
 use crate::error::Result;
 use crate::geometry::{distance, Dim, Point};
@@ -20,6 +21,7 @@ use crate::indices::{
 use crate::jacobian::{grasp_matrix_model, stiffness_matrix, stiffness_matrix_model};
 use crate::planar::{self, MAX_FINGERS};
 use crate::problem::{ContactModel, Problem};
+use crate::prune::each_digits;
 use crate::spectrum::{grasp_intervals, ratio_interval, Decision, Inside, Kind, MARGIN};
 
 /// Two contacts closer than this (metres) coincide: the candidate is excluded.
@@ -188,6 +190,19 @@ pub trait Kernel: Sync {
         }
     }
 
+    /// [`Kernel::include_some`] for every candidate of a cell, whose finger `f` takes the
+    /// samples `lo[f]..hi[f]` (all ranges non-empty), in index order; the number excluded.
+    #[inline]
+    fn include_cell(
+        &self,
+        lo: &[usize],
+        hi: &[usize],
+        bounds: &mut Bounds,
+        wanted: &[bool; N_INDICES],
+    ) -> u64 {
+        include_each(self, lo, hi, bounds, wanted)
+    }
+
     /// The composite score if it is above `threshold`. The score equals
     /// `scorer.score(&self.raw(digits)?)` exactly.
     #[inline]
@@ -200,6 +215,25 @@ pub trait Kernel: Sync {
             },
         }
     }
+}
+
+/// [`Kernel::include_some`] for every candidate of a cell in index order (what
+/// [`Kernel::include_cell`] does unless a kernel has a faster way): the number excluded.
+#[inline]
+fn include_each<K: Kernel + ?Sized>(
+    kern: &K,
+    lo: &[usize],
+    hi: &[usize],
+    bounds: &mut Bounds,
+    wanted: &[bool; N_INDICES],
+) -> u64 {
+    let mut excluded = 0;
+    each_digits(lo, hi, |d| {
+        if !kern.include_some(d, bounds, wanted) {
+            excluded += 1;
+        }
+    });
+    excluded
 }
 
 /// Raw indices of one contact set: the closed forms where they apply, the SVD reference
@@ -451,17 +485,24 @@ impl<'a> GenericKernel<'a> {
         }
     }
 
-    /// Whether `stiffness_isotropy` certainly lies strictly inside `bounds`, as
-    /// [`GenericKernel::grasp_inside`].
+    /// What the stiffness mapping's singular values must satisfy for `stiffness_isotropy`
+    /// to lie strictly inside `bounds`.
     #[inline]
-    fn stiffness_inside(&self, digits: &[usize], bounds: &Bounds) -> bool {
-        let need = Inside {
+    fn stiffness_need(bounds: &Bounds) -> Inside {
+        Inside {
             lo_abs: 0.0,
             hi_abs: f64::INFINITY,
             lo_rel: bounds.min[4],
             hi_rel: bounds.max[4],
             any: false,
-        };
+        }
+    }
+
+    /// Whether `stiffness_isotropy` certainly lies strictly inside `bounds`, as
+    /// [`GenericKernel::grasp_inside`].
+    #[inline]
+    fn stiffness_inside(&self, digits: &[usize], bounds: &Bounds) -> bool {
+        let need = Self::stiffness_need(bounds);
         match self.blocks.decide(Kind::Stiffness, digits, Some(need)) {
             Some((Decision::Certain, _)) => true,
             Some((Decision::Brackets(b), cut)) => {
@@ -510,34 +551,17 @@ impl<'a> GenericKernel<'a> {
             }),
         }
     }
-}
 
-impl Kernel for GenericKernel<'_> {
-    fn sampled(&self) -> &Sampled {
-        self.s
-    }
-
-    #[inline]
-    fn raw(&self, digits: &[usize]) -> Option<Raw> {
-        let nf = self.s.fingers();
-        let (p, unc) = self.gather(digits)?;
-        let normals = self.normals(digits);
-        let (p, n) = (&p[..nf], normals.as_ref().map(|n| &n[..nf]));
-        let (force, task) = self.exact_grasp(p, n);
-        Some([
-            self.stability_of(p),
-            unc,
-            force,
-            task,
-            self.exact_stiffness(p, n),
-        ])
-    }
-
-    fn include_some(
+    /// [`Kernel::include_some`], with `stiffness_settled(bounds)` the test that the
+    /// stiffness isotropy is strictly inside `bounds` (it may compute more than asked; the
+    /// exact value otherwise).
+    #[inline(always)]
+    fn include_with(
         &self,
         digits: &[usize],
         bounds: &mut Bounds,
         wanted: &[bool; N_INDICES],
+        stiffness_settled: impl FnOnce(&Bounds) -> bool,
     ) -> bool {
         let Some((p, unc)) = self.gather(digits) else {
             return false;
@@ -556,10 +580,102 @@ impl Kernel for GenericKernel<'_> {
             bounds.include_one(2, force);
             bounds.include_one(3, task);
         }
-        if wanted[4] && !self.stiffness_inside(digits, bounds) {
+        if wanted[4] && !stiffness_settled(bounds) {
             bounds.include_one(4, self.exact_stiffness(p, n));
         }
         true
+    }
+
+    /// [`Kernel::include_cell`] along rows of the cell (the last finger's samples), with the
+    /// stiffness test of [`bordered`] for the stiffness mapping's column-layout Gram
+    /// matrices with `M` rows per contact.
+    fn include_rows<const M: usize>(
+        &self,
+        lo: &[usize],
+        hi: &[usize],
+        bounds: &mut Bounds,
+        wanted: &[bool; N_INDICES],
+    ) -> u64 {
+        let nf = lo.len();
+        let last = nf - 1;
+        let mut row = bordered::Row::<M>::new(&self.blocks, Kind::Stiffness, nf);
+        let mut excluded = 0;
+        each_digits(&lo[..last], &hi[..last], |prefix| {
+            let mut digits = [0usize; MAX_FINGERS];
+            digits[..last].copy_from_slice(prefix);
+            let mut state = bordered::Start::Untried;
+            for j in lo[last]..hi[last] {
+                digits[last] = j;
+                let d = &digits[..nf];
+                let included = self.include_with(d, bounds, wanted, |b| {
+                    if state == bordered::Start::Untried {
+                        let need = Self::stiffness_need(b);
+                        state = row.start(&self.blocks, prefix, lo[last]..hi[last], need);
+                    }
+                    (state == bordered::Start::Ready && row.settles(&self.blocks, j))
+                        || self.stiffness_inside(d, b)
+                });
+                if !included {
+                    excluded += 1;
+                }
+            }
+            if state == bordered::Start::Ready {
+                row.finish();
+            }
+        });
+        excluded
+    }
+}
+
+impl Kernel for GenericKernel<'_> {
+    fn sampled(&self) -> &Sampled {
+        self.s
+    }
+
+    fn include_some(
+        &self,
+        digits: &[usize],
+        bounds: &mut Bounds,
+        wanted: &[bool; N_INDICES],
+    ) -> bool {
+        self.include_with(digits, bounds, wanted, |b| self.stiffness_inside(digits, b))
+    }
+
+    fn include_cell(
+        &self,
+        lo: &[usize],
+        hi: &[usize],
+        bounds: &mut Bounds,
+        wanted: &[bool; N_INDICES],
+    ) -> u64 {
+        let nf = lo.len();
+        // Rows of one candidate share nothing.
+        let rows = wanted[4]
+            && hi[nf - 1] - lo[nf - 1] >= 2
+            && bordered::applies(&self.blocks, Kind::Stiffness, nf);
+        match self.blocks.m {
+            1 if rows => self.include_rows::<1>(lo, hi, bounds, wanted),
+            2 if rows => self.include_rows::<2>(lo, hi, bounds, wanted),
+            3 if rows => self.include_rows::<3>(lo, hi, bounds, wanted),
+            4 if rows => self.include_rows::<4>(lo, hi, bounds, wanted),
+            _ => include_each(self, lo, hi, bounds, wanted),
+        }
+    }
+
+    #[inline]
+    fn raw(&self, digits: &[usize]) -> Option<Raw> {
+        let nf = self.s.fingers();
+        let (p, unc) = self.gather(digits)?;
+        let normals = self.normals(digits);
+        let (p, n) = (&p[..nf], normals.as_ref().map(|n| &n[..nf]));
+        let (force, task) = self.exact_grasp(p, n);
+        Some([
+            self.stability_of(p),
+            unc,
+            force,
+            task,
+            self.exact_stiffness(p, n),
+        ])
     }
 
     fn score_above(&self, digits: &[usize], scorer: &Scorer, threshold: f64) -> Scored {

@@ -19,6 +19,7 @@
 //! and 3 to every printed digit.
 
 mod blocks;
+mod bordered;
 pub mod candidates;
 pub mod composite;
 pub mod control;

@@ -590,11 +590,7 @@ pub(crate) fn pruned_bounds<K: Kernel>(
                 }
                 // Indices the cell's intervals settle need no work per candidate.
                 let before = bounds;
-                cb.each(&cell, |d| {
-                    if !kern.include_some(d, &mut bounds, &want) {
-                        excluded += 1;
-                    }
-                });
+                excluded += kern.include_cell(&cell.lo[..nf], &cell.hi[..nf], &mut bounds, &want);
                 if bounds != before {
                     shared.publish(&bounds);
                 }

@@ -34,10 +34,13 @@ const WARM_STEPS: usize = 2;
 /// capacity `N` with zeros past `n` (what [`Sym::ldl_padded`]'s padding needs; copies of a
 /// compile-time length are also inlined, where `[..n]` ones call memcpy).
 #[derive(Clone, Copy)]
-struct Warm {
-    n: usize,
-    top: [f64; MAX_N],
-    bottom: [f64; MAX_N],
+pub(crate) struct Warm {
+    /// The Gram dimension the vectors are for; 0 when they are not valid.
+    pub(crate) n: usize,
+    /// Estimate of the eigenvector of the largest eigenvalue.
+    pub(crate) top: [f64; MAX_N],
+    /// Estimate of the eigenvector of the smallest eigenvalue.
+    pub(crate) bottom: [f64; MAX_N],
 }
 
 thread_local! {
@@ -47,6 +50,12 @@ thread_local! {
             [Warm { n: 0, top: [0.0; MAX_N], bottom: [0.0; MAX_N] }; 2],
         )
     };
+}
+
+/// Runs `f` on this thread's warm vectors of `kind` (see [`Warm`]).
+#[inline]
+pub(crate) fn with_warm<R>(kind: Kind, f: impl FnOnce(&mut Warm) -> R) -> R {
+    WARM.with(|w| f(&mut w.borrow_mut()[kind as usize]))
 }
 
 /// Which matrix a bracket is for: each keeps its own warm start.
@@ -225,6 +234,77 @@ pub(crate) struct Inside {
 /// exact one, rounding of the ratio included.
 const SLACK: f64 = 4.0 * MARGIN;
 
+/// An [`Inside`] moved from the computed singular values to the exact eigenvalues of the
+/// Gram matrix, given an upper bound `max_hi` of its largest eigenvalue.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Requirements {
+    lo_abs: f64,
+    lo_rel: f64,
+    hi_abs: f64,
+    hi_rel: f64,
+    any: bool,
+    max_hi: f64,
+}
+
+impl Requirements {
+    /// `None` when no brackets could show `need` (an upper requirement that is not
+    /// positive).
+    #[inline]
+    pub(crate) fn new(need: Inside, max_hi: f64, cut: f64) -> Option<Self> {
+        let s = SLACK * max_hi.sqrt();
+        let req = Requirements {
+            lo_abs: need.lo_abs + s,
+            hi_abs: need.hi_abs - s,
+            lo_rel: if need.lo_rel > 0.0 {
+                need.lo_rel.max(2.0 * cut) * (1.0 + SLACK) + SLACK
+            } else {
+                0.0
+            },
+            hi_rel: need.hi_rel * (1.0 - SLACK) - SLACK,
+            any: need.any,
+            max_hi,
+        };
+        (req.any || (req.hi_abs > 0.0 && req.hi_rel > 0.0)).then_some(req)
+    }
+
+    /// The shift `tau` whose test `lambda_min > tau` (a factorization of `A - tau I` with
+    /// backward and Gram error at most `delta`) proves the lower requirements.
+    #[inline]
+    pub(crate) fn tau(&self, delta: f64) -> f64 {
+        (self.lo_abs * self.lo_abs).max(self.lo_rel * self.lo_rel * self.max_hi) + 2.0 * delta
+    }
+
+    /// Whether `lambda_min <= min_hi` and `lambda_max >= max_lo` (exact eigenvalues), with
+    /// the lower requirements shown, prove the upper ones.
+    #[inline]
+    pub(crate) fn met(&self, min_hi: f64, max_lo: f64) -> bool {
+        let abs_ok = self.hi_abs > 0.0 && min_hi < self.hi_abs * self.hi_abs;
+        let rel_ok = self.hi_rel > 0.0 && min_hi < self.hi_rel * self.hi_rel * max_lo;
+        if self.any {
+            abs_ok || rel_ok
+        } else {
+            abs_ok && rel_ok
+        }
+    }
+}
+
+/// The rounding bound `delta` of the module docs for an `n x n` Gram matrix formed with
+/// inner dimension `inner` and of trace at most `trace`.
+#[inline]
+pub(crate) fn rounding(n: usize, inner: usize, trace: f64) -> f64 {
+    let k = (inner + n + 2) as f64;
+    4.0 * k * (n as f64 + 1.0) * f64::EPSILON * trace + f64::MIN_POSITIVE
+}
+
+/// The allowance for the backward error of a solve with an `L D L^T` factor of an `n x n`
+/// matrix of trace at most `trace`, `(A - tau I + E) z = b` with
+/// `|E| <= gamma_{3n+1} |L| |D| |L^T|` (`||E|| <= gamma_{3n+1} tr`), and for the rounding of
+/// the dot products of the Rayleigh quotients, generously.
+#[inline]
+pub(crate) fn solve_rounding(n: usize, trace: f64) -> f64 {
+    64.0 * (n as f64 + 1.0) * f64::EPSILON * trace
+}
+
 /// What [`decide`] found about a matrix.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) enum Decision {
@@ -254,8 +334,7 @@ pub(crate) fn decide(
     if n == 0 || n > MAX_N {
         return None;
     }
-    Some(WARM.with(|w| {
-        let warm = &mut w.borrow_mut()[kind as usize];
+    Some(with_warm(kind, |warm| {
         with_capacity!(n, |CAP| {
             // Filled in place (a `Sym` returned by value is a 1 kB memcpy per candidate).
             let mut gram = Sym::<CAP> {
@@ -394,9 +473,7 @@ impl<const N: usize> Sym<N> {
 
     /// The rounding bound `delta` of the module docs.
     fn delta(&self) -> f64 {
-        let n = self.n;
-        let k = (self.inner + n + 2) as f64;
-        4.0 * k * (n as f64 + 1.0) * f64::EPSILON * self.trace() + f64::MIN_POSITIVE
+        rounding(self.n, self.inner, self.trace())
     }
 
     /// See [`decide`]. One step of power and of inverse iteration from the warm
@@ -410,20 +487,11 @@ impl<const N: usize> Sym<N> {
             .fold(0.0, f64::max)
             + delta;
         // The requirements on the computed values, moved to the exact ones.
-        let s = SLACK * max_hi.sqrt();
-        let lo_abs = need.lo_abs + s;
-        let hi_abs = need.hi_abs - s;
-        let lo_rel = if need.lo_rel > 0.0 {
-            need.lo_rel.max(2.0 * cut) * (1.0 + SLACK) + SLACK
-        } else {
-            0.0
-        };
-        let hi_rel = need.hi_rel * (1.0 - SLACK) - SLACK;
-        if !(need.any || (hi_abs > 0.0 && hi_rel > 0.0)) {
+        let Some(req) = Requirements::new(need, max_hi, cut) else {
             return false;
-        }
+        };
         // lambda_min > tau: a successful factorization of A - tau I.
-        let tau = (lo_abs * lo_abs).max(lo_rel * lo_rel * max_hi) + 2.0 * delta;
+        let tau = req.tau(delta);
         let mut l = [[0.0; N]; N];
         let mut inv = [0.0; N];
         if !self.ldl_padded(tau, 1.0, &mut l, &mut inv) {
@@ -432,10 +500,8 @@ impl<const N: usize> Sym<N> {
         // lambda_min <= min_hi and lambda_max >= max_lo: Rayleigh quotients, of the inverse
         // step z = (A - tau I)^-1 b from the warm vector b, whose `z^T A z = z^T b + tau z^T z`
         // needs no product with A, and of the warm vector t, whose power step A t is the
-        // next warm vector. `delta` covers the Gram matrix; `solve_err` the backward error of
-        // the solve, `(A - tau I + E) z = b` with `|E| <= gamma_{3n+1} |L| |D| |L^T|`
-        // (`||E|| <= gamma_{3n+1} tr`), and the rounding of the dot products, generously.
-        let solve_err = 64.0 * (n as f64 + 1.0) * f64::EPSILON * self.trace();
+        // next warm vector. `delta` covers the Gram matrix, `solve_err` the solve.
+        let solve_err = solve_rounding(n, self.trace());
         let mut z = [0.0; N];
         z.copy_from_slice(&warm.bottom[..N]);
         Self::solve_ldl(&l, &inv, &mut z);
@@ -458,13 +524,7 @@ impl<const N: usize> Sym<N> {
         warm.top[..N].copy_from_slice(&y);
         let min_hi = zb / zz + tau + solve_err + delta;
         let max_lo = (xy / xx - solve_err - delta).max(0.0);
-        let abs_ok = hi_abs > 0.0 && min_hi < hi_abs * hi_abs;
-        let rel_ok = hi_rel > 0.0 && min_hi < hi_rel * hi_rel * max_lo;
-        if need.any {
-            abs_ok || rel_ok
-        } else {
-            abs_ok && rel_ok
-        }
+        req.met(min_hi, max_lo)
     }
 
     /// Brackets of the extreme eigenvalues of the exact Gram matrix, as singular values of
