@@ -379,11 +379,12 @@ impl<'a> GenericKernel<'a> {
         }
     }
 
-    /// Positions and the averaged uncertainty index, `None` when two contacts coincide.
+    /// The positions into `p[..nf]` and the averaged uncertainty index, `None` when two
+    /// contacts coincide. (Into the caller's array: returned by value, the array is a
+    /// memcpy per candidate.)
     #[inline]
-    fn gather(&self, digits: &[usize]) -> Option<([Point; MAX_FINGERS], f64)> {
+    fn gather(&self, digits: &[usize], p: &mut [Point; MAX_FINGERS]) -> Option<f64> {
         let nf = self.s.fingers();
-        let mut p = [[0.0; 3]; MAX_FINGERS];
         let mut unc = 0.0;
         for f in 0..nf {
             p[f] = self.s.points[f][digits[f]];
@@ -392,7 +393,7 @@ impl<'a> GenericKernel<'a> {
         if self.s.coincide(&p[..nf]) {
             return None;
         }
-        Some((p, unc / nf as f64))
+        Some(unc / nf as f64)
     }
 
     /// The candidate's normals (for the models that use them).
@@ -563,7 +564,8 @@ impl<'a> GenericKernel<'a> {
         wanted: &[bool; N_INDICES],
         stiffness_settled: impl FnOnce(&Bounds) -> bool,
     ) -> bool {
-        let Some((p, unc)) = self.gather(digits) else {
+        let mut p = [[0.0; 3]; MAX_FINGERS];
+        let Some(unc) = self.gather(digits, &mut p) else {
             return false;
         };
         let nf = self.s.fingers();
@@ -665,7 +667,8 @@ impl Kernel for GenericKernel<'_> {
     #[inline]
     fn raw(&self, digits: &[usize]) -> Option<Raw> {
         let nf = self.s.fingers();
-        let (p, unc) = self.gather(digits)?;
+        let mut p = [[0.0; 3]; MAX_FINGERS];
+        let unc = self.gather(digits, &mut p)?;
         let normals = self.normals(digits);
         let (p, n) = (&p[..nf], normals.as_ref().map(|n| &n[..nf]));
         let (force, task) = self.exact_grasp(p, n);
@@ -679,7 +682,8 @@ impl Kernel for GenericKernel<'_> {
     }
 
     fn score_above(&self, digits: &[usize], scorer: &Scorer, threshold: f64) -> Scored {
-        let Some((p, unc)) = self.gather(digits) else {
+        let mut p = [[0.0; 3]; MAX_FINGERS];
+        let Some(unc) = self.gather(digits, &mut p) else {
             return Scored::Excluded;
         };
         let nf = self.s.fingers();
