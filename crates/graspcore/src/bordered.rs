@@ -17,8 +17,8 @@
 //! solve of the border alone. Where that does not settle the candidate, the backward solve
 //! completes the inverse step `z = M^-1 b` and its Rayleigh quotient is tried, as in
 //! [`crate::spectrum`]. `lambda_max` is bounded from below by the Rayleigh quotient of the
-//! row's fixed top vector. At the end of a row, the inverse step of its last candidate is
-//! the next warm vector.
+//! row's fixed top vector. Where the half step does not settle a candidate, its whole
+//! inverse step becomes the row's bottom vector (and the warm one) from then on.
 //!
 //! Rounding: the factors are those of an `L D L^T` factorization computed in a different
 //! order of the same operations (each entry `a_ij - sum_k (d_k l_ik) l_jk`, then scaled by
@@ -54,11 +54,25 @@ pub(crate) enum Start {
 /// Whether rows of candidates of `nf` fingers can use the test for `kind`: its Gram
 /// matrices have the column layout, of a supported size.
 pub(crate) fn applies(blocks: &Blocks, kind: Kind, nf: usize) -> bool {
-    nf >= 2 && blocks.column_layout(kind) && blocks.dims(kind, nf).0 <= MAX_N
+    let lead = blocks.m * nf.saturating_sub(1);
+    nf >= 2
+        && blocks.column_layout(kind)
+        && blocks.dims(kind, nf).0 <= MAX_N
+        && with_row_sizes!(blocks.m, lead, |_P, _M| true, false)
 }
 
-/// The shared part of the test for one row of candidates, `M = m` rows per contact.
-pub(crate) struct Row<const M: usize> {
+/// `sum_k a_k b_k` over a whole compile-time length (zero entries add exact zeros).
+#[inline(always)]
+fn dot<const K: usize>(a: &[f64; K], b: &[f64; K]) -> f64 {
+    a.iter().zip(b).map(|(a, b)| a * b).sum()
+}
+
+/// The shared part of the test for one row of candidates, `M = m` rows per contact, the
+/// leading block (`p` rows) padded to the capacity `P >= p` with a decoupled unit block:
+/// every loop then has a compile-time length. Entries past `p` (and above the diagonal)
+/// of the factors, vectors and border rows are zero; the dot products run over the whole
+/// capacity, adding exact zeros.
+pub(crate) struct Row<const P: usize, const M: usize> {
     kind: Kind,
     nf: usize,
     /// Gram dimension `m nf`, leading block `p = n - m`, the matrix's larger dimension.
@@ -67,37 +81,44 @@ pub(crate) struct Row<const M: usize> {
     inner: usize,
     /// Sample indices of the fingers before the last.
     prefix: [usize; MAX_FINGERS],
-    /// The unit lower factor, by rows: `l[i][k] = L_ik` for `k < i`; rows `p..n` are the
-    /// current candidate's.
-    l: [[f64; MAX_N]; MAX_N],
-    /// Reciprocal pivots `1 / d_i`.
-    inv: [f64; MAX_N],
+    /// The leading block's unit lower factor by columns, `lead[k][i] = L_ik` (`i > k`,
+    /// zero elsewhere).
+    lead: [[f64; P]; P],
+    /// Its reciprocal pivots `1 / d_i`.
+    inv: [f64; P],
+    /// The current candidate's border rows of the factor (`L_21`, by rows, and the unit
+    /// lower `L_22`) and their reciprocal pivots.
+    border: [[f64; P]; M],
+    corner: [[f64; M]; M],
+    inv_border: [f64; M],
     tau: f64,
     req: Option<Requirements>,
     /// Trace of the leading block.
     trace_lead: f64,
-    /// The row's top vector (the warm one when the row started), `x^T x`, and
-    /// `x_1^T A_11 x_1` over the leading block.
-    x: [f64; MAX_N],
+    /// The row's top vector (the warm one when the row started), over the leading block
+    /// and the border, `x^T x`, and `x_1^T A_11 x_1`.
+    x: [f64; P],
+    x_border: [f64; M],
     xx: f64,
     x_lead: f64,
     /// The row's bottom vector `b` (the warm one when the row started), `b^T b`, the
-    /// forward solve `y = L^-1 b` (rows `p..` the current candidate's) and
+    /// forward solve `y = L^-1 b` (the border part the current candidate's) and
     /// `sum_{i < p} y_i^2 / d_i`.
-    b: [f64; MAX_N],
+    b: [f64; P],
+    b_border: [f64; M],
     bb: f64,
-    y: [f64; MAX_N],
+    y: [f64; P],
+    y_border: [f64; M],
     q_lead: f64,
-    /// Whether rows `p..` of `l`, `inv` and `y` hold a factored candidate.
-    factored: bool,
 }
 
-impl<const M: usize> Row<M> {
+impl<const P: usize, const M: usize> Row<P, M> {
     /// Storage for the rows of candidates of `nf` fingers, for `kind`'s Gram matrix, which
-    /// must have the column layout with `m = M`.
+    /// must have the column layout with `m = M` and `m (nf - 1) <= P`.
     pub(crate) fn new(blocks: &Blocks, kind: Kind, nf: usize) -> Self {
         let (n, inner) = blocks.dims(kind, nf);
         debug_assert!(blocks.column_layout(kind) && blocks.m == M && n == M * nf);
+        debug_assert!(n - M <= P);
         Row {
             kind,
             nf,
@@ -105,19 +126,24 @@ impl<const M: usize> Row<M> {
             p: n - M,
             inner,
             prefix: [0; MAX_FINGERS],
-            l: [[0.0; MAX_N]; MAX_N],
-            inv: [0.0; MAX_N],
+            lead: [[0.0; P]; P],
+            inv: [0.0; P],
+            border: [[0.0; P]; M],
+            corner: [[0.0; M]; M],
+            inv_border: [0.0; M],
             tau: 0.0,
             req: None,
             trace_lead: 0.0,
-            x: [0.0; MAX_N],
+            x: [0.0; P],
+            x_border: [0.0; M],
             xx: 0.0,
             x_lead: 0.0,
-            b: [0.0; MAX_N],
+            b: [0.0; P],
+            b_border: [0.0; M],
             bb: 0.0,
-            y: [0.0; MAX_N],
+            y: [0.0; P],
+            y_border: [0.0; M],
             q_lead: 0.0,
-            factored: false,
         }
     }
 
@@ -136,176 +162,141 @@ impl<const M: usize> Row<M> {
             if w.n != n {
                 return false;
             }
-            self.x[..n].copy_from_slice(&w.top[..n]);
-            self.b[..n].copy_from_slice(&w.bottom[..n]);
+            self.x[..p].copy_from_slice(&w.top[..p]);
+            self.x_border.copy_from_slice(&w.top[p..n]);
+            self.b[..p].copy_from_slice(&w.bottom[..p]);
+            self.b_border.copy_from_slice(&w.bottom[p..n]);
             true
         });
-        self.factored = false;
         if !ready {
             return Start::Untried;
         }
         self.prefix[..nf - 1].copy_from_slice(prefix);
-        // The leading block's lower triangle into `l`, factored below in place.
+        // The leading block's lower triangle into `lead` by columns (factored below in
+        // place): lead[k][i] = A_ik for i >= k.
         for f in 0..nf - 1 {
             for g in 0..=f {
                 let block = blocks.gram_block::<M>(self.kind, (g, prefix[g]), (f, prefix[f]));
-                for a in 0..M {
-                    for b in 0..M {
+                for c in 0..M {
+                    let col = &mut self.lead[g * M + c];
+                    for a in 0..M {
                         // Block (f, g) is the transpose of (g, f).
-                        self.l[f * M + a][g * M + b] = block[b][a];
+                        if g < f || a >= c {
+                            col[f * M + a] = block[c][a];
+                        }
                     }
                 }
             }
         }
-        self.trace_lead = (0..p).map(|i| self.l[i][i]).sum();
+        let lead = &self.lead;
+        let at = |i: usize, k: usize| lead[i.min(k)][i.max(k)];
+        self.trace_lead = (0..p).map(|i| lead[i][i]).sum();
         let x = &self.x;
-        self.xx = x[..n].iter().map(|v| v * v).sum();
+        self.xx = dot(x, x) + dot(&self.x_border, &self.x_border);
         self.x_lead = (0..p)
             .map(|i| {
-                let off: f64 = (0..i).map(|k| self.l[i][k] * x[k]).sum();
-                x[i] * (self.l[i][i] * x[i] + 2.0 * off)
+                let off: f64 = (0..i).map(|k| lead[k][i] * x[k]).sum();
+                x[i] * (lead[i][i] * x[i] + 2.0 * off)
             })
             .sum();
         // Bounds for every candidate of the row: its trace is at most `trace_max`, and its
-        // largest eigenvalue at most `gershgorin` (the largest absolute row sum, from the
-        // leading block's rows and the largest border entries over the row).
-        let mut lead_rows = [0.0f64; MAX_N];
-        for i in 0..p {
-            lead_rows[i] = (0..p)
-                .map(|k| if k <= i { self.l[i][k] } else { self.l[k][i] }.abs())
-                .sum();
-        }
-        let (mut last_trace, mut border_rows) = (0.0f64, 0.0f64);
-        let mut border_max = [[0.0f64; MAX_N]; M];
+        // largest eigenvalue at most `lambda_max(A_11) + lambda_max(A_22)` (A is the Gram
+        // matrix of the concatenation of two blocks of columns), each at most its
+        // Gershgorin bound (the largest absolute row sum).
+        let lead_rows = (0..p)
+            .map(|i| (0..p).map(|k| at(i, k).abs()).sum::<f64>())
+            .fold(0.0, f64::max);
+        let (mut last_trace, mut last_rows) = (0.0f64, 0.0f64);
         for j in last {
             let own = blocks.gram_block::<M>(self.kind, (nf - 1, j), (nf - 1, j));
             last_trace = last_trace.max((0..M).map(|a| own[a][a]).sum());
-            for b in 0..M {
-                let mut sum: f64 = own[b].iter().map(|v| v.abs()).sum();
-                for g in 0..nf - 1 {
-                    let block = blocks.gram_block::<M>(self.kind, (g, prefix[g]), (nf - 1, j));
-                    for a in 0..M {
-                        let v = block[a][b].abs();
-                        sum += v;
-                        border_max[b][g * M + a] = border_max[b][g * M + a].max(v);
-                    }
-                }
-                border_rows = border_rows.max(sum);
+            for row in &own {
+                last_rows = last_rows.max(row.iter().map(|v| v.abs()).sum());
             }
         }
-        let gershgorin = (0..p)
-            .map(|i| lead_rows[i] + (0..M).map(|b| border_max[b][i]).sum::<f64>())
-            .fold(border_rows, f64::max);
         let trace_max = self.trace_lead + last_trace;
         let delta = rounding(n, self.inner, trace_max);
-        let max_hi = gershgorin.min(trace_max) + delta;
+        let max_hi = (lead_rows + last_rows).min(trace_max) + delta;
         let Some(req) = Requirements::new(need, max_hi, cut_off(n, self.inner)) else {
             return Start::Useless;
         };
         self.req = Some(req);
         self.tau = req.tau(delta);
-        for i in 0..p {
-            if !self.factor_row(i) {
+        for i in p..P {
+            self.lead[i][i] = 1.0 + self.tau;
+        }
+        // Right-looking: column k holds d_k L_ik below the pivot until it is scaled.
+        for k in 0..P {
+            let d = self.lead[k][k] - self.tau;
+            if d.is_nan() || d <= 0.0 {
                 return Start::Useless;
+            }
+            let r = 1.0 / d;
+            self.inv[k] = r;
+            self.lead[k][k] = 0.0;
+            let (done, rest) = self.lead.split_at_mut(k + 1);
+            let col = &mut done[k];
+            for (off, cj) in rest.iter_mut().enumerate() {
+                let j = k + 1 + off;
+                let ljk = col[j] * r;
+                for (w, u) in cj[j..].iter_mut().zip(&col[j..]) {
+                    *w -= u * ljk;
+                }
+            }
+            for v in &mut col[k + 1..] {
+                *v *= r;
             }
         }
         let b = &self.b;
-        self.bb = b[..n].iter().map(|v| v * v).sum();
-        for i in 0..p {
-            let s: f64 = self.l[i][..i]
-                .iter()
-                .zip(&self.y[..i])
-                .map(|(l, y)| l * y)
-                .sum();
-            self.y[i] = b[i] - s;
-        }
-        self.q_lead = (0..p).map(|i| self.y[i] * self.y[i] * self.inv[i]).sum();
+        self.bb = dot(b, b) + dot(&self.b_border, &self.b_border);
+        self.forward_lead();
         if !(self.bb > 0.0 && self.xx > 0.0) {
             return Start::Useless;
         }
         Start::Ready
     }
 
-    /// Row `i` of the factors of `A - tau I` from row `i` of `A` (in `l[i][..=i]`), the
-    /// rows before it factored: `false` unless its pivot is positive.
-    #[inline(always)]
-    fn factor_row(&mut self, i: usize) -> bool {
-        let (done, rest) = self.l.split_at_mut(i);
-        let row = &mut rest[0];
-        // u_k = a_ik - sum_q u_q L_kq (the unscaled d_k L_ik), then L_ik = u_k / d_k.
-        let mut u = [0.0; MAX_N];
-        let mut d = row[i] - self.tau;
-        for k in 0..i {
-            let lk = &done[k][..k];
-            let s: f64 = lk.iter().zip(&u[..k]).map(|(l, u)| l * u).sum();
-            let uk = row[k] - s;
-            u[k] = uk;
-            let lik = uk * self.inv[k];
-            row[k] = lik;
-            d -= uk * lik;
-        }
-        if d.is_nan() || d <= 0.0 {
-            return false;
-        }
-        self.inv[i] = 1.0 / d;
-        true
-    }
-
     /// Whether the test settles the candidate of the row whose last finger is at sample
     /// `j`: its exact extreme singular values then certainly satisfy the row's `need`.
     #[inline]
     pub(crate) fn settles(&mut self, blocks: &Blocks, j: usize) -> bool {
-        let (n, p, nf) = (self.n, self.p, self.nf);
+        let (n, nf) = (self.n, self.nf);
         let Some(req) = self.req else {
             return false;
         };
-        self.factored = false;
-        // The border rows of A (rows p.. of `l`): blocks (g, last) for the fingers g
-        // before the last, then the last finger's own block.
+        // The border rows of A: blocks (g, last) for the fingers g before the last, then
+        // the last finger's own block (columns past p stay zero).
         let last = nf - 1;
         for g in 0..last {
             let block = blocks.gram_block::<M>(self.kind, (g, self.prefix[g]), (last, j));
-            for b in 0..M {
+            for (b, row) in self.border.iter_mut().enumerate() {
                 for a in 0..M {
-                    self.l[p + b][g * M + a] = block[a][b];
+                    row[g * M + a] = block[a][b];
                 }
             }
         }
         let own = blocks.gram_block::<M>(self.kind, (last, j), (last, j));
-        let mut trace = self.trace_lead;
-        for b in 0..M {
-            self.l[p + b][p..p + M].copy_from_slice(&own[b]);
-            trace += own[b][b];
-        }
+        let trace = self.trace_lead + (0..M).map(|b| own[b][b]).sum::<f64>();
         // x^T A x from the leading block's part and the border's.
-        let x = &self.x;
         let mut cross = 0.0;
         let mut own_q = 0.0;
         for b in 0..M {
-            let row = &self.l[p + b];
-            let r: f64 = row[..p].iter().zip(&x[..p]).map(|(a, v)| a * v).sum();
-            let o: f64 = (0..M).map(|c| row[p + c] * x[p + c]).sum();
-            cross += x[p + b] * r;
-            own_q += x[p + b] * o;
+            cross += self.x_border[b] * dot(&self.border[b], &self.x);
+            own_q += self.x_border[b] * dot(&own[b], &self.x_border);
         }
         let xax = self.x_lead + 2.0 * cross + own_q;
-        if !self.factor_border() {
+        if !self.factor_border(&own) {
             return false;
         }
         // The forward solve of the border and the bound from above.
         for b in 0..M {
-            let i = p + b;
-            let s: f64 = self.l[i][..i]
-                .iter()
-                .zip(&self.y[..i])
-                .map(|(l, y)| l * y)
-                .sum();
-            self.y[i] = self.b[i] - s;
+            self.y_border[b] = self.b_border[b]
+                - dot(&self.border[b], &self.y)
+                - dot(&self.corner[b], &self.y_border);
         }
-        self.factored = true;
         let q = self.q_lead
-            + (p..n)
-                .map(|i| self.y[i] * self.y[i] * self.inv[i])
+            + (0..M)
+                .map(|b| self.y_border[b] * self.y_border[b] * self.inv_border[b])
                 .sum::<f64>();
         let delta = rounding(n, self.inner, trace);
         let solve_err = solve_rounding(n, trace);
@@ -314,94 +305,143 @@ impl<const M: usize> Row<M> {
         if q > 0.0 && req.met(half + self.tau + solve_err + delta, max_lo) {
             return true;
         }
-        // The whole inverse step.
-        let z = self.inverse_step();
-        let zb: f64 = z[..n].iter().zip(&self.b[..n]).map(|(a, b)| a * b).sum();
-        let zz: f64 = z[..n].iter().map(|a| a * a).sum();
-        zz > 0.0 && req.met(zb / zz + self.tau + solve_err + delta, max_lo)
+        // The whole inverse step; it is also the better vector for the rest of the row.
+        let (z, z_border) = self.inverse_step();
+        let zb = dot(&z, &self.b) + dot(&z_border, &self.b_border);
+        let zz = dot(&z, &z) + dot(&z_border, &z_border);
+        let settled = zz > 0.0 && req.met(zb / zz + self.tau + solve_err + delta, max_lo);
+        self.renew_bottom(&z, &z_border, zz);
+        settled
     }
 
-    /// The factors' rows `p..n` from the border rows of `A` in them: the `m` rows' first
-    /// `p` columns side by side (independent chains), then the `m x m` corner.
-    #[inline(always)]
-    fn factor_border(&mut self) -> bool {
-        let p = self.p;
-        let (lead, border) = self.l.split_at_mut(p);
-        let border = &mut border[..M];
-        let mut u = [[0.0; MAX_N]; M];
-        let mut d: [f64; M] = std::array::from_fn(|b| border[b][p + b] - self.tau);
-        for k in 0..p {
-            let lk = &lead[k][..k];
-            let r = self.inv[k];
-            for b in 0..M {
-                let s: f64 = lk.iter().zip(&u[b][..k]).map(|(l, u)| l * u).sum();
-                let ub = border[b][k] - s;
-                u[b][k] = ub;
-                let l = ub * r;
-                border[b][k] = l;
-                d[b] -= ub * l;
+    /// Takes `(z, z_border)` (of squared norm `zz`), scaled to unit length, as the row's
+    /// bottom vector `b` and as the warm one: the leading forward solve again.
+    fn renew_bottom(&mut self, z: &[f64; P], z_border: &[f64; M], zz: f64) {
+        let norm = zz.sqrt();
+        if !(norm > 0.0 && norm.is_finite()) {
+            return;
+        }
+        let r = 1.0 / norm;
+        self.b = z.map(|v| v * r);
+        self.b_border = z_border.map(|v| v * r);
+        self.bb = dot(&self.b, &self.b) + dot(&self.b_border, &self.b_border);
+        self.forward_lead();
+        let (n, p) = (self.n, self.p);
+        with_warm(self.kind, |w| {
+            if w.n == n {
+                w.bottom[..p].copy_from_slice(&self.b[..p]);
+                w.bottom[p..n].copy_from_slice(&self.b_border);
+            }
+        });
+    }
+
+    /// `y_1 = L_11^-1 b_1` and `sum_i y_i^2 / d_i` over the leading block.
+    fn forward_lead(&mut self) {
+        self.y = self.b;
+        for k in 0..P {
+            let yk = self.y[k];
+            for (y, l) in self.y.iter_mut().zip(&self.lead[k]) {
+                *y -= l * yk;
             }
         }
+        self.q_lead = (0..P).map(|i| self.y[i] * self.y[i] * self.inv[i]).sum();
+    }
+
+    /// The factor's border rows from the border rows of `A` in `border` and the last
+    /// finger's own block `own`: right-looking over the leading columns (each step one
+    /// multiply-subtract on the dependent chain), the `m` rows side by side, then the
+    /// `m x m` corner.
+    #[inline(always)]
+    fn factor_border(&mut self, own: &[[f64; M]; M]) -> bool {
+        let mut u = [[0.0; P]; M];
+        let mut d: [f64; M] = std::array::from_fn(|b| own[b][b] - self.tau);
+        for k in 0..P {
+            let r = self.inv[k];
+            let col = &self.lead[k];
+            for b in 0..M {
+                let w = &mut self.border[b];
+                let ub = w[k];
+                u[b][k] = ub;
+                let l = ub * r;
+                d[b] -= ub * l;
+                // Entries up to k of the column are zero: w[k] becomes l below.
+                for (wi, li) in w.iter_mut().zip(col) {
+                    *wi -= ub * li;
+                }
+                w[k] = l;
+            }
+        }
+        let mut uc = [[0.0; M]; M];
         for c in 0..M {
             let dc = d[c];
             if dc.is_nan() || dc <= 0.0 {
                 return false;
             }
             let r = 1.0 / dc;
-            self.inv[p + c] = r;
-            let (upto, after) = border.split_at_mut(c + 1);
-            let lc = &upto[c][..p + c];
-            for (off, row) in after.iter_mut().enumerate() {
-                let b = c + 1 + off;
-                let s: f64 = lc.iter().zip(&u[b][..p + c]).map(|(l, u)| l * u).sum();
-                let ub = row[p + c] - s;
-                u[b][p + c] = ub;
+            self.inv_border[c] = r;
+            for b in c + 1..M {
+                let ub = own[b][c] - dot(&self.border[c], &u[b]) - dot(&self.corner[c], &uc[b]);
+                uc[b][c] = ub;
                 let l = ub * r;
-                row[p + c] = l;
+                self.corner[b][c] = l;
                 d[b] -= ub * l;
             }
         }
         true
     }
 
-    /// `z = (A - tau I)^-1 b` for the factored candidate: `D^-1` and the backward solve
-    /// on its forward solve `y`.
+    /// `z = (A - tau I)^-1 b` for the factored candidate (leading part, border part):
+    /// `D^-1` and the backward solve on its forward solve `y`.
     #[inline]
-    fn inverse_step(&self) -> [f64; MAX_N] {
-        let n = self.n;
-        let mut z = [0.0; MAX_N];
-        for i in 0..n {
-            z[i] = self.y[i] * self.inv[i];
-        }
-        for i in (0..n).rev() {
-            let v = z[i];
-            for (zk, l) in z[..i].iter_mut().zip(&self.l[i][..i]) {
+    fn inverse_step(&self) -> ([f64; P], [f64; M]) {
+        let mut z: [f64; P] = std::array::from_fn(|i| self.y[i] * self.inv[i]);
+        let mut zb: [f64; M] = std::array::from_fn(|b| self.y_border[b] * self.inv_border[b]);
+        for b in (0..M).rev() {
+            let v = zb[b];
+            for c in 0..b {
+                zb[c] -= self.corner[b][c] * v;
+            }
+            for (zk, l) in z.iter_mut().zip(&self.border[b]) {
                 *zk -= l * v;
             }
         }
-        z
-    }
-
-    /// Ends the row: the inverse step of its last factored candidate becomes the warm
-    /// bottom vector.
-    pub(crate) fn finish(&self) {
-        if !self.factored {
-            return;
+        // z_k -= sum_{i > k} L_ik z_i, the newest term last (the dependent chain).
+        for k in (0..P).rev() {
+            let s: f64 = (k + 1..P).rev().map(|i| self.lead[k][i] * z[i]).sum();
+            z[k] -= s;
         }
-        let n = self.n;
-        let z = self.inverse_step();
-        let norm = z[..n].iter().map(|v| v * v).sum::<f64>().sqrt();
-        if norm > 0.0 && norm.is_finite() {
-            with_warm(self.kind, |w| {
-                if w.n == n {
-                    for (w, v) in w.bottom[..n].iter_mut().zip(&z[..n]) {
-                        *w = v / norm;
-                    }
-                }
-            });
-        }
+        (z, zb)
     }
 }
+
+/// Runs `$body` with the consts `$p` (a leading-block capacity of at least `$lead`) and
+/// `$m` (`$m_val`, the rows per contact) for the supported combinations, `$none` otherwise.
+macro_rules! with_row_sizes {
+    ($m_val:expr, $lead:expr, |$p:ident, $m:ident| $body:expr, $none:expr) => {{
+        macro_rules! arm {
+            ($pv:literal, $mv:literal) => {{
+                const $p: usize = $pv;
+                const $m: usize = $mv;
+                $body
+            }};
+        }
+        match ($m_val, $lead) {
+            (1, 0..=3) => arm!(3, 1),
+            (1, 4..=6) => arm!(6, 1),
+            (1, 7..=9) => arm!(9, 1),
+            (1, 10..=12) => arm!(12, 1),
+            (1, 13..=20) => arm!(20, 1),
+            (2, 0..=3) => arm!(3, 2),
+            (3, 0..=3) => arm!(3, 3),
+            (3, 4..=6) => arm!(6, 3),
+            (3, 7..=9) => arm!(9, 3),
+            (4, 0..=4) => arm!(4, 4),
+            (4, 5..=8) => arm!(8, 4),
+            _ => $none,
+        }
+    }};
+}
+pub(crate) use with_row_sizes;
 
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
@@ -486,7 +526,7 @@ mod tests {
     /// the test is not idle (with the candidate's own warm vectors it settles most
     /// candidates whose requirement leaves room). Returns (roomy, settled of them, settled
     /// along rows).
-    fn check<const M: usize>(s: &Sampled) -> (usize, usize, usize) {
+    fn check<const P: usize, const M: usize>(s: &Sampled) -> (usize, usize, usize) {
         let kern = GenericKernel::new(s);
         let blocks = Blocks::new(s);
         let nf = s.fingers();
@@ -496,7 +536,7 @@ mod tests {
         let hi: Vec<usize> = s.counts[..last].to_vec();
         let range = 0..s.counts[last];
         let (mut roomy, mut settled, mut along) = (0, 0, 0);
-        let mut row = Row::<M>::new(&blocks, Kind::Stiffness, nf);
+        let mut row = Row::<P, M>::new(&blocks, Kind::Stiffness, nf);
         each_digits(&lo, &hi, |prefix| {
             let mut digits = prefix.to_vec();
             digits.push(0);
@@ -534,7 +574,6 @@ mod tests {
                             "{prefix:?} {j}: {rj:e} settled inside ({lo_rel:e}, {hi_rel:e})"
                         );
                     }
-                    row.finish();
                 }
                 // A roomy requirement, with warm vectors of the candidate itself.
                 digits[last] = j;
@@ -557,7 +596,6 @@ mod tests {
                         along += 1;
                     }
                 }
-                row.finish();
             }
         });
         (roomy, settled, along)
@@ -567,12 +605,10 @@ mod tests {
     fn settled_candidates_satisfy_the_need() {
         for (problem, degenerate) in problems() {
             let s = Sampled::new(&problem).unwrap();
-            let (roomy, settled, along) = match Blocks::new(&s).m {
-                1 => check::<1>(&s),
-                3 => check::<3>(&s),
-                4 => check::<4>(&s),
-                m => unreachable!("m = {m}"),
-            };
+            let blocks = Blocks::new(&s);
+            let lead = blocks.m * (s.fingers() - 1);
+            let (roomy, settled, along) =
+                with_row_sizes!(blocks.m, lead, |P, M| check::<P, M>(&s), unreachable!());
             eprintln!(
                 "{:?} {:?}: {settled} of {roomy} settled, {along} along rows",
                 s.dim, s.contact

@@ -591,7 +591,7 @@ impl<'a> GenericKernel<'a> {
     /// [`Kernel::include_cell`] along rows of the cell (the last finger's samples), with the
     /// stiffness test of [`bordered`] for the stiffness mapping's column-layout Gram
     /// matrices with `M` rows per contact.
-    fn include_rows<const M: usize>(
+    fn include_rows<const P: usize, const M: usize>(
         &self,
         lo: &[usize],
         hi: &[usize],
@@ -600,7 +600,7 @@ impl<'a> GenericKernel<'a> {
     ) -> u64 {
         let nf = lo.len();
         let last = nf - 1;
-        let mut row = bordered::Row::<M>::new(&self.blocks, Kind::Stiffness, nf);
+        let mut row = bordered::Row::<P, M>::new(&self.blocks, Kind::Stiffness, nf);
         let mut excluded = 0;
         each_digits(&lo[..last], &hi[..last], |prefix| {
             let mut digits = [0usize; MAX_FINGERS];
@@ -620,9 +620,6 @@ impl<'a> GenericKernel<'a> {
                 if !included {
                     excluded += 1;
                 }
-            }
-            if state == bordered::Start::Ready {
-                row.finish();
             }
         });
         excluded
@@ -655,13 +652,16 @@ impl Kernel for GenericKernel<'_> {
         let rows = wanted[4]
             && hi[nf - 1] - lo[nf - 1] >= 2
             && bordered::applies(&self.blocks, Kind::Stiffness, nf);
-        match self.blocks.m {
-            1 if rows => self.include_rows::<1>(lo, hi, bounds, wanted),
-            2 if rows => self.include_rows::<2>(lo, hi, bounds, wanted),
-            3 if rows => self.include_rows::<3>(lo, hi, bounds, wanted),
-            4 if rows => self.include_rows::<4>(lo, hi, bounds, wanted),
-            _ => include_each(self, lo, hi, bounds, wanted),
+        if !rows {
+            return include_each(self, lo, hi, bounds, wanted);
         }
+        let lead = self.blocks.m * (nf - 1);
+        bordered::with_row_sizes!(
+            self.blocks.m,
+            lead,
+            |P, M| self.include_rows::<P, M>(lo, hi, bounds, wanted),
+            include_each(self, lo, hi, bounds, wanted)
+        )
     }
 
     #[inline]
