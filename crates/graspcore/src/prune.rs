@@ -204,6 +204,19 @@ impl<'a> CellBounds<'a> {
 
     /// Certified intervals of every raw index over the cell.
     pub(crate) fn bound(&self, cell: &Cell) -> CellInfo {
+        self.bound_with(cell, false)
+    }
+
+    /// [`CellBounds::bound`] for a cell that pass 1 splits unless every interval settles
+    /// its index: where the stiffness isotropy's interval is certainly unknown (Weyl's
+    /// useless, see [`CellBounds::cap_stiffness`], and no relative bound), that index is
+    /// open and the other intervals (brackets and relative bounds at the middle
+    /// candidate, angles) are not computed: left unknown.
+    pub(crate) fn bound_or_split(&self, cell: &Cell) -> CellInfo {
+        self.bound_with(cell, true)
+    }
+
+    fn bound_with(&self, cell: &Cell, lazy: bool) -> CellInfo {
         let nf = self.nf;
         let mut mid = [0usize; MAX_FINGERS];
         let mut rp = [0.0f64; MAX_FINGERS];
@@ -254,6 +267,20 @@ impl<'a> CellBounds<'a> {
             distance(&positions[a], &positions[b]) - rp[a] - rp[b] <= 2.0 * COINCIDENCE_TOLERANCE
         });
 
+        // Weyl's interval of the stiffness isotropy reaches at least r / (sigma_max + r) <=
+        // r / (||B||_F + r): above the cap, it cannot settle anything, and its brackets
+        // (several factorizations) are not worth computing.
+        let rb = rb2.sqrt();
+        let b_unknown = !self.b_relative && rb >= self.stiffness_cap * (b_mid2.sqrt() + rb);
+        let split = split.map(|s| s.0);
+        if lazy && b_unknown {
+            return CellInfo {
+                lo: [f64::NEG_INFINITY; N_INDICES],
+                hi: [f64::INFINITY; N_INDICES],
+                coincide,
+                split,
+            };
+        }
         // Brackets at the middle candidate, widened by the cell's perturbation radius.
         let mid = &mid[..nf];
         // Weyl's absolute bound, and the relative one where it applies.
@@ -269,12 +296,7 @@ impl<'a> CellBounds<'a> {
             None => (SingularBrackets::UNKNOWN, 0.0),
         };
         let (g, cut_g) = widened(Kind::Grasp, rg2.sqrt());
-        // Weyl's interval of the stiffness isotropy reaches at least r / (sigma_max + r) <=
-        // r / (||B||_F + r): above the cap, it cannot settle anything, and its brackets
-        // (several factorizations) are not worth computing.
-        let rb = rb2.sqrt();
-        let weyl_useless = rb >= self.stiffness_cap * (b_mid2.sqrt() + rb);
-        let (b, cut_b) = if !self.b_relative && weyl_useless {
+        let (b, cut_b) = if b_unknown {
             (SingularBrackets::UNKNOWN, 0.0)
         } else {
             widened(Kind::Stiffness, rb)
@@ -291,7 +313,7 @@ impl<'a> CellBounds<'a> {
             lo,
             hi,
             coincide,
-            split: split.map(|s| s.0),
+            split,
         }
     }
 
@@ -573,7 +595,11 @@ pub(crate) fn pruned_bounds<K: Kernel>(
                     break;
                 }
                 let vol = cell.volume(nf);
-                let info = cb.bound(&cell);
+                let info = if vol > K::PASS1_LEAF {
+                    cb.bound_or_split(&cell)
+                } else {
+                    cb.bound(&cell)
+                };
                 bounds = bounds.merge(&shared.load());
                 let want = wanted(&info, &bounds, nf);
                 if !info.coincide && !want.contains(&true) {
