@@ -173,7 +173,13 @@ pub(crate) struct CellBounds<'a> {
     /// A stiffness isotropy no cell interval with a larger upper end can help with (the
     /// pass's bounds' maximum), infinity when unknown; see [`CellBounds::bound`].
     stiffness_cap: f64,
+    /// Whether cells are split along the last finger only once it has more than [`ROW`]
+    /// samples or no other finger can be split (see [`CellBounds::keep_rows`]).
+    long_rows: bool,
 }
+
+/// The last finger's samples a cell keeps together under [`CellBounds::keep_rows`].
+const ROW: usize = 16;
 
 fn sq_diff(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum()
@@ -188,6 +194,7 @@ impl<'a> CellBounds<'a> {
             s,
             nf,
             b_relative: relative::applies(&blocks, Kind::Stiffness, nf),
+            long_rows: false,
             blocks,
             strides,
             stiffness_cap: f64::INFINITY,
@@ -200,6 +207,13 @@ impl<'a> CellBounds<'a> {
         if max.is_finite() {
             self.stiffness_cap = max;
         }
+    }
+
+    /// Keeps rows of candidates (the last finger's samples) long in the cells' splits when
+    /// the kernels evaluate them row by row ([`crate::bordered`]): each row shares one
+    /// factorization. (Pass 1 only: pass 2 prunes better with the usual splits.)
+    pub(crate) fn keep_rows(&mut self) {
+        self.long_rows = crate::bordered::applies(&self.blocks, Kind::Stiffness, self.nf);
     }
 
     /// Certified intervals of every raw index over the cell.
@@ -247,7 +261,11 @@ impl<'a> CellBounds<'a> {
             rb2 += b2;
             ulo += umin;
             uhi += umax;
-            if z - a > 1 {
+            let keep_row = self.long_rows
+                && f == nf - 1
+                && z - a <= ROW
+                && (0..nf - 1).any(|g| cell.hi[g] - cell.lo[g] > 1);
+            if z - a > 1 && !keep_row {
                 let key = p2 + g2.sqrt() + b2.sqrt();
                 let better = match split {
                     None => true,
@@ -582,6 +600,7 @@ pub(crate) fn pruned_bounds<K: Kernel>(
     shared.publish(&seeded);
     // The running maximum only grows from the seeds'.
     cb.cap_stiffness(seeded.max[4]);
+    cb.keep_rows();
     let work = units(&cb, cells, unit_limit(total));
     let excluded: u64 = work
         .par_iter()
