@@ -16,7 +16,7 @@ use crate::error::Result;
 use crate::geometry::{distance, Dim, Point};
 use crate::indices::{
     force_and_task, ratio, reference_raw, singular_extremes, stability, stability_constants,
-    uncertainty_term, Raw, N_INDICES,
+    uncertainty_term, vertex_terms, Raw, N_INDICES,
 };
 use crate::jacobian::{grasp_matrix_model, stiffness_matrix, stiffness_matrix_model};
 use crate::planar::{self, MAX_FINGERS};
@@ -354,6 +354,26 @@ fn approx_triangle_stability(x: &[f64], y: &[f64]) -> (f64, f64) {
     (value, 4.0 * APPROX_ATAN2_ERROR.to_degrees() / 240.0 + 1e-12)
 }
 
+/// The stability index of `p` (three contacts or more, [`crate::indices::stability`]) within
+/// the returned error: the angles by [`approx_atan2`] from the same terms. `None` where an
+/// angle is undefined (the exact index is then NaN).
+#[inline]
+fn approx_stability(p: &[Point]) -> Option<(f64, f64)> {
+    let nf = p.len();
+    let (bar, max) = stability_constants(nf);
+    let mut sum = 0.0;
+    for i in 0..nf {
+        let (cross, dot) = vertex_terms(&p[(i + nf - 1) % nf], &p[i], &p[(i + 1) % nf])?;
+        sum += (approx_atan2(cross, dot).to_degrees() - bar).abs();
+    }
+    // Each angle is off by at most E degrees; plus rounding (angles of at most 180
+    // degrees, sums of nf terms).
+    Some((
+        sum / max,
+        nf as f64 * APPROX_ATAN2_ERROR.to_degrees() / max + 1e-12,
+    ))
+}
+
 /// Test access to the approximation and its exact counterpart.
 #[doc(hidden)]
 pub fn approx_atan2_for_tests(y: f64, x: f64) -> f64 {
@@ -433,6 +453,18 @@ impl<'a> GenericKernel<'a> {
         } else {
             stability(p)
         }
+    }
+
+    /// The stability index within an error, `(value, err)`: the exact value (`err` 0)
+    /// where no approximation applies.
+    #[inline]
+    fn stability_bracket(&self, p: &[Point]) -> (f64, f64) {
+        if !self.closed_form() {
+            if let Some(v) = approx_stability(p) {
+                return v;
+            }
+        }
+        (self.stability_of(p), 0.0)
     }
 
     /// The exact `(force_ratio, task_isotropy)` ([`Kernel::raw`]'s).
@@ -570,7 +602,13 @@ impl<'a> GenericKernel<'a> {
         };
         let nf = self.s.fingers();
         if wanted[0] {
-            bounds.include_one(0, self.stability_of(&p[..nf]));
+            // The exact angles only when the bracket could move the bounds.
+            let (v, err) = self.stability_bracket(&p[..nf]);
+            if err == 0.0 {
+                bounds.include_one(0, v);
+            } else if !bounds.strictly_contains(0, v - err, v + err) {
+                bounds.include_one(0, self.stability_of(&p[..nf]));
+            }
         }
         bounds.include_one(1, unc);
         // The exact values only where the tests and brackets cannot rule out a change of
@@ -696,7 +734,13 @@ impl Kernel for GenericKernel<'_> {
             }
             best > threshold
         };
-        if !take(1, unc) || (nf >= 3 && !take(0, self.stability_of(&p[..nf]))) {
+        // (Stability is minimized: its term is at most the one of its lower bound.)
+        if !take(1, unc)
+            || (nf >= 3 && {
+                let (v, err) = self.stability_bracket(&p[..nf]);
+                !take(0, v - err)
+            })
+        {
             return Scored::Below;
         }
         // The Jacobian terms: certainly at most the threshold by a single-factorization
@@ -865,5 +909,44 @@ impl<const NF: usize> Kernel for PlanarKernel<'_, NF> {
             return Scored::Below;
         }
         Scored::Above(best)
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+
+    /// The approximate stability index is within its stated error of the exact one on
+    /// random polygons of three to six contacts, planar and spatial, and undefined where
+    /// the exact one is.
+    #[test]
+    fn approximate_stability_is_within_its_error() {
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let mut worst = 0.0f64;
+        for t in 0..20_000 {
+            let nf = 3 + t % 4;
+            let z = (t % 2) as f64;
+            let p: Vec<Point> = (0..nf)
+                .map(|_| [0.1 * next(), 0.1 * next(), 0.1 * z * next()])
+                .collect();
+            let exact = stability(&p);
+            let (v, err) = approx_stability(&p).unwrap();
+            assert!(
+                (v - exact).abs() <= err,
+                "{p:?}: {v} vs {exact} (err {err:e})"
+            );
+            worst = worst.max((v - exact).abs() / err);
+        }
+        // Not the exact value under another name.
+        assert!(worst > 1e-3, "worst {worst:e} of the error");
+        let repeated = [[0.0; 3], [0.0; 3], [1.0, 0.0, 0.0]];
+        assert!(approx_stability(&repeated).is_none() && stability(&repeated).is_nan());
     }
 }

@@ -60,6 +60,16 @@ pub type Raw = [f64; N_INDICES];
 /// folded vertices where `acos` of the cosine loses half the digits.
 #[inline]
 pub fn vertex_angle(prev: &Point, cur: &Point, next: &Point) -> f64 {
+    match vertex_terms(prev, cur, next) {
+        Some((cross, dot)) => cross.atan2(dot).to_degrees(),
+        None => f64::NAN,
+    }
+}
+
+/// `(|a x b|, a . b)` for the edges `a`, `b` from `cur` to its neighbours, whose `atan2` is
+/// the vertex angle; `None` when an edge vanishes.
+#[inline]
+pub(crate) fn vertex_terms(prev: &Point, cur: &Point, next: &Point) -> Option<(f64, f64)> {
     let a = [prev[0] - cur[0], prev[1] - cur[1], prev[2] - cur[2]];
     let b = [next[0] - cur[0], next[1] - cur[1], next[2] - cur[2]];
     let dot = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
@@ -68,9 +78,9 @@ pub fn vertex_angle(prev: &Point, cur: &Point, next: &Point) -> f64 {
     let cz = a[0] * b[1] - a[1] * b[0];
     let cross = (cx * cx + cy * cy + cz * cz).sqrt();
     if (a[0] == 0.0 && a[1] == 0.0 && a[2] == 0.0) || (b[0] == 0.0 && b[1] == 0.0 && b[2] == 0.0) {
-        return f64::NAN;
+        return None;
     }
-    cross.atan2(dot).to_degrees()
+    Some((cross, dot))
 }
 
 /// `theta_bar` and `theta_max` of the stability index for `nf >= 3` fingers.
