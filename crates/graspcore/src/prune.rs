@@ -162,6 +162,17 @@ pub(crate) struct CellInfo {
     split: Option<usize>,
 }
 
+/// Which intervals [`CellBounds::bound_with`] may leave out.
+#[derive(Clone, Copy)]
+enum Lazy<'s> {
+    /// None.
+    No,
+    /// All but the split where the cell is split anyway ([`CellBounds::bound_or_split`]).
+    Split,
+    /// All but the cheap ones where those prune the cell ([`CellBounds::bound_below`]).
+    Below(&'s Scorer, f64),
+}
+
 /// Per-sample blocks of `G` and `B` and the constants the cell bounds need.
 pub(crate) struct CellBounds<'a> {
     s: &'a Sampled,
@@ -218,7 +229,15 @@ impl<'a> CellBounds<'a> {
 
     /// Certified intervals of every raw index over the cell.
     pub(crate) fn bound(&self, cell: &Cell) -> CellInfo {
-        self.bound_with(cell, false)
+        self.bound_with(cell, Lazy::No)
+    }
+
+    /// [`CellBounds::bound`] for pass 2 at the running `threshold`: where the cheap
+    /// intervals (stability, uncertainty) already put every composite of the cell below
+    /// it (and no contacts can coincide), only those; the others are NaN (unknown, which
+    /// [`best_possible`] leaves out). The threshold only rises: such a cell stays pruned.
+    pub(crate) fn bound_below(&self, cell: &Cell, scorer: &Scorer, threshold: f64) -> CellInfo {
+        self.bound_with(cell, Lazy::Below(scorer, threshold))
     }
 
     /// [`CellBounds::bound`] for a cell that pass 1 splits unless every interval settles
@@ -227,10 +246,10 @@ impl<'a> CellBounds<'a> {
     /// open and the other intervals (brackets and relative bounds at the middle
     /// candidate, angles) are not computed: left unknown.
     pub(crate) fn bound_or_split(&self, cell: &Cell) -> CellInfo {
-        self.bound_with(cell, true)
+        self.bound_with(cell, Lazy::Split)
     }
 
-    fn bound_with(&self, cell: &Cell, lazy: bool) -> CellInfo {
+    fn bound_with(&self, cell: &Cell, lazy: Lazy) -> CellInfo {
         let nf = self.nf;
         let mut mid = [0usize; MAX_FINGERS];
         let mut rp = [0.0f64; MAX_FINGERS];
@@ -291,13 +310,31 @@ impl<'a> CellBounds<'a> {
         let rb = rb2.sqrt();
         let b_unknown = !self.b_relative && rb >= self.stiffness_cap * (b_mid2.sqrt() + rb);
         let split = split.map(|s| s.0);
-        if lazy && b_unknown {
+        if matches!(lazy, Lazy::Split) && b_unknown {
             return CellInfo {
                 lo: [f64::NEG_INFINITY; N_INDICES],
                 hi: [f64::INFINITY; N_INDICES],
                 coincide,
                 split,
             };
+        }
+        // The cheap intervals first.
+        let mut lo = [f64::NAN; N_INDICES];
+        let mut hi = [f64::NAN; N_INDICES];
+        (lo[0], hi[0]) = self.stability(positions, &rp);
+        let n = nf as f64;
+        lo[1] = (ulo / n) * (1.0 - 1e-15);
+        hi[1] = (uhi / n) * (1.0 + 1e-15);
+        if let Lazy::Below(scorer, threshold) = lazy {
+            let cheap = CellInfo {
+                lo,
+                hi,
+                coincide,
+                split,
+            };
+            if !coincide && best_possible(&cheap, scorer) < threshold {
+                return cheap;
+            }
         }
         // Brackets at the middle candidate, widened by the cell's perturbation radius.
         let mid = &mid[..nf];
@@ -319,12 +356,6 @@ impl<'a> CellBounds<'a> {
         } else {
             widened(Kind::Stiffness, rb)
         };
-        let mut lo = [0.0; N_INDICES];
-        let mut hi = [0.0; N_INDICES];
-        (lo[0], hi[0]) = self.stability(positions, &rp);
-        let n = nf as f64;
-        lo[1] = (ulo / n) * (1.0 - 1e-15);
-        hi[1] = (uhi / n) * (1.0 + 1e-15);
         [(lo[2], hi[2]), (lo[3], hi[3])] = grasp_intervals(g, cut_g);
         (lo[4], hi[4]) = ratio_interval(b, cut_b);
         CellInfo {
@@ -687,7 +718,7 @@ pub(crate) fn pruned_top<K: Kernel>(
                 let vol = cell.volume(nf);
                 let t = threshold.get().max(top.threshold());
                 if vol > LEAF {
-                    let info = info.unwrap_or_else(|| cb.bound(&cell));
+                    let info = info.unwrap_or_else(|| cb.bound_below(&cell, scorer, t));
                     if !info.coincide && best_possible(&info, scorer) < t {
                         pending.add(vol);
                         continue;
@@ -695,7 +726,8 @@ pub(crate) fn pruned_top<K: Kernel>(
                     if let Some(f) = info.split {
                         let (a, b) = cell.halves(f);
                         // Bound the halves now and visit the more promising one first.
-                        let (ia, ib) = (cb.bound(&a), cb.bound(&b));
+                        let (ia, ib) =
+                            (cb.bound_below(&a, scorer, t), cb.bound_below(&b, scorer, t));
                         if best_possible(&ia, scorer) >= best_possible(&ib, scorer) {
                             stack.push((b, Some(ib)));
                             stack.push((a, Some(ia)));
