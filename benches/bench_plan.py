@@ -161,7 +161,9 @@ def main() -> None:
     else:
         sizes = [("seed peg-in-hole 3f", 101), ("box 4f", 31), ("cube 3f spatial", 41),
                  ("cube 4f spatial", 15), ("cube 4f spatial", 31)]
-        limit, repeat = args.numpy_limit or 200_000, 3
+        # Both implementations best of several runs (this kind of shared machine varies by
+        # 10-30 % from one run to the next).
+        limit, repeat = args.numpy_limit or 200_000, 5
 
     import graspidx as gi
 
@@ -179,7 +181,8 @@ def main() -> None:
     for name, samples in sizes:
         nf = len(PROBLEMS[name][0])
         total = samples ** nf
-        np_res = run(dict(impl="numpy", problem=name, samples=samples, limit=limit, repeat=1))
+        np_res = run(dict(impl="numpy", problem=name, samples=samples, limit=limit,
+                          repeat=min(repeat, 3)))
         np_rate = np_res["timed"] / np_res["seconds"]
         np_secs = total / np_rate
         star = "*" if np_res["timed"] < total else " "
