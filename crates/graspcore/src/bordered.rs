@@ -5,12 +5,13 @@
 //! blocks `N_f N_g^T` per pair of fingers, the stiffness mapping of spatial grasps with few
 //! point contacts), the candidates of a row share its leading `p x p` block (`p = n - m`,
 //! the fingers before the last) and differ in the last block row and column only. So the
-//! `L D L^T` factorization of `A - tau I` is computed row by row (left-looking) and its
-//! first `p` rows once per row of candidates; each candidate then factors its `m` border
-//! rows (about `m p^2 / 2` multiply-adds where the whole factorization costs `n^3 / 6`)
-//! with one shift `tau` for the whole row, chosen from bounds that hold for every candidate
-//! of the row (the largest trace). All pivots positive proves `lambda_min > tau - delta`
-//! as in [`crate::spectrum`]. From above, with `M = A - tau I` and the row's warm vector
+//! `L D L^T` factorization of `A - tau I` over the leading block is computed once per row of
+//! candidates, and each candidate factors only its `m` border rows (about `m p^2 / 2`
+//! multiply-adds where the whole factorization costs `n^3 / 6`; right-looking, so that
+//! each step puts one multiply-subtract on the dependent chain), with one shift `tau` for
+//! the whole row, chosen from bounds that hold for every candidate of the row (the largest
+//! trace, and `lambda_max(A_11) + lambda_max(A_22)` by Gershgorin). All pivots positive
+//! proves `lambda_min > tau - delta` as in [`crate::spectrum`]. From above, with `M = A - tau I` and the row's warm vector
 //! `b` (fixed along the row: the forward solve `y_1 = L_11^-1 b_1` is the row's too),
 //! `b^T M^-1 b <= ||b||^2 / lambda_min(M)`, so
 //! `lambda_min(A) <= tau + ||b||^2 / sum_i y_i^2 / d_i` with `y = L^-1 b`: the forward
