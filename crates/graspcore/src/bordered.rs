@@ -356,21 +356,25 @@ impl<const P: usize, const M: usize> Row<P, M> {
     fn factor_border(&mut self, own: &[[f64; M]; M]) -> bool {
         let mut u = [[0.0; P]; M];
         let mut d: [f64; M] = std::array::from_fn(|b| own[b][b] - self.tau);
-        for k in 0..P {
-            let r = self.inv[k];
-            let col = &self.lead[k];
-            for b in 0..M {
-                let w = &mut self.border[b];
+        // Row by row in a local copy (kept in registers; the rows' chains still overlap).
+        for b in 0..M {
+            let mut w = self.border[b];
+            let mut ub_row = [0.0; P];
+            let mut db = d[b];
+            for k in 0..P {
                 let ub = w[k];
-                u[b][k] = ub;
-                let l = ub * r;
-                d[b] -= ub * l;
+                ub_row[k] = ub;
+                let l = ub * self.inv[k];
+                db -= ub * l;
                 // Entries up to k of the column are zero: w[k] becomes l below.
-                for (wi, li) in w.iter_mut().zip(col) {
+                for (wi, li) in w.iter_mut().zip(&self.lead[k]) {
                     *wi -= ub * li;
                 }
                 w[k] = l;
             }
+            self.border[b] = w;
+            u[b] = ub_row;
+            d[b] = db;
         }
         let mut uc = [[0.0; M]; M];
         for c in 0..M {
