@@ -35,9 +35,10 @@
 #![allow(clippy::needless_range_loop)]
 
 use crate::blocks::Blocks;
+use crate::geometry::dot_n as dot;
 use crate::planar::MAX_FINGERS;
 use crate::spectrum::{
-    cut_off, rounding, solve_rounding, with_warm, Inside, Kind, Requirements, MAX_N,
+    cut_off, ldl_columns, rounding, solve_rounding, with_warm, Inside, Kind, Requirements, MAX_N,
 };
 
 /// What [`Row::start`] found.
@@ -60,12 +61,6 @@ pub(crate) fn applies(blocks: &Blocks, kind: Kind, nf: usize) -> bool {
         && blocks.column_layout(kind)
         && blocks.dims(kind, nf).0 <= MAX_N
         && with_row_sizes!(blocks.m, lead, |_P, _M| true, false)
-}
-
-/// `sum_k a_k b_k` over a whole compile-time length (zero entries add exact zeros).
-#[inline(always)]
-fn dot<const K: usize>(a: &[f64; K], b: &[f64; K]) -> f64 {
-    a.iter().zip(b).map(|(a, b)| a * b).sum()
 }
 
 /// The shared part of the test for one row of candidates, `M = m` rows per contact, the
@@ -223,30 +218,20 @@ impl<const P: usize, const M: usize> Row<P, M> {
         };
         self.req = Some(req);
         self.tau = req.tau(delta);
-        for i in p..P {
-            self.lead[i][i] = 1.0 + self.tau;
+        // A_11 - tau I, the padding a unit block; then the diagonal cleared (the dot
+        // products over whole columns must not see the pivots).
+        for i in 0..P {
+            self.lead[i][i] = if i < p {
+                self.lead[i][i] - self.tau
+            } else {
+                1.0
+            };
         }
-        // Right-looking: column k holds d_k L_ik below the pivot until it is scaled.
-        for k in 0..P {
-            let d = self.lead[k][k] - self.tau;
-            if d.is_nan() || d <= 0.0 {
-                return Start::Useless;
-            }
-            let r = 1.0 / d;
-            self.inv[k] = r;
-            self.lead[k][k] = 0.0;
-            let (done, rest) = self.lead.split_at_mut(k + 1);
-            let col = &mut done[k];
-            for (off, cj) in rest.iter_mut().enumerate() {
-                let j = k + 1 + off;
-                let ljk = col[j] * r;
-                for (w, u) in cj[j..].iter_mut().zip(&col[j..]) {
-                    *w -= u * ljk;
-                }
-            }
-            for v in &mut col[k + 1..] {
-                *v *= r;
-            }
+        if !ldl_columns(&mut self.lead, &mut self.inv) {
+            return Start::Useless;
+        }
+        for i in 0..P {
+            self.lead[i][i] = 0.0;
         }
         let b = &self.b;
         self.bb = dot(b, b) + dot(&self.b_border, &self.b_border);

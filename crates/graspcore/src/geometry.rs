@@ -103,6 +103,16 @@ fn add_scaled(a: &Point, b: &Point, t: f64) -> Point {
     [a[0] + b[0] * t, a[1] + b[1] * t, a[2] + b[2] * t]
 }
 
+/// `sum_k a_k b_k` over a compile-time length, in index order.
+#[inline]
+pub(crate) fn dot_n<const D: usize>(a: &[f64; D], b: &[f64; D]) -> f64 {
+    let mut s = 0.0;
+    for k in 0..D {
+        s += a[k] * b[k];
+    }
+    s
+}
+
 pub(crate) fn dot(a: &Point, b: &Point) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }

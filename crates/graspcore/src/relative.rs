@@ -24,9 +24,10 @@
 //!
 //! Rounding: the Gram matrix and its Cholesky factor carry a backward error
 //! `||Gamma + Phi|| <= (gamma_p + gamma_{q+1}) tr(M)` (Higham, Thm. 10.3), the triangular
-//! solves one of `gamma_{q+1} |C|` (by rounded reciprocals of the diagonal); with `kappa = tr(M) / lambda_min(M)` these give relative
-//! errors of at most a few `gamma kappa` in the computed norms, which are added, four times
-//! over, to every term (and the bound is refused when they reach 1e-3).
+//! solves one of `gamma_{q+1} |C|` (by rounded reciprocals of the diagonal); with
+//! `kappa = tr(M) / lambda_min(M)` these give relative errors of at most a few
+//! `gamma kappa` in the computed norms, which are added, four times over, to every term
+//! (and the bound is refused when they reach 1e-3).
 
 use crate::blocks::Blocks;
 use crate::spectrum::Kind;

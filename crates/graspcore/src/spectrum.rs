@@ -305,6 +305,38 @@ pub(crate) fn solve_rounding(n: usize, trace: f64) -> f64 {
     64.0 * (n as f64 + 1.0) * f64::EPSILON * trace
 }
 
+/// `L D L^T` factors, in place, of the symmetric matrix whose lower triangle `c` holds by
+/// columns (`c[k][i] = a_ik`, `i >= k`): right-looking, column `k` holds `d_k L_ik` below
+/// the pivot until it is scaled; on return `c[k][i] = L_ik` (`i > k`), the diagonal holds
+/// the pivots, and `inv` their reciprocals. `false` (the factors incomplete) unless every
+/// pivot is positive: then the matrix plus a backward error `|E| <= gamma_{n+1} |L| |D| |L^T|`
+/// is positive definite ([`Sym::ldl_padded`], [`crate::bordered`]).
+#[inline(always)]
+pub(crate) fn ldl_columns<const N: usize>(c: &mut [[f64; N]; N], inv: &mut [f64; N]) -> bool {
+    for k in 0..N {
+        let d = c[k][k];
+        if d.is_nan() || d <= 0.0 {
+            return false;
+        }
+        let r = 1.0 / d;
+        inv[k] = r;
+        // Column k holds d_k L_jk; the trailing update subtracts L_ik (d_k L_jk).
+        let (done, rest) = c.split_at_mut(k + 1);
+        let col = &mut done[k];
+        for (off, cj) in rest.iter_mut().enumerate() {
+            let j = k + 1 + off;
+            let ljk = col[j] * r;
+            for (w, l) in cj[j..].iter_mut().zip(&col[j..]) {
+                *w -= l * ljk;
+            }
+        }
+        for v in &mut col[k + 1..] {
+            *v *= r;
+        }
+    }
+    true
+}
+
 /// What [`decide`] found about a matrix.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) enum Decision {
@@ -412,28 +444,7 @@ impl<const N: usize> Sym<N> {
                 1.0
             };
         }
-        for k in 0..N {
-            let d = c[k][k];
-            if d.is_nan() || d <= 0.0 {
-                return false;
-            }
-            let r = 1.0 / d;
-            inv[k] = r;
-            // Column k holds d_k L_jk; the trailing update subtracts L_ik (d_k L_jk).
-            let (done, rest) = c.split_at_mut(k + 1);
-            let col = &mut done[k];
-            for (off, cj) in rest.iter_mut().enumerate() {
-                let j = k + 1 + off;
-                let ljk = col[j] * r;
-                for (w, l) in cj[j..].iter_mut().zip(&col[j..]) {
-                    *w -= l * ljk;
-                }
-            }
-            for v in &mut col[k + 1..] {
-                *v *= r;
-            }
-        }
-        true
+        ldl_columns(c, inv)
     }
 
     /// Solves `L D L^T z = x` in place, the factors as [`Sym::ldl_padded`] leaves them.

@@ -21,6 +21,7 @@
 //! facets, which only numerically pathological input can cause), the hull is retried with a
 //! hundredfold tolerance, twice, before [`HullError`] is returned.
 
+use crate::geometry::dot_n as dot;
 use std::fmt;
 
 /// The relative tolerance of the hull: distances below `TOLERANCE_REL * max |coordinate|`
@@ -131,15 +132,6 @@ impl<const D: usize> Hull<D> {
             }
         }
     }
-}
-
-#[inline]
-pub(crate) fn dot<const D: usize>(a: &[f64; D], b: &[f64; D]) -> f64 {
-    let mut s = 0.0;
-    for k in 0..D {
-        s += a[k] * b[k];
-    }
-    s
 }
 
 #[inline]

@@ -17,8 +17,9 @@
 //! (radius <= 0, reported as 0). Planar sums are zonotopes: the candidates are the
 //! `nf (nf - 1) / 2` normals of pairs of segments.
 
-use super::hull::{dot, null_vector};
+use super::hull::null_vector;
 use crate::error::{GraspError, Result};
+use crate::geometry::dot_n as dot;
 
 /// The most candidate normals one grasp may need (about a second of work per grasp).
 pub const MAX_CANDIDATES: u64 = 2_000_000;
