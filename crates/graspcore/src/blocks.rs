@@ -290,8 +290,14 @@ impl GramTable {
     fn fill(&self, blocks: &Blocks, kind: Kind, digits: &[usize], out: &mut [f64], stride: usize) {
         let m = blocks.m;
         if self.rows_layout {
-            // `out` is zero on entry ([`decide`]).
+            // `out` is zero on entry ([`decide`]). The common sizes with compile-time
+            // lengths (the run-time loops were a tenth of the spatial search).
             let q = blocks.q0(kind);
+            match (q, stride) {
+                (3, 3) => return self.fill_rows::<3>(digits, out),
+                (6, 6) => return self.fill_rows::<6>(digits, out),
+                _ => {}
+            }
             for (f, &j) in digits.iter().enumerate() {
                 let t = &self.diag[f][j * q * q..][..q * q];
                 for i in 0..q {
@@ -312,6 +318,19 @@ impl GramTable {
             2 => self.fill_columns::<2>(blocks, kind, digits, out, stride),
             3 => self.fill_columns::<3>(blocks, kind, digits, out, stride),
             _ => self.fill_columns::<4>(blocks, kind, digits, out, stride),
+        }
+    }
+
+    /// [`GramTable::fill`] for the row layout with `Q = q0` and a stride of `Q`: the same
+    /// sums in the same order.
+    #[inline(always)]
+    fn fill_rows<const Q: usize>(&self, digits: &[usize], out: &mut [f64]) {
+        let out = &mut out[..Q * Q];
+        for (f, &j) in digits.iter().enumerate() {
+            let t = &self.diag[f][j * Q * Q..][..Q * Q];
+            for (o, v) in out.iter_mut().zip(t) {
+                *o += v;
+            }
         }
     }
 
