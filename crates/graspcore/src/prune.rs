@@ -697,8 +697,10 @@ pub(crate) fn pruned_top<K: Kernel>(
     // The seeds' own top-k: its threshold is a lower bound of the final one. They are met
     // again below; the merge counts each candidate once.
     let mut seeds = TopK::new(k);
+    // Once `k` are in, a seed below the k-th needs no exact score (ties may still enter
+    // with a lower index, as below).
     each_seed(&cb, &cells, |d, index| {
-        if let Scored::Above(score) = kern.score_above(d, scorer, f64::NEG_INFINITY) {
+        if let Scored::Above(score) = kern.score_above(d, scorer, seeds.threshold().next_down()) {
             seeds.push(score, index);
         }
     });
