@@ -9,6 +9,7 @@ use crate::spectrum::{cut_off, decide, Decision, Inside, Kind, SingularBrackets}
 
 /// Per finger, per sample: the blocks of `G` and `B`, row-major, and the tables their Gram
 /// matrices are assembled from.
+#[derive(Clone)]
 pub(crate) struct Blocks {
     g: Vec<Vec<f64>>,
     b: Vec<Vec<f64>>,
@@ -20,6 +21,16 @@ pub(crate) struct Blocks {
     pub(crate) t: usize,
     /// Rows of `B`.
     pub(crate) rows: usize,
+}
+
+impl std::fmt::Debug for Blocks {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Blocks")
+            .field("m", &self.m)
+            .field("t", &self.t)
+            .field("rows", &self.rows)
+            .finish_non_exhaustive()
+    }
 }
 
 impl Blocks {
@@ -198,6 +209,7 @@ const MAX_PAIR_ENTRIES: usize = 1 << 23;
 /// Every entry is a sum of at most `inner` products in some order, so the rounding bound
 /// of [`crate::spectrum`] (`gamma_inner |N|^T |N|`) holds as for a Gram matrix formed
 /// directly.
+#[derive(Clone)]
 struct GramTable {
     rows_layout: bool,
     /// Per finger, per sample: the `q0 x q0` (row layout) or `m x m` (column layout) block.

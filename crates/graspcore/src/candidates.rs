@@ -37,6 +37,9 @@ pub struct Sampled {
     pub(crate) normals: Option<Vec<Vec<Point>>>,
     pub(crate) uncertainty: Vec<Vec<f64>>,
     pub(crate) close_pairs: Vec<(usize, usize)>,
+    /// The per-sample blocks of `G` and `B`, built once when first needed (the kernel and
+    /// both passes' cell bounds share them).
+    pub(crate) blocks: std::sync::OnceLock<Blocks>,
 }
 
 fn boxes_near(a: &(Point, Point), b: &(Point, Point), tol: f64) -> bool {
@@ -86,7 +89,13 @@ impl Sampled {
             normals: problem.contact().needs_normals().then_some(normals),
             uncertainty,
             close_pairs,
+            blocks: std::sync::OnceLock::new(),
         })
+    }
+
+    /// The per-sample blocks of `G` and `B` ([`Blocks`]), built on the first call.
+    pub(crate) fn blocks(&self) -> &Blocks {
+        self.blocks.get_or_init(|| Blocks::new(self))
     }
 
     /// Number of fingers.
@@ -387,7 +396,7 @@ pub fn approx_atan2_for_tests(y: f64, x: f64) -> f64 {
 /// threshold.
 pub struct GenericKernel<'a> {
     s: &'a Sampled,
-    blocks: Blocks,
+    blocks: &'a Blocks,
 }
 
 impl<'a> GenericKernel<'a> {
@@ -395,7 +404,7 @@ impl<'a> GenericKernel<'a> {
     pub fn new(s: &'a Sampled) -> Self {
         GenericKernel {
             s,
-            blocks: Blocks::new(s),
+            blocks: s.blocks(),
         }
     }
 
@@ -638,7 +647,7 @@ impl<'a> GenericKernel<'a> {
     ) -> u64 {
         let nf = lo.len();
         let last = nf - 1;
-        let mut row = bordered::Row::<P, M>::new(&self.blocks, Kind::Stiffness, nf);
+        let mut row = bordered::Row::<P, M>::new(self.blocks, Kind::Stiffness, nf);
         let mut excluded = 0;
         each_digits(&lo[..last], &hi[..last], |prefix| {
             let mut digits = [0usize; MAX_FINGERS];
@@ -650,9 +659,9 @@ impl<'a> GenericKernel<'a> {
                 let included = self.include_with(d, bounds, wanted, |b| {
                     if state == bordered::Start::Untried {
                         let need = Self::stiffness_need(b);
-                        state = row.start(&self.blocks, prefix, lo[last]..hi[last], need);
+                        state = row.start(self.blocks, prefix, lo[last]..hi[last], need);
                     }
-                    (state == bordered::Start::Ready && row.settles(&self.blocks, j))
+                    (state == bordered::Start::Ready && row.settles(self.blocks, j))
                         || self.stiffness_inside(d, b)
                 });
                 if !included {
@@ -689,7 +698,7 @@ impl Kernel for GenericKernel<'_> {
         // Rows of one candidate share nothing.
         let rows = wanted[4]
             && hi[nf - 1] - lo[nf - 1] >= 2
-            && bordered::applies(&self.blocks, Kind::Stiffness, nf);
+            && bordered::applies(self.blocks, Kind::Stiffness, nf);
         if !rows {
             return include_each(self, lo, hi, bounds, wanted);
         }

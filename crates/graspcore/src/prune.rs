@@ -177,7 +177,7 @@ enum Lazy<'s> {
 pub(crate) struct CellBounds<'a> {
     s: &'a Sampled,
     nf: usize,
-    blocks: Blocks,
+    blocks: &'a Blocks,
     strides: [u64; MAX_FINGERS],
     /// Whether the relative bounds apply to `B` ([`relative`]); if not, Weyl's alone.
     b_relative: bool,
@@ -200,11 +200,11 @@ impl<'a> CellBounds<'a> {
     pub(crate) fn new(s: &'a Sampled) -> Self {
         let nf = s.fingers();
         let strides = strides(&s.counts);
-        let blocks = Blocks::new(s);
+        let blocks = s.blocks();
         CellBounds {
             s,
             nf,
-            b_relative: relative::applies(&blocks, Kind::Stiffness, nf),
+            b_relative: relative::applies(blocks, Kind::Stiffness, nf),
             long_rows: false,
             blocks,
             strides,
@@ -224,7 +224,7 @@ impl<'a> CellBounds<'a> {
     /// the kernels evaluate them row by row ([`crate::bordered`]): each row shares one
     /// factorization. (Pass 1 only: pass 2 prunes better with the usual splits.)
     pub(crate) fn keep_rows(&mut self) {
-        self.long_rows = crate::bordered::applies(&self.blocks, Kind::Stiffness, self.nf);
+        self.long_rows = crate::bordered::applies(self.blocks, Kind::Stiffness, self.nf);
     }
 
     /// Certified intervals of every raw index over the cell.
@@ -343,7 +343,7 @@ impl<'a> CellBounds<'a> {
         let widened = |kind, r: f64| match self.blocks.brackets(kind, mid) {
             Some((b, cut)) => {
                 let w = b.widened(r);
-                match relative::factors(&self.blocks, kind, lo_f, hi_f, mid, b.min.0) {
+                match relative::factors(self.blocks, kind, lo_f, hi_f, mid, b.min.0) {
                     Some((fa, fb)) => (w.intersect(b.scaled(fa, fb)), cut),
                     None => (w, cut),
                 }
@@ -874,6 +874,7 @@ mod tests {
                     normals: None,
                     uncertainty: vec![vec![0.0; 3], vec![0.0; 4], vec![0.0; 5]],
                     close_pairs: Vec::new(),
+                    blocks: Default::default(),
                 };
                 let cb = CellBounds::new(&s);
                 let mut seen = Vec::new();
