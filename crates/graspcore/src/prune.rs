@@ -160,6 +160,8 @@ pub(crate) struct CellInfo {
     coincide: bool,
     /// The finger to split next, `None` for a single candidate.
     split: Option<usize>,
+    /// Whether the Jacobians' intervals were computed (brackets at the middle candidate).
+    bracketed: bool,
 }
 
 /// Which intervals [`CellBounds::bound_with`] may leave out.
@@ -169,8 +171,9 @@ enum Lazy<'s> {
     No,
     /// All but the split where the cell is split anyway ([`CellBounds::bound_or_split`]).
     Split,
-    /// All but the cheap ones where those prune the cell ([`CellBounds::bound_below`]).
-    Below(&'s Scorer, f64),
+    /// All but the cheap ones where those prune the cell, or where the brackets are not
+    /// wanted (`false`) ([`CellBounds::bound_below`]).
+    Below(&'s Scorer, f64, bool),
 }
 
 /// Per-sample blocks of `G` and `B` and the constants the cell bounds need.
@@ -234,10 +237,17 @@ impl<'a> CellBounds<'a> {
 
     /// [`CellBounds::bound`] for pass 2 at the running `threshold`: where the cheap
     /// intervals (stability, uncertainty) already put every composite of the cell below
-    /// it (and no contacts can coincide), only those; the others are NaN (unknown, which
-    /// [`best_possible`] leaves out). The threshold only rises: such a cell stays pruned.
-    pub(crate) fn bound_below(&self, cell: &Cell, scorer: &Scorer, threshold: f64) -> CellInfo {
-        self.bound_with(cell, Lazy::Below(scorer, threshold))
+    /// it (and no contacts can coincide), or where `brackets` is false, only those; the
+    /// others are NaN (unknown, which [`best_possible`] leaves out). The threshold only
+    /// rises: such a cell stays pruned.
+    pub(crate) fn bound_below(
+        &self,
+        cell: &Cell,
+        scorer: &Scorer,
+        threshold: f64,
+        brackets: bool,
+    ) -> CellInfo {
+        self.bound_with(cell, Lazy::Below(scorer, threshold, brackets))
     }
 
     /// [`CellBounds::bound`] for a cell that pass 1 splits unless every interval settles
@@ -257,23 +267,29 @@ impl<'a> CellBounds<'a> {
         let (mut ulo, mut uhi) = (0.0, 0.0);
         let mut b_mid2 = 0.0; // ||B(mid)||_F^2
         let mut split: Option<(usize, f64, usize)> = None;
+        // The Jacobians' perturbation radii only for their brackets (without them the
+        // split goes by the positions' radii alone).
+        let radii = !matches!(lazy, Lazy::Below(_, _, false));
         for f in 0..nf {
             let (a, z) = (cell.lo[f], cell.hi[f]);
             let c = a + (z - a) / 2;
             mid[f] = c;
             let pts = &self.s.points[f];
-            let (gc, bc) = (self.blocks.g(f, c), self.blocks.b(f, c));
-            b_mid2 += bc.iter().map(|v| v * v).sum::<f64>();
             let unc = &self.s.uncertainty[f];
             let (mut p2, mut g2, mut b2) = (0.0f64, 0.0f64, 0.0f64);
             let (mut umin, mut umax) = (f64::INFINITY, f64::NEG_INFINITY);
             for j in a..z {
-                let d = distance(&pts[j], &pts[c]);
-                p2 = p2.max(d);
-                g2 = g2.max(sq_diff(self.blocks.g(f, j), gc));
-                b2 = b2.max(sq_diff(self.blocks.b(f, j), bc));
+                p2 = p2.max(distance(&pts[j], &pts[c]));
                 umin = umin.min(unc[j]);
                 umax = umax.max(unc[j]);
+            }
+            if radii {
+                let (gc, bc) = (self.blocks.g(f, c), self.blocks.b(f, c));
+                b_mid2 += bc.iter().map(|v| v * v).sum::<f64>();
+                for j in a..z {
+                    g2 = g2.max(sq_diff(self.blocks.g(f, j), gc));
+                    b2 = b2.max(sq_diff(self.blocks.b(f, j), bc));
+                }
             }
             rp[f] = p2 * (1.0 + 1e-12);
             rg2 += g2;
@@ -316,6 +332,7 @@ impl<'a> CellBounds<'a> {
                 hi: [f64::INFINITY; N_INDICES],
                 coincide,
                 split,
+                bracketed: false,
             };
         }
         // The cheap intervals first.
@@ -325,14 +342,15 @@ impl<'a> CellBounds<'a> {
         let n = nf as f64;
         lo[1] = (ulo / n) * (1.0 - 1e-15);
         hi[1] = (uhi / n) * (1.0 + 1e-15);
-        if let Lazy::Below(scorer, threshold) = lazy {
+        if let Lazy::Below(scorer, threshold, brackets) = lazy {
             let cheap = CellInfo {
                 lo,
                 hi,
                 coincide,
                 split,
+                bracketed: false,
             };
-            if !coincide && best_possible(&cheap, scorer) < threshold {
+            if !brackets || (!coincide && best_possible(&cheap, scorer) < threshold) {
                 return cheap;
             }
         }
@@ -363,6 +381,7 @@ impl<'a> CellBounds<'a> {
             hi,
             coincide,
             split,
+            bracketed: true,
         }
     }
 
@@ -681,6 +700,59 @@ pub(crate) fn pruned_bounds<K: Kernel>(
     (shared.load(), excluded)
 }
 
+/// Whether pass 2's brackets pay, across its threads, by cell size: they cost a few
+/// thousand flops per cell (brackets and relative bounds at the middle candidate), about
+/// as many as [`BRACKET_COST`] candidates' cheap terms, and on some problems rarely prune
+/// what the cheap intervals leave (spatial four-finger grasps: pass 2 ran 15 % faster
+/// without them; cube three-finger grasps 10 % slower). Cells of a size (a power of two)
+/// are bracketed during the first [`BRACKET_TRIAL`] of them, then while the candidates
+/// their brackets pruned outnumber `BRACKET_COST` per bracketed cell, and one in
+/// [`BRACKET_RETRY`] after that (the threshold rises: they may pay later). The results do
+/// not depend on it.
+struct Payoff {
+    asked: [AtomicU64; 64],
+    tried: [AtomicU64; 64],
+    saved: [AtomicU64; 64],
+}
+
+const BRACKET_COST: u64 = 16;
+const BRACKET_TRIAL: u64 = 8;
+const BRACKET_RETRY: u64 = 64;
+
+impl Payoff {
+    fn new() -> Self {
+        Payoff {
+            asked: std::array::from_fn(|_| AtomicU64::new(0)),
+            tried: std::array::from_fn(|_| AtomicU64::new(0)),
+            saved: std::array::from_fn(|_| AtomicU64::new(0)),
+        }
+    }
+
+    /// Whether the brackets of a cell of `vol` candidates are worth computing.
+    fn worth(&self, vol: u64) -> bool {
+        let b = vol.max(1).ilog2() as usize;
+        let asked = self.asked[b].fetch_add(1, Ordering::Relaxed);
+        let tried = self.tried[b].load(Ordering::Relaxed);
+        tried < BRACKET_TRIAL
+            || self.saved[b].load(Ordering::Relaxed) >= BRACKET_COST * tried
+            || asked.is_multiple_of(BRACKET_RETRY)
+    }
+
+    /// Counts a bound cell of `vol` candidates.
+    fn tried(&self, info: &CellInfo, vol: u64) {
+        if info.bracketed {
+            self.tried[vol.max(1).ilog2() as usize].fetch_add(1, Ordering::Relaxed);
+        }
+    }
+
+    /// Counts a pruned cell of `vol` candidates.
+    fn pruned(&self, info: &CellInfo, vol: u64) {
+        if info.bracketed {
+            self.saved[vol.max(1).ilog2() as usize].fetch_add(vol, Ordering::Relaxed);
+        }
+    }
+}
+
 /// Pass 2 over the cells: the top `k` (exactly the exhaustive pass's) and the number
 /// scored.
 pub(crate) fn pruned_top<K: Kernel>(
@@ -705,6 +777,7 @@ pub(crate) fn pruned_top<K: Kernel>(
         }
     });
     let threshold = SharedF64::new(seeds.threshold());
+    let payoff = Payoff::new();
     let work = units(&cb, cells, unit_limit(total));
     let lists: Vec<(TopK, u64)> = work
         .par_iter()
@@ -720,16 +793,26 @@ pub(crate) fn pruned_top<K: Kernel>(
                 let vol = cell.volume(nf);
                 let t = threshold.get().max(top.threshold());
                 if vol > LEAF {
-                    let info = info.unwrap_or_else(|| cb.bound_below(&cell, scorer, t));
+                    let info = info.unwrap_or_else(|| {
+                        let info = cb.bound_below(&cell, scorer, t, payoff.worth(vol));
+                        payoff.tried(&info, vol);
+                        info
+                    });
                     if !info.coincide && best_possible(&info, scorer) < t {
+                        payoff.pruned(&info, vol);
                         pending.add(vol);
                         continue;
                     }
                     if let Some(f) = info.split {
                         let (a, b) = cell.halves(f);
                         // Bound the halves now and visit the more promising one first.
-                        let (ia, ib) =
-                            (cb.bound_below(&a, scorer, t), cb.bound_below(&b, scorer, t));
+                        let (va, vb) = (a.volume(nf), b.volume(nf));
+                        let (ia, ib) = (
+                            cb.bound_below(&a, scorer, t, payoff.worth(va)),
+                            cb.bound_below(&b, scorer, t, payoff.worth(vb)),
+                        );
+                        payoff.tried(&ia, va);
+                        payoff.tried(&ib, vb);
                         if best_possible(&ia, scorer) >= best_possible(&ib, scorer) {
                             stack.push((b, Some(ib)));
                             stack.push((a, Some(ia)));
@@ -834,8 +917,22 @@ mod tests {
             let count = problem.candidate_count().unwrap();
             let mut cells = range_cells(&s.counts, 0, count);
             let mut checked = 0;
+            let task = crate::problem::Task::new(&[1.0; N_INDICES]).unwrap();
+            let scorer = Scorer::new(Bounds::default(), &task, s.fingers()).unwrap();
             while let Some(cell) = cells.pop() {
                 let info = cb.bound(&cell);
+                // Without brackets (pass 2's choice where they do not pay): the cheap
+                // intervals, the same, and nothing else.
+                let cheap = cb.bound_below(&cell, &scorer, f64::NEG_INFINITY, false);
+                assert!(!cheap.bracketed && info.bracketed);
+                assert_eq!(
+                    (&cheap.lo[..2], &cheap.hi[..2]),
+                    (&info.lo[..2], &info.hi[..2])
+                );
+                assert!(cheap.lo[2..]
+                    .iter()
+                    .chain(&cheap.hi[2..])
+                    .all(|v| v.is_nan()));
                 cb.each(&cell, |d| {
                     let raw = kern.raw(d).unwrap();
                     for k in 0..N_INDICES {
