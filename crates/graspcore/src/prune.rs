@@ -700,13 +700,14 @@ pub(crate) fn pruned_bounds<K: Kernel>(
     (shared.load(), excluded)
 }
 
-/// Whether pass 2's brackets pay, across its threads, by cell size: they cost a few
-/// thousand flops per cell (brackets and relative bounds at the middle candidate), about
-/// as many as [`BRACKET_COST`] candidates' cheap terms, and on some problems rarely prune
-/// what the cheap intervals leave (spatial four-finger grasps: pass 2 ran 15 % faster
-/// without them; cube three-finger grasps 10 % slower). Cells of a size (a power of two)
-/// are bracketed during the first [`BRACKET_TRIAL`] of them, then while the candidates
-/// their brackets pruned outnumber `BRACKET_COST` per bracketed cell, and one in
+/// Whether pass 2's brackets pay, across its threads, by cell size. A bracketed cell costs
+/// the brackets and relative bounds at its middle candidate (thousands of flops, the cost
+/// of a hundred or more candidates' cheap terms), and on some problems the brackets rarely
+/// prune what the cheap intervals leave: on the spatial four-finger benchmark about 2
+/// candidates per bracketed cell (the plan ran ~15 % faster without them), on the cube
+/// three-finger one about 40 (~10 % slower without them). Cells of a size (a power of
+/// two) are bracketed during the first [`BRACKET_TRIAL`] of them, then while their
+/// brackets pruned at least [`BRACKET_COST`] candidates per bracketed cell, and one in
 /// [`BRACKET_RETRY`] after that (the threshold rises: they may pay later). The results do
 /// not depend on it.
 struct Payoff {
@@ -715,8 +716,11 @@ struct Payoff {
     saved: [AtomicU64; 64],
 }
 
+/// Candidates a bracketed cell must prune, on average, for pass 2 to go on bracketing.
 const BRACKET_COST: u64 = 16;
+/// Cells of each size bracketed before [`BRACKET_COST`] is applied.
 const BRACKET_TRIAL: u64 = 8;
+/// One in this many cells of a size is bracketed anyway.
 const BRACKET_RETRY: u64 = 64;
 
 impl Payoff {
