@@ -732,9 +732,14 @@ impl Payoff {
         }
     }
 
+    /// The counters' index for a cell of `vol` candidates: its size's power of two.
+    fn size_class(vol: u64) -> usize {
+        vol.max(1).ilog2() as usize
+    }
+
     /// Whether the brackets of a cell of `vol` candidates are worth computing.
     fn worth(&self, vol: u64) -> bool {
-        let b = vol.max(1).ilog2() as usize;
+        let b = Self::size_class(vol);
         let asked = self.asked[b].fetch_add(1, Ordering::Relaxed);
         let tried = self.tried[b].load(Ordering::Relaxed);
         tried < BRACKET_TRIAL
@@ -745,14 +750,14 @@ impl Payoff {
     /// Counts a bound cell of `vol` candidates.
     fn tried(&self, info: &CellInfo, vol: u64) {
         if info.bracketed {
-            self.tried[vol.max(1).ilog2() as usize].fetch_add(1, Ordering::Relaxed);
+            self.tried[Self::size_class(vol)].fetch_add(1, Ordering::Relaxed);
         }
     }
 
     /// Counts a pruned cell of `vol` candidates.
     fn pruned(&self, info: &CellInfo, vol: u64) {
         if info.bracketed {
-            self.saved[vol.max(1).ilog2() as usize].fetch_add(vol, Ordering::Relaxed);
+            self.saved[Self::size_class(vol)].fetch_add(vol, Ordering::Relaxed);
         }
     }
 }
