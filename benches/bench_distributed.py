@@ -132,11 +132,11 @@ def measure_overhead(client, candidates: float):
         ts.append(t)
     slope, intercept = np.polyfit(np.array(ks, float), np.array(ts), 1)
     # An empty-ish task: pass 1 of a one-candidate range, 200 of them, one at a time.
-    native, options = problem._native(), problem._options()
+    native = problem._native()
     lat = []
     for i in range(200):
         t0 = time.perf_counter()
-        client.submit(_bounds_chunk, native, options, i, i + 1, 1, pure=False).result()
+        client.submit(_bounds_chunk, native, i, i + 1, 1, pure=False).result()
         lat.append(time.perf_counter() - t0)
     return (max(float(slope), 0.0), float(intercept), float(np.median(lat)),
             {"candidates": n, "chunks": ks, "seconds": ts})

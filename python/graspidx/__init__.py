@@ -172,15 +172,10 @@ def plan(
             problem, task, client, top=top, progress=progress,
             **({} if threads is None else {"threads_per_task": threads}),
         )
-    dim, regions, samples, uncertainty = problem._native()
     t0 = time.perf_counter()
     out = _core.plan(
-        dim,
-        regions,
-        samples,
+        problem._native(),
         list(task.weights),
-        uncertainty=uncertainty,
-        **problem._options(),
         keep=keep,
         top=top,
         threads=threads,
@@ -234,7 +229,6 @@ def evaluate(
     arr, single = positions_array(problem, positions)
     if threads is not None:
         threads = _check_int("threads", threads, 1)
-    dim, regions, samples, uncertainty = problem._native()
     nrm = None if normals is None else normals_array(normals, arr, single)
     if measures is not None:
         wanted = [measures] if isinstance(measures, str) else list(measures)
@@ -255,8 +249,6 @@ def evaluate(
             for n in seed:
                 got[n] = raw[:, INDEX_NAMES.index(n)]
         return {n: (float(got[n][0]) if single else got[n]) for n in wanted}
-    raw = _core.evaluate(
-        dim, regions, samples, np.ascontiguousarray(arr), uncertainty=uncertainty,
-        **problem._options(), normals=nrm, threads=threads,
-    )
+    raw = _core.evaluate(problem._native(), np.ascontiguousarray(arr), normals=nrm,
+                         threads=threads)
     return raw[0] if single else raw

@@ -120,17 +120,13 @@ def _ranges(count: int, chunk: int) -> list[tuple[int, int]]:
 
 
 def _bounds_chunk(
-    native: tuple, options: dict, start: int, end: int, threads: int | None
+    native: _core.Problem, start: int, end: int, threads: int | None
 ) -> dict:
-    """Pass 1 of ``start..end`` on a worker (``native``, ``options``: the problem's
-    ``_native()`` and ``_options()``). A graspidx error is returned, not raised (it is
-    deterministic: retrying it would only repeat it)."""
-    dim, regions, samples, uncertainty = native
+    """Pass 1 of ``start..end`` on a worker (``native``: the problem's ``_native()``). A
+    graspidx error is returned, not raised (it is deterministic: retrying it would only
+    repeat it)."""
     try:
-        out = _core.bounds_range(
-            dim, regions, samples, start, end, uncertainty=uncertainty, threads=threads,
-            **options,
-        )
+        out = _core.bounds_range(native, start, end, threads=threads)
     except GraspError as exc:
         return {"start": start, "end": end, "error": exc}
     return {
@@ -142,8 +138,7 @@ def _bounds_chunk(
 
 
 def _top_chunk(
-    native: tuple,
-    options: dict,
+    native: _core.Problem,
     weights: list[float],
     bounds: np.ndarray,
     start: int,
@@ -152,12 +147,8 @@ def _top_chunk(
     threads: int | None,
 ) -> dict:
     """Pass 2 of ``start..end`` under the global ``bounds`` on a worker."""
-    dim, regions, samples, uncertainty = native
     try:
-        out = _core.top_range(
-            dim, regions, samples, weights, bounds, start, end, top,
-            uncertainty=uncertainty, threads=threads, **options,
-        )
+        out = _core.top_range(native, weights, bounds, start, end, top, threads=threads)
     except GraspError as exc:
         return {"start": start, "end": end, "error": exc}
     return {
@@ -265,8 +256,6 @@ def plan_distributed(
             f"{MAX_CHUNKS}); use a larger chunk"
         )
     native = problem._native()
-    options = problem._options()
-    dim, regions, samples, uncertainty = native
     weights = list(task.weights)
     ranges = _ranges(count, chunk)
     total = 2 * count
@@ -282,7 +271,7 @@ def plan_distributed(
     # Pass 1: bounds and excluded counts of every chunk, reduced exactly.
     pass1 = _run_pass(
         client, dd, _bounds_chunk,
-        [(native, options, s, e, threads_per_task) for s, e in ranges],
+        [(native, s, e, threads_per_task) for s, e in ranges],
         retries, tick, ranges, "pass 1 (bounds)",
     )
     lo = np.minimum.reduce([r["bounds"][0] for r in pass1])
@@ -297,7 +286,7 @@ def plan_distributed(
     # Pass 2: the top `top` of every chunk under the global bounds.
     pass2 = _run_pass(
         client, dd, _top_chunk,
-        [(native, options, weights, bounds, s, e, top, threads_per_task) for s, e in ranges],
+        [(native, weights, bounds, s, e, top, threads_per_task) for s, e in ranges],
         retries, tick, ranges, "pass 2 (scores)",
     )
     scored = sum(r["scored"] for r in pass2)
@@ -309,8 +298,7 @@ def plan_distributed(
     scores = np.concatenate([r["scores"] for r in pass2])
     indices = np.concatenate([r["indices"] for r in pass2])
     out = _core.assemble(
-        dim, regions, samples, weights, bounds, excluded,
-        scores.tolist(), [int(i) for i in indices], top, uncertainty=uncertainty, **options,
+        native, weights, bounds, excluded, scores.tolist(), [int(i) for i in indices], top,
     )
     elapsed = time.perf_counter() - t0
     if int(out["count"]) != count or int(out["excluded"]) != excluded:

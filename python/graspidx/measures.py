@@ -117,10 +117,8 @@ def default_torque_scale(problem: "Problem") -> float:
     """``1 / L`` (1/m), ``L`` the largest distance from ``O_o`` to a point of the regions."""
     from . import _core
 
-    dim, regions, samples, _ = problem._native()
-    empty = np.zeros((0, problem.fingers, dim))
-    return float(_core.evaluate_measures(dim, regions, samples, empty, [],
-                                         **problem._options())[1])
+    empty = np.zeros((0, problem.fingers, problem.dim))
+    return float(_core.evaluate_measures(problem._native(), empty, [])[1])
 
 
 def _region_normals(problem: "Problem", names: Sequence[str]) -> list[np.ndarray]:
@@ -185,16 +183,15 @@ def _evaluate_arrays(problem: "Problem", arr: np.ndarray, names: list[str], *,
                      ) -> dict[str, np.ndarray]:
     from . import _core
 
-    dim, regions, samples, _ = problem._native()
     if normals is None and _needs_normals(problem, names):
         normals = contact_normals(problem, arr, names)
     nrm = None if normals is None else np.ascontiguousarray(normals, dtype=float)
     c = None if centre is None else [float(v) for v in np.asarray(centre, dtype=float).ravel()]
     out, _ = _core.evaluate_measures(
-        dim, regions, samples, np.ascontiguousarray(arr), list(names), normals=nrm,
+        problem._native(), np.ascontiguousarray(arr), list(names), normals=nrm,
         friction=float(friction), cone_edges=int(cone_edges),
         torque_scale=None if torque_scale is None else float(torque_scale), centre=c,
-        **problem._options(), threads=threads,
+        threads=threads,
     )
     return {n: np.asarray(out[n]) for n in names}
 

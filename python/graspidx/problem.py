@@ -9,14 +9,15 @@ from typing import Union
 
 import numpy as np
 
-from .exceptions import GraspWarning, InvalidProblemError, TooManyCandidatesError
+from . import _core
+from .exceptions import GraspWarning, InvalidProblemError
 
 __all__ = ["Segment", "Polyline", "Patch", "Points", "Region", "Problem", "CONTACT_MODELS"]
 
 #: Two contacts closer than this (metres) coincide; such candidates are excluded.
-COINCIDENCE_TOLERANCE = 1e-12
+COINCIDENCE_TOLERANCE: float = _core.COINCIDENCE_TOLERANCE
 #: The most fingers a problem may have.
-MAX_FINGERS = 16
+MAX_FINGERS: int = _core.MAX_FINGERS
 
 
 def _point(value: object, what: str) -> np.ndarray:
@@ -76,14 +77,10 @@ class _Region:
 
     def points(self, n: int) -> np.ndarray:
         """The samples of this region with sampling parameter ``n``, shape ``(k, dim)``."""
-        from . import _core
-
         return _core.sample_region(self.dim, self.spec(), int(n))[0]
 
     def normals(self, n: int) -> np.ndarray | None:
         """The inward unit normal at each sample, or None where the region has none."""
-        from . import _core
-
         return _core.sample_region(self.dim, self.spec(), int(n))[1]
 
     def sample_count(self, n: int) -> int:
@@ -335,14 +332,6 @@ class Problem:
         contact: str = "point_friction",
     ) -> None:
         regions = tuple(regions)
-        if len(regions) < 2:
-            raise InvalidProblemError(
-                f"a grasp needs at least 2 regions (fingers), got {len(regions)}"
-            )
-        if len(regions) > MAX_FINGERS:
-            raise InvalidProblemError(
-                f"at most {MAX_FINGERS} fingers are supported, got {len(regions)}"
-            )
         for i, r in enumerate(regions):
             if not isinstance(r, REGION_TYPES):
                 raise InvalidProblemError(
@@ -350,47 +339,21 @@ class Problem:
                     f"Points), got {type(r).__name__}"
                 )
         dims = {r.dim for r in regions}
-        if len(dims) != 1:
+        if len(dims) > 1:
             kinds = ", ".join(f"region {i}: {r.dim}-D" for i, r in enumerate(regions))
             raise InvalidProblemError(f"regions mix 2-D and 3-D coordinates ({kinds})")
         counts = self._counts(samples, len(regions))
-        for i, (r, n) in enumerate(zip(regions, counts)):
-            if isinstance(r, Segment) and n > 1 and r.half_extent == 0.0:
-                raise InvalidProblemError(
-                    f"region {i}: zero-length segment at {r.start.tolist()} cannot hold "
-                    f"{n} distinct samples"
-                )
-        if uncertainty not in ("relative", "absolute"):
-            raise InvalidProblemError(
-                f'uncertainty must be "relative" or "absolute", got {uncertainty!r}'
-            )
-        if contact not in CONTACT_MODELS:
-            raise InvalidProblemError(
-                f"contact must be one of {', '.join(CONTACT_MODELS)}, got {contact!r}"
-            )
-        if contact == "soft_finger" and dims == {2}:
-            raise InvalidProblemError(
-                "the soft-finger model is spatial: torsion about an in-plane normal has no "
-                "planar twist"
-            )
-        total = math.prod(r.sample_count(n) for r, n in zip(regions, counts))
-        if total >= 2**64:
-            raise TooManyCandidatesError(
-                f"the product of the sample counts {list(counts)} is {total}, "
-                "which overflows 64 bits"
-            )
+        for name, value in (("uncertainty", uncertainty), ("contact", contact)):
+            if not isinstance(value, str):
+                raise InvalidProblemError(f"{name} must be a string, got {value!r}")
+        # Every value check is the core's: it builds the problem once, here.
+        self._core = _core.Problem(dims.pop() if dims else 2, [r.spec() for r in regions],
+                                   list(counts), uncertainty, contact)
         self._regions = regions
         self._samples = counts
-        self._dim = dims.pop()
+        self._dim = self._core.dim
         self._uncertainty = uncertainty
         self._contact = contact
-        if contact != "point_friction":
-            for i, (r, n) in enumerate(zip(regions, counts)):
-                if r.normals(n) is None:
-                    raise InvalidProblemError(
-                        f"region {i} ({r.kind}) has no contact normals, which the {contact} "
-                        "contact model needs: give it an explicit normal"
-                    )
 
     @staticmethod
     def _counts(samples: int | Sequence[int], nf: int) -> tuple[int, ...]:
@@ -403,15 +366,10 @@ class Problem:
                 raise InvalidProblemError(
                     f"samples must be an int or one int per region, got {samples!r}"
                 ) from exc
-            if len(counts) != nf:
-                raise InvalidProblemError(
-                    f"samples must have one count per region: {nf} regions, "
-                    f"{len(counts)} counts"
-                )
         for i, n in enumerate(counts):
             if isinstance(n, bool) or not isinstance(n, (int, np.integer)):
                 raise InvalidProblemError(f"samples[{i}] must be an int, got {n!r}")
-            if n < 1:
+            if not 0 <= n < 2**64:
                 raise InvalidProblemError(f"samples[{i}] must be at least 1, got {n}")
         return tuple(int(n) for n in counts)
 
@@ -448,12 +406,12 @@ class Problem:
     @property
     def sample_counts(self) -> tuple[int, ...]:
         """Samples per finger as the regions take them (a rectangle patch ``n**2``, ...)."""
-        return tuple(r.sample_count(n) for r, n in zip(self._regions, self._samples))
+        return tuple(self._core.sample_counts)
 
     @property
     def count(self) -> int:
         """Number of candidates (the product of the sample counts)."""
-        return math.prod(self.sample_counts)
+        return int(self._core.count)
 
     def sample_points(self) -> list[np.ndarray]:
         """Each finger's sample points, shapes ``(n_i, dim)``."""
@@ -471,15 +429,10 @@ class Problem:
         pts = self.sample_points()
         return np.array([pts[f][d] for f, d in enumerate(digits)])
 
-    def _native(self) -> tuple[int, list, list[int], str]:
-        """``(dim, regions, samples, uncertainty)`` for the native calls; pass
-        :meth:`_options` as keyword arguments too."""
-        return (self._dim, [r.spec() for r in self._regions], list(self._samples),
-                self._uncertainty)
-
-    def _options(self) -> dict[str, str]:
-        """Keyword arguments of the native calls beyond ``_native()``."""
-        return {"contact": self._contact}
+    def _native(self) -> _core.Problem:
+        """The core's problem, validated once when this one was built: what the native
+        calls take."""
+        return self._core
 
     def to_dict(self) -> dict:
         """A plain dict (the ``[problem]`` table of a task file)."""

@@ -1,51 +1,38 @@
 //! The one mapping from [`graspcore::GraspError`] to `graspidx.exceptions`.
+//!
+//! The classes are Python's (`graspidx.exceptions`, which has the hierarchy with `ValueError`
+//! and `MemoryError` bases); each is bound here by type with PyO3's `import_exception!`,
+//! imported and cached on first use, so an error is never looked up by name as it is raised.
 
 use graspcore::GraspError;
-use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 
-/// The `graspidx.exceptions` class name for each core error variant.
-fn class_name(e: &GraspError) -> &'static str {
+/// The `graspidx.exceptions` classes the core's errors become.
+pub mod exc {
+    pyo3::import_exception!(graspidx.exceptions, GraspError);
+    pyo3::import_exception!(graspidx.exceptions, InvalidProblemError);
+    pyo3::import_exception!(graspidx.exceptions, InvalidTaskError);
+    pyo3::import_exception!(graspidx.exceptions, TooManyCandidatesError);
+    pyo3::import_exception!(graspidx.exceptions, ResultTooLargeError);
+    pyo3::import_exception!(graspidx.exceptions, InvalidArgumentError);
+    pyo3::import_exception!(graspidx.exceptions, SimulationError);
+}
+
+/// Converts a core error into the matching `graspidx.exceptions` exception, the message
+/// without the variant's prefix (the class already says it).
+pub fn to_py(_py: Python<'_>, e: GraspError) -> PyErr {
     match e {
-        GraspError::InvalidProblem(_) => "InvalidProblemError",
-        GraspError::InvalidTask(_) => "InvalidTaskError",
-        GraspError::TooManyCandidates(_) => "TooManyCandidatesError",
-        GraspError::ResultTooLarge(_) => "ResultTooLargeError",
-        GraspError::InvalidArgument(_) => "InvalidArgumentError",
-        GraspError::Interrupted => "GraspError",
-        GraspError::Simulation(_) => "SimulationError",
+        GraspError::InvalidProblem(m) => exc::InvalidProblemError::new_err(m),
+        GraspError::InvalidTask(m) => exc::InvalidTaskError::new_err(m),
+        GraspError::TooManyCandidates(m) => exc::TooManyCandidatesError::new_err(m),
+        GraspError::ResultTooLarge(m) => exc::ResultTooLargeError::new_err(m),
+        GraspError::InvalidArgument(m) => exc::InvalidArgumentError::new_err(m),
+        GraspError::Simulation(m) => exc::SimulationError::new_err(m),
+        GraspError::Interrupted => exc::GraspError::new_err(e.to_string()),
     }
 }
 
-/// The message without the variant's prefix (the exception class already says it).
-fn message(e: &GraspError) -> String {
-    match e {
-        GraspError::InvalidProblem(m)
-        | GraspError::InvalidTask(m)
-        | GraspError::TooManyCandidates(m)
-        | GraspError::ResultTooLarge(m)
-        | GraspError::InvalidArgument(m)
-        | GraspError::Simulation(m) => m.clone(),
-        GraspError::Interrupted => e.to_string(),
-    }
-}
-
-/// Converts a core error into the matching `graspidx.exceptions` exception.
-pub fn to_py(py: Python<'_>, e: GraspError) -> PyErr {
-    let build = || -> PyResult<PyErr> {
-        let module = py.import("graspidx.exceptions")?;
-        let class = module.getattr(class_name(&e))?;
-        let value = class.call1((message(&e),))?;
-        Ok(PyErr::from_value(value))
-    };
-    build().unwrap_or_else(|import_err| {
-        PyRuntimeError::new_err(format!(
-            "{e} (and graspidx.exceptions failed: {import_err})"
-        ))
-    })
-}
-
-/// An `InvalidProblemError` / `InvalidArgumentError` raised by the binding's own checks.
+/// An `InvalidProblemError` raised by the binding's own checks.
 pub fn problem(py: Python<'_>, msg: String) -> PyErr {
     to_py(py, GraspError::InvalidProblem(msg))
 }

@@ -8,6 +8,7 @@
 mod convert;
 mod error;
 mod measures;
+mod problem;
 mod ranges;
 mod search;
 mod simulate;
@@ -22,6 +23,8 @@ mod _core {
     #[pymodule_export]
     use crate::measures::evaluate_measures;
     #[pymodule_export]
+    use crate::problem::NativeProblem;
+    #[pymodule_export]
     use crate::ranges::assemble;
     #[pymodule_export]
     use crate::ranges::bounds_range;
@@ -32,6 +35,10 @@ mod _core {
     #[pymodule_export]
     use crate::search::plan;
     #[pymodule_export]
+    use crate::simulate::check_hand;
+    #[pymodule_export]
+    use crate::simulate::check_hybrid_task;
+    #[pymodule_export]
     use crate::simulate::default_block;
     #[pymodule_export]
     use crate::simulate::simulate;
@@ -40,7 +47,42 @@ mod _core {
 
     #[pymodule_init]
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
+        use graspcore::indices::Direction;
+        use graspcore::measures::{MEASURES, MEASURE_NAMES};
+        let direction = |d: Direction| match d {
+            Direction::Minimize => "minimize",
+            Direction::Maximize => "maximize",
+        };
         m.add("INDEX_NAMES", graspcore::INDEX_NAMES.to_vec())?;
+        m.add(
+            "INDEX_DIRECTIONS",
+            graspcore::DIRECTIONS.map(direction).to_vec(),
+        )?;
+        m.add("MEASURE_NAMES", MEASURE_NAMES.to_vec())?;
+        m.add(
+            "MEASURE_DIRECTIONS",
+            MEASURES.map(|x| direction(x.direction())).to_vec(),
+        )?;
+        m.add(
+            "WRENCH_MEASURES",
+            MEASURES
+                .iter()
+                .filter(|x| x.needs_normals())
+                .map(|x| x.name())
+                .collect::<Vec<_>>(),
+        )?;
+        m.add("MAX_FINGERS", graspcore::planar::MAX_FINGERS)?;
+        m.add(
+            "COINCIDENCE_TOLERANCE",
+            graspcore::search::COINCIDENCE_TOLERANCE,
+        )?;
+        m.add("CONSTANT_RTOL", graspcore::composite::CONSTANT_RTOL)?;
+        m.add(
+            "SEED_STIFFNESS",
+            graspcore::control::SEED_STIFFNESS
+                .map(|r| r.to_vec())
+                .to_vec(),
+        )?;
         m.add("CHUNK", graspcore::search::CHUNK)?;
         m.add("__version__", env!("CARGO_PKG_VERSION"))?;
         Ok(())

@@ -1,7 +1,8 @@
 //! `measures`: the classical grasp quality measures of `graspcore::measures`.
 
-use crate::convert::{contact_sets, problem_of, RegionSpec};
-use crate::error::{problem, to_py};
+use crate::convert::contact_sets;
+use crate::error::{self, to_py};
+use crate::problem::NativeProblem;
 use graspcore::measures::{self as core_measures, Measure, MeasureParams};
 use numpy::{IntoPyArray, PyReadonlyArray3};
 use pyo3::prelude::*;
@@ -9,17 +10,15 @@ use pyo3::types::PyDict;
 
 /// The measures named in `measures` of `M` contact sets `positions (M, nf, dim)` with
 /// inward unit `normals` of the same shape (needed by the wrench-space measures), against
-/// the problem given by `dim, regions, samples` (its characteristic length gives the default
+/// `problem` (a `_core.Problem`: its characteristic length gives the default
 /// torque scale, its contact model the `G` of the singular-value measures). Returns
 /// `({name: (M,) array}, torque_scale used)`.
 #[pyfunction]
 #[allow(clippy::too_many_arguments)]
-#[pyo3(signature = (dim, regions, samples, positions, measures, *, normals=None, friction=0.5, cone_edges=8, torque_scale=None, centre=None, contact="point_friction", threads=None))]
+#[pyo3(signature = (problem, positions, measures, *, normals=None, friction=0.5, cone_edges=8, torque_scale=None, centre=None, threads=None))]
 pub fn evaluate_measures<'py>(
     py: Python<'py>,
-    dim: usize,
-    regions: Vec<RegionSpec>,
-    samples: Vec<usize>,
+    problem: &Bound<'py, NativeProblem>,
     positions: PyReadonlyArray3<'py, f64>,
     measures: Vec<String>,
     normals: Option<PyReadonlyArray3<'py, f64>>,
@@ -27,28 +26,27 @@ pub fn evaluate_measures<'py>(
     cone_edges: usize,
     torque_scale: Option<f64>,
     centre: Option<Vec<f64>>,
-    contact: &str,
     threads: Option<usize>,
 ) -> PyResult<(Bound<'py, PyDict>, f64)> {
-    let problem_ = problem_of(py, dim, &regions, samples, "relative", contact)?;
+    let (problem_, dim) = (&problem.get().problem, problem.get().dim);
     let which = measures
         .iter()
         .map(|n| Measure::from_name(n))
         .collect::<Result<Vec<_>, _>>()
         .map_err(|e| to_py(py, e))?;
-    let (points, normals, _) = contact_sets(py, &problem_, dim, &positions, normals.as_ref())?;
+    let (points, normals, _) = contact_sets(py, problem_, dim, &positions, normals.as_ref())?;
     let (nf, d) = (problem_.fingers(), dim);
     let mut c = [0.0; 3];
     if let Some(v) = centre {
         if v.len() != d {
-            return Err(problem(
+            return Err(error::problem(
                 py,
                 format!("centre must have {d} coordinates, got {}", v.len()),
             ));
         }
         c[..d].copy_from_slice(&v);
     }
-    let scale = torque_scale.unwrap_or_else(|| core_measures::default_torque_scale(&problem_));
+    let scale = torque_scale.unwrap_or_else(|| core_measures::default_torque_scale(problem_));
     let params = MeasureParams::new(scale)
         .friction(friction)
         .cone_edges(cone_edges)

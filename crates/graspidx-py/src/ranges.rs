@@ -1,7 +1,8 @@
 //! The two search passes over explicit index ranges (`graspcore::ranges`), for the Dask layer.
 
-use crate::convert::{problem_of, task_of, RegionSpec};
+use crate::convert::task_of;
 use crate::error::to_py;
+use crate::problem::NativeProblem;
 use crate::search::{bounds_array, plan_dict};
 use graspcore::ranges;
 use graspcore::search::Silent;
@@ -29,22 +30,17 @@ fn bounds_of(py: Python<'_>, arr: &PyReadonlyArray2<'_, f64>) -> PyResult<Bounds
 
 /// Pass 1 over `start..end`: `{"bounds": (2, 5) array, "excluded": int}`.
 #[pyfunction]
-#[pyo3(signature = (dim, regions, samples, start, end, *, uncertainty="relative", contact="point_friction", threads=None))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (problem, start, end, *, threads=None))]
 pub fn bounds_range<'py>(
     py: Python<'py>,
-    dim: usize,
-    regions: Vec<RegionSpec>,
-    samples: Vec<usize>,
+    problem: &Bound<'py, NativeProblem>,
     start: u64,
     end: u64,
-    uncertainty: &str,
-    contact: &str,
     threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let problem = problem_of(py, dim, &regions, samples, uncertainty, contact)?;
+    let problem = &problem.get().problem;
     let out = py
-        .detach(|| ranges::bounds_in_range(&problem, start, end, threads, &Silent))
+        .detach(|| ranges::bounds_in_range(problem, start, end, threads, &Silent))
         .map_err(|e| to_py(py, e))?;
     let d = PyDict::new(py);
     d.set_item("bounds", bounds_array(py, &out.bounds)?)?;
@@ -54,27 +50,23 @@ pub fn bounds_range<'py>(
 
 /// Pass 2 over `start..end` under global `bounds`: `{"scores", "indices", "scored"}`.
 #[pyfunction]
-#[pyo3(signature = (dim, regions, samples, weights, bounds, start, end, top, *, uncertainty="relative", contact="point_friction", threads=None))]
+#[pyo3(signature = (problem, weights, bounds, start, end, top, *, threads=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn top_range<'py>(
     py: Python<'py>,
-    dim: usize,
-    regions: Vec<RegionSpec>,
-    samples: Vec<usize>,
+    problem: &Bound<'py, NativeProblem>,
     weights: Vec<f64>,
     bounds: PyReadonlyArray2<'py, f64>,
     start: u64,
     end: u64,
     top: usize,
-    uncertainty: &str,
-    contact: &str,
     threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let problem = problem_of(py, dim, &regions, samples, uncertainty, contact)?;
+    let problem = &problem.get().problem;
     let task = task_of(py, &weights)?;
     let b = bounds_of(py, &bounds)?;
     let out = py
-        .detach(|| ranges::top_in_range(&problem, &task, &b, start, end, top, threads, &Silent))
+        .detach(|| ranges::top_in_range(problem, &task, &b, start, end, top, threads, &Silent))
         .map_err(|e| to_py(py, e))?;
     let d = PyDict::new(py);
     let scores: Vec<f64> = out.top.iter().map(|t| t.0).collect();
@@ -87,23 +79,19 @@ pub fn top_range<'py>(
 
 /// Merges range results into the dict `plan` returns with `keep="best"`.
 #[pyfunction]
-#[pyo3(signature = (dim, regions, samples, weights, bounds, excluded, scores, indices, top, *, uncertainty="relative", contact="point_friction"))]
+#[pyo3(signature = (problem, weights, bounds, excluded, scores, indices, top))]
 #[allow(clippy::too_many_arguments)]
 pub fn assemble<'py>(
     py: Python<'py>,
-    dim: usize,
-    regions: Vec<RegionSpec>,
-    samples: Vec<usize>,
+    problem: &Bound<'py, NativeProblem>,
     weights: Vec<f64>,
     bounds: PyReadonlyArray2<'py, f64>,
     excluded: u64,
     scores: Vec<f64>,
     indices: Vec<u64>,
     top: usize,
-    uncertainty: &str,
-    contact: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let problem = problem_of(py, dim, &regions, samples, uncertainty, contact)?;
+    let (dim, problem) = (problem.get().dim, &problem.get().problem);
     let task = task_of(py, &weights)?;
     let b = bounds_of(py, &bounds)?;
     if scores.len() != indices.len() {
@@ -114,7 +102,7 @@ pub fn assemble<'py>(
     }
     let list: Vec<(f64, u64)> = scores.into_iter().zip(indices).collect();
     let plan = py
-        .detach(|| ranges::assemble(&problem, &task, b, excluded, vec![list], top))
+        .detach(|| ranges::assemble(problem, &task, b, excluded, vec![list], top))
         .map_err(|e| to_py(py, e))?;
     plan_dict(py, plan, dim)
 }

@@ -1,7 +1,8 @@
 //! `plan` and `evaluate`: the search entry points.
 
-use crate::convert::{contact_sets, problem_of, task_of, RegionSpec};
+use crate::convert::{contact_sets, task_of};
 use crate::error::{problem, to_py};
+use crate::problem::NativeProblem;
 use graspcore::search::{self, Keep, Observer, SearchOptions};
 use graspcore::{Bounds, Candidate, GraspError, Plan, N_INDICES};
 use numpy::{IntoPyArray, PyArray1, PyArrayMethods, PyReadonlyArray3};
@@ -147,16 +148,12 @@ fn run_interruptible<T: Send + 'static>(
 /// list of dicts: `index`, `samples`, `positions`, `raw`, `normalized`, `composite`) and,
 /// with `keep="all"`, `raw`, `normalized`, `composite`.
 #[pyfunction]
-#[pyo3(signature = (dim, regions, samples, weights, *, uncertainty="relative", contact="point_friction", keep="best", top=10, threads=None, progress=None, poll=0.05, max_all_bytes=None, prune=true))]
+#[pyo3(signature = (problem, weights, *, keep="best", top=10, threads=None, progress=None, poll=0.05, max_all_bytes=None, prune=true))]
 #[allow(clippy::too_many_arguments)]
 pub fn plan<'py>(
     py: Python<'py>,
-    dim: usize,
-    regions: Vec<RegionSpec>,
-    samples: Vec<usize>,
+    problem: &Bound<'py, NativeProblem>,
     weights: Vec<f64>,
-    uncertainty: &str,
-    contact: &str,
     keep: &str,
     top: usize,
     threads: Option<usize>,
@@ -165,7 +162,7 @@ pub fn plan<'py>(
     max_all_bytes: Option<u64>,
     prune: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let problem_ = problem_of(py, dim, &regions, samples, uncertainty, contact)?;
+    let (problem_, dim) = (problem.get().problem.clone(), problem.get().dim);
     let task = task_of(py, &weights)?;
     let keep = match keep {
         "best" => Keep::Best,
@@ -194,22 +191,18 @@ pub fn plan<'py>(
 /// Raw indices `(M, 5)` of `M` contact sets `positions` of shape `(M, nf, dim)`.
 #[pyfunction]
 #[allow(clippy::too_many_arguments)]
-#[pyo3(signature = (dim, regions, samples, positions, *, uncertainty="relative", contact="point_friction", normals=None, threads=None))]
+#[pyo3(signature = (problem, positions, *, normals=None, threads=None))]
 pub fn evaluate<'py>(
     py: Python<'py>,
-    dim: usize,
-    regions: Vec<RegionSpec>,
-    samples: Vec<usize>,
+    problem: &Bound<'py, NativeProblem>,
     positions: PyReadonlyArray3<'py, f64>,
-    uncertainty: &str,
-    contact: &str,
     normals: Option<PyReadonlyArray3<'py, f64>>,
     threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let problem_ = problem_of(py, dim, &regions, samples, uncertainty, contact)?;
-    let (points, normals, m) = contact_sets(py, &problem_, dim, &positions, normals.as_ref())?;
+    let (problem_, dim) = (&problem.get().problem, problem.get().dim);
+    let (points, normals, m) = contact_sets(py, problem_, dim, &positions, normals.as_ref())?;
     let raw = py
-        .detach(|| search::evaluate(&problem_, &points, normals.as_deref(), threads))
+        .detach(|| search::evaluate(problem_, &points, normals.as_deref(), threads))
         .map_err(|e| to_py(py, e))?;
     let flat: Vec<f64> = raw.into_iter().flatten().collect();
     Ok(PyArray1::from_vec(py, flat)

@@ -449,3 +449,47 @@ pub fn default_block(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     d.set_item("regions", array(py, regions, &[3, 2, 3])?)?;
     Ok(d)
 }
+
+/// Checks a hand (the overrides `hand` of [`Hand::default`], as [`simulate`] takes them) with
+/// the emulator's own rules, so that `graspidx.Hand` fails where it is built. Raises
+/// `SimulationError` naming the value.
+#[pyfunction]
+#[pyo3(signature = (hand))]
+pub fn check_hand(py: Python<'_>, hand: Bound<'_, PyDict>) -> PyResult<()> {
+    hand_of(py, Some(&hand)).map(|_| ())
+}
+
+/// Checks a hybrid task (the keyword arguments of [`simulate`]; `None` keeps the default)
+/// with the emulator's own rules, so that `graspidx.HybridTask` fails where it is built.
+/// Raises `SimulationError` naming the value.
+#[pyfunction]
+#[pyo3(signature = (*, speed=None, force=None, stiffness=None, orientation=None, duration=None, start_x=None, wall_y=None, transient=None, block=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn check_hybrid_task(
+    py: Python<'_>,
+    speed: Option<f64>,
+    force: Option<f64>,
+    stiffness: Option<Vec<Vec<f64>>>,
+    orientation: Option<f64>,
+    duration: Option<f64>,
+    start_x: Option<f64>,
+    wall_y: Option<f64>,
+    transient: Option<f64>,
+    block: Option<(f64, f64, f64, f64)>,
+) -> PyResult<()> {
+    task_of(
+        py,
+        TaskArgs {
+            speed,
+            force,
+            stiffness,
+            orientation,
+            duration,
+            start_x,
+            wall_y,
+            transient,
+            block,
+        },
+    )
+    .map(|_| ())
+}
