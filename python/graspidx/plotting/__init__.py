@@ -1,0 +1,60 @@
+"""Figures of a grasp plan: the seed's Figs. 7, 8 and 9, drawn with matplotlib.
+
+Every function draws with matplotlib's object API (:class:`matplotlib.figure.Figure`), so no
+pyplot state is touched and any backend, including ``Agg`` on a headless machine, works.
+Every function returns the :class:`~matplotlib.figure.Figure` it drew on and saves it when
+``path`` is given (the format follows the file suffix: ``.png``, ``.svg``, ``.pdf``, ...).
+Functions that draw into a single axes take an optional ``ax`` to draw into instead of a new
+figure.
+
+- :func:`plot_grasp`: feasible grasp regions, sample points, the contacts and the grasp polygon
+  (seed Fig. 8); planar problems in a 2-D axes, spatial ones in a 3-D axes.
+- :func:`plot_composite`: the composite index ``I_G`` over the flat candidate index, with the
+  optimum marked (seed Fig. 7); needs a plan made with ``keep="all"``.
+- :func:`plot_radar`: the five normalized indices of several grasps on a radar chart (seed Fig. 9).
+- :func:`plot_report`: all of the above as PNG files in one directory (the CLI's ``--plot DIR``).
+- :func:`plot_trajectory`, :func:`plot_wall_force`, :func:`plot_motor_currents`,
+  :func:`plot_simulation_report`: a hand-emulator run (the seed's Figs. 18 and 19; the CLI's
+  ``graspidx simulate --plot DIR``).
+
+Coordinates are in metres, measured from the object frame ``O_o``.
+
+The modules: :mod:`._common` (matplotlib, saving, axes helpers), :mod:`.grasp` (Fig. 8),
+:mod:`.indices` (Figs. 7 and 9), :mod:`.report` (a plan's figures in a directory) and
+:mod:`.simulation` (a hand-emulator run).
+"""
+
+from __future__ import annotations
+
+from ._common import PathLike as PathLike
+from .grasp import (
+    GID_CONTACT as GID_CONTACT,
+    GID_OBJECT as GID_OBJECT,
+    GID_ORIGIN as GID_ORIGIN,
+    GID_POLYGON as GID_POLYGON,
+    GID_REGION as GID_REGION,
+    GID_SAMPLES as GID_SAMPLES,
+    plot_grasp,
+)
+from .indices import GID_COMPOSITE as GID_COMPOSITE
+from .indices import GID_OPTIMUM as GID_OPTIMUM
+from .indices import GID_RADAR as GID_RADAR
+from .indices import plot_composite, plot_radar
+from .report import plot_report
+from .simulation import (
+    GID_ACTUAL as GID_ACTUAL,
+    GID_CURRENT as GID_CURRENT,
+    GID_CURRENT_LIMIT as GID_CURRENT_LIMIT,
+    GID_TARGET as GID_TARGET,
+    GID_VIRTUAL as GID_VIRTUAL,
+    GID_WALL as GID_WALL,
+    GID_WALL_FORCE as GID_WALL_FORCE,
+    plot_motor_currents,
+    plot_simulation_report,
+    plot_trajectory,
+    plot_wall_force,
+)
+
+__all__ = ["plot_grasp", "plot_composite", "plot_radar", "plot_report",
+           "plot_trajectory", "plot_wall_force", "plot_motor_currents",
+           "plot_simulation_report"]

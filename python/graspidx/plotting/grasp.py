@@ -1,0 +1,233 @@
+"""The seed's Fig. 8: a grasp on its problem's regions (:func:`plot_grasp`)."""
+
+from __future__ import annotations
+
+import itertools
+from typing import Any
+
+import numpy as np
+
+from ..exceptions import InvalidArgumentError
+from ._common import Axes, Figure, PathLike, _finish, _is_3d, _plot_pts, _root_figure
+
+__all__ = ["plot_grasp"]
+
+# gid values of the artists, so that callers and tests can find them again.
+GID_REGION = "region-{}"
+GID_SAMPLES = "samples"
+GID_CONTACT = "contact-{}"
+GID_POLYGON = "grasp-polygon"
+GID_ORIGIN = "origin"
+GID_OBJECT = "object"
+
+
+def _region_polyline(problem: Any, i: int, region: Any, samples: list[np.ndarray]) -> tuple[np.ndarray, str]:
+    """Points that draw region ``i`` and how to draw them: ``"line"`` or ``"points"``.
+
+    Dispatches on the region's class name so that region kinds added later (polylines,
+    patches, point sets) draw without a change here; anything unknown draws through its
+    ``points(n)`` method, or else through the problem's own samples of it.
+    """
+    kind = type(region).__name__
+    style = "points" if ("Point" in kind or "Patch" in kind) else "line"
+    try:
+        if kind == "Segment":
+            pts = np.vstack([np.asarray(region.start, float), np.asarray(region.end, float)])
+            return pts, "line"
+        for attr in ("vertices", "corners"):
+            verts = getattr(region, attr, None)
+            if verts is not None and not callable(verts):
+                pts = np.asarray(verts, float)
+                if "Patch" in kind and len(pts) > 2:  # draw a patch by its outline
+                    pts = np.vstack([pts, pts[:1]])
+                    style = "line"
+                return pts, style
+        if callable(getattr(region, "points", None)):
+            return np.asarray(region.points(64), float), style
+    except Exception:  # noqa: BLE001 - any trouble: fall back to the problem's samples
+        pass
+    if i < len(samples):
+        return np.asarray(samples[i], float), style
+    return np.empty((0, _problem_dim(problem, samples))), "points"
+
+
+def _problem_dim(problem: Any, samples: list[np.ndarray] | None = None) -> int:
+    """The problem's spatial dimension (2 or 3)."""
+    dim = getattr(problem, "dim", None)
+    if dim is not None:
+        return int(dim)
+    if samples:
+        return int(np.asarray(samples[0]).shape[-1])
+    raise InvalidArgumentError("cannot tell the problem's dimension: it has no .dim")
+
+
+def plot_grasp(
+    problem: Any,
+    grasp: Any,
+    *,
+    ax: Axes | None = None,
+    path: PathLike | None = None,
+    title: str | None = None,
+    show_samples: bool = True,
+    box: Any = None,
+) -> Figure:
+    """Draw a grasp on its problem: the seed's Fig. 8.
+
+    Draws the feasible grasp region of every finger (a segment as a thick line, in the finger's
+    colour), the candidate sample points (small dots, if ``show_samples``), the contacts of
+    ``grasp`` (large markers labelled 1..nf in finger order), the grasp polygon (the contacts
+    joined in finger order and closed) and the object frame origin ``O_o``. Axes are in metres
+    with equal aspect. Planar problems (``problem.dim == 2``) draw in a 2-D axes, spatial ones
+    in a 3-D axes.
+
+    Args:
+        problem: a :class:`graspidx.Problem`.
+        grasp: a :class:`graspidx.Grasp` (only ``.positions``, an (nf, dim) array in metres, is
+            required; ``.index`` and ``.composite`` go into the default title).
+        ax: an axes to draw into (a 3-D axes for a spatial problem); a new figure if ``None``.
+        path: file to save the figure to, format from the suffix.
+        title: the axes title; by default the grasp's flat index and composite index.
+        show_samples: draw the sample points of every region.
+        box: half-sizes ``(hx, hy[, hz])`` of a box-shaped object centred on ``O_o`` to
+            outline (a rectangle in the plane, a wire-frame box in space), e.g.
+            ``graspidx.scenarios.BOX_HALF`` for :func:`graspidx.scenarios.box_grasp`.
+
+    Returns:
+        The figure drawn on.
+
+    Raises:
+        InvalidArgumentError: ``grasp.positions`` does not match the problem, or ``ax`` has the
+            wrong projection for the problem's dimension.
+    """
+    samples = [np.asarray(s, float) for s in problem.sample_points()]
+    dim = _problem_dim(problem, samples)
+    if dim not in (2, 3):
+        raise InvalidArgumentError(f"plot_grasp draws planar or spatial problems, not dim={dim}")
+    positions = np.asarray(grasp.positions, float)
+    regions = tuple(problem.regions)
+    nf = len(regions)
+    if positions.ndim != 2 or positions.shape != (nf, dim):
+        raise InvalidArgumentError(
+            f"grasp.positions has shape {positions.shape}, expected ({nf}, {dim}) for this problem"
+        )
+
+    if ax is None:
+        fig = Figure(figsize=(6.4, 5.6) if dim == 2 else (7.0, 6.4), layout="constrained")
+        if dim == 3:
+            import mpl_toolkits.mplot3d  # noqa: F401, PLC0415 - registers the "3d" projection
+
+            ax = fig.add_subplot(projection="3d")
+        else:
+            ax = fig.add_subplot()
+    else:
+        fig = _root_figure(ax)
+        if (dim == 3) != _is_3d(ax):
+            want = "a 3-D axes (projection='3d')" if dim == 3 else "a 2-D axes"
+            raise InvalidArgumentError(f"a problem with dim={dim} needs {want}, got {ax.name!r}")
+
+    # The object's outline, if given.
+    if box is not None:
+        half = np.asarray(box, float)
+        if half.shape != (dim,) or not np.all(half > 0):
+            raise InvalidArgumentError(f"box must be {dim} positive half-sizes, got {box!r}")
+        corners = np.array(list(itertools.product(*[(-h, h) for h in half])))
+        for a, b in itertools.combinations(range(len(corners)), 2):
+            if np.count_nonzero(corners[a] != corners[b]) == 1:  # an edge of the box
+                _plot_pts(ax, corners[[a, b]], "-", lw=1.0, color="0.55", gid=GID_OBJECT,
+                          label="_object", zorder=0)
+
+    # Feasible grasp regions, one colour per finger.
+    for i, region in enumerate(regions):
+        pts, style = _region_polyline(problem, i, region, samples)
+        if len(pts) == 0:
+            continue
+        common = dict(color=f"C{i}", label=f"region {i + 1}", gid=GID_REGION.format(i + 1), zorder=1)
+        if style == "line":
+            _plot_pts(ax, pts, "-", lw=7, alpha=0.45, solid_capstyle="round", **common)
+        else:
+            _plot_pts(ax, pts, "s", ls="none", ms=7, alpha=0.45, **common)
+
+    # Candidate samples.
+    if show_samples and samples:
+        allpts = np.vstack([s.reshape(-1, dim) for s in samples])
+        _plot_pts(ax, allpts, ".", ls="none", ms=4, color="0.15", label="samples", gid=GID_SAMPLES, zorder=3)
+
+    # Grasp polygon: contacts in finger order, closed back to finger 1.
+    closed = np.vstack([positions, positions[:1]])
+    _plot_pts(ax, closed, "-", lw=1.6, color="k", label="grasp polygon", gid=GID_POLYGON, zorder=2)
+
+    # Contacts, labelled 1..nf.
+    centroid = positions.mean(axis=0)
+    extent = float(np.ptp(np.vstack([closed] + [s.reshape(-1, dim) for s in samples]), axis=0).max()) or 1.0
+    for i, p in enumerate(positions):
+        _plot_pts(
+            ax, p[None, :], "o", ls="none", ms=12, color=f"C{i}", mec="k", mew=1.2,
+            label=f"_contact {i + 1}", gid=GID_CONTACT.format(i + 1), zorder=4,
+        )
+        away = p - centroid
+        norm = float(np.linalg.norm(away))
+        away = away / norm if norm > 0 else np.zeros(dim)
+        if dim == 2:
+            ax.annotate(
+                str(i + 1), xy=(p[0], p[1]), xytext=(14 * away[0], 14 * away[1]),
+                textcoords="offset points", ha="center", va="center",
+                fontsize=12, fontweight="bold", zorder=5,
+            )
+        else:
+            q = p + 0.12 * extent * away
+            ax.text(q[0], q[1], q[2], str(i + 1), ha="center", va="center",
+                    fontsize=12, fontweight="bold", zorder=5)
+
+    # Object frame origin O_o.
+    origin = np.zeros((1, dim))
+    _plot_pts(ax, origin, "+", ls="none", ms=14, mew=2, color="k", label="$O_o$", gid=GID_ORIGIN, zorder=4)
+    if dim == 2:
+        arrow = 0.12 * extent
+        for vec, name in (((arrow, 0.0), "x"), ((0.0, arrow), "y")):
+            ax.annotate("", xy=vec, xytext=(0.0, 0.0),
+                        arrowprops=dict(arrowstyle="->", color="0.3", lw=1.2))
+            ax.annotate(f"${name}_o$", xy=vec, xytext=(3, 3), textcoords="offset points",
+                        color="0.3", fontsize=9)
+        ax.annotate("$O_o$", xy=(0.0, 0.0), xytext=(-6, -6), textcoords="offset points",
+                    ha="right", va="top", fontsize=11)
+        # Annotations take no part in autoscaling: keep the frame arrows in view.
+        ax.update_datalim([(-0.25 * arrow, -0.25 * arrow), (1.3 * arrow, 1.3 * arrow)])
+        ax.autoscale_view()
+    else:
+        ax.text(0.0, 0.0, 0.0, "  $O_o$", fontsize=11)
+
+    # Axes in metres, equal aspect.
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    if dim == 3:
+        ax.set_zlabel("z [m]")
+        _equal_3d(ax, np.vstack([closed, origin] + [s.reshape(-1, dim) for s in samples]))
+    else:
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.grid(True, lw=0.4, alpha=0.5)
+    if title is None:
+        index = getattr(grasp, "index", None)
+        composite = getattr(grasp, "composite", None)
+        parts = []
+        if index is not None:
+            parts.append(f"grasp #{int(index)}")
+        if composite is not None and np.isfinite(composite):
+            parts.append(f"$I_G$ = {float(composite):.3f}")
+        title = ", ".join(parts) if parts else "grasp"
+    ax.set_title(title)
+    ax.legend(loc="best", fontsize=8, framealpha=0.85)
+    return _finish(fig, path)
+
+
+def _equal_3d(ax: Axes, pts: np.ndarray) -> None:
+    """Give a 3-D axes equal scale on x, y and z around ``pts``."""
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    centre = (lo + hi) / 2
+    half = max(float((hi - lo).max()) / 2, 1e-9) * 1.1
+    ax.set_xlim(centre[0] - half, centre[0] + half)
+    ax.set_ylim(centre[1] - half, centre[1] + half)
+    ax.set_zlim(centre[2] - half, centre[2] + half)
+    try:
+        ax.set_box_aspect((1, 1, 1))
+    except AttributeError:  # pragma: no cover - very old matplotlib
+        pass
