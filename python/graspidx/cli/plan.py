@@ -1,0 +1,112 @@
+"""``graspidx plan [TASK.toml]``: plan a task file (no file: the seed's Fig. 6(a) peg in
+hole), locally or on a Dask scheduler, and print, dump (``--json``) or plot (``--plot``) it."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from typing import Any
+
+import numpy as np
+
+from .. import plan, taskfile
+from ..results import Result
+from ..scenarios import peg_in_hole
+from ..tasks import INDEX_NAMES
+from ._common import _connect
+
+#: Above this many candidates ``--plot`` does not keep every candidate for the composite plot.
+PLOT_ALL_LIMIT = 5_000_000
+
+
+def _fmt(v: float) -> str:
+    return f"{v:.6g}" if np.isfinite(v) else str(v)
+
+
+def _print_plan(res: Result, title: str, top: int) -> None:
+    best = res.best
+    out = sys.stdout
+    out.write(f"{title}\n")
+    out.write(f"candidates {res.count}, excluded {res.excluded}, scored {res.scored}, "
+              f"time {res.elapsed:.3f} s ({res.count / max(res.elapsed, 1e-12):.3g} candidates/s)\n")
+    out.write(f"weights {dict(zip(INDEX_NAMES, res.task.weights))}\n\n")
+    out.write(f"optimum: candidate {best.index}, composite I_G = {best.composite:.6f}\n")
+    for f, p in enumerate(best.positions, start=1):
+        out.write(f"  finger {f}: ({', '.join(f'{c:.6g}' for c in p)}) m\n")
+    out.write(f"  {'index':<20}{'raw':>14}{'normalized':>12}\n")
+    for k, name in enumerate(INDEX_NAMES):
+        out.write(f"  {name:<20}{_fmt(best.raw[k]):>14}{best.normalized[k]:>12.6f}\n")
+    if best.measures:
+        t = res.task
+        scale = "1/L" if t.torque_scale is None else f"{t.torque_scale:g} 1/m"
+        out.write(f"  measures (friction {t.friction:g}, {t.cone_edges} cone edges, torque scale "
+                  f"{scale}; weights {t.measure_weights}):\n")
+        norm = best.measures_normalized or {}
+        for name, v in best.measures.items():
+            out.write(f"  {name:<20}{_fmt(v):>14}{norm.get(name, float('nan')):>12.6f}\n")
+        if t.require_force_closure:
+            out.write(f"  not force closure (left out): {res.not_force_closure}\n")
+    grasps = res.top(min(top, len(res.top())))
+    out.write(f"\ntop {len(grasps)}:\n")
+    out.write(f"  {'rank':>4} {'index':>12} {'I_G':>9}  positions (m)\n")
+    for rank, g in enumerate(grasps, start=1):
+        pos = "  ".join("(" + ", ".join(f"{c:.4g}" for c in p) + ")" for p in g.positions)
+        out.write(f"  {rank:>4} {g.index:>12} {g.composite:>9.6f}  {pos}\n")
+
+
+def cmd_plan(args: argparse.Namespace) -> int:
+    if args.task is None:
+        problem, task = peg_in_hole("a")
+        search: dict = {}
+        title = "graspidx plan: the seed's peg-in-hole, Fig. 6(a)"
+    else:
+        tf = taskfile.load(args.task)
+        problem, task, search = tf.problem, tf.task, tf.search
+        title = f"graspidx plan: {args.task}"
+    top = args.top if args.top is not None else int(search.get("top", 5))
+    keep = search.get("keep", "best")
+    if args.plot and problem.count <= PLOT_ALL_LIMIT and not args.scheduler:
+        keep = "all"
+    threads = args.threads if args.threads is not None else search.get("threads")
+    show = args.progress if args.progress is not None else (sys.stderr.isatty() and not args.json)
+    client = _connect(args.scheduler) if args.scheduler else None
+    if client is not None:
+        title += f" (on the Dask scheduler {args.scheduler})"
+        threads = args.threads  # with a scheduler: core threads per Dask task
+    try:
+        res = plan(problem, task, keep=keep, top=max(top, 5), threads=threads,
+                   progress=bool(show), client=client)
+    finally:
+        if client is not None:
+            client.close()
+    if args.json:
+        json.dump(res.to_dict(top=top), sys.stdout, indent=2)
+        sys.stdout.write("\n")
+    else:
+        _print_plan(res, title, top)
+    if args.plot:
+        from ..plotting import plot_report  # lazy: matplotlib is slow to import
+
+        paths = plot_report(res, args.plot)
+        if not args.json:
+            sys.stdout.write("\nplots: " + ", ".join(str(p) for p in paths) + "\n")
+    return 0
+
+
+
+def register(sub: Any) -> None:
+    """Adds the ``plan`` sub-command to the ``graspidx`` parser."""
+    p = sub.add_parser("plan", help="plan a task file (default: the seed's peg in hole)")
+    p.add_argument("task", nargs="?", help="task file (TOML); none: the seed's Fig. 6(a)")
+    p.add_argument("--top", type=int, default=None, help="how many grasps to list (default 5)")
+    p.add_argument("--threads", type=int, default=None, help="worker threads")
+    p.add_argument("--plot", metavar="DIR", help="write grasp, composite and radar plots here")
+    p.add_argument("--json", action="store_true", help="machine-readable output")
+    p.add_argument("--progress", dest="progress", action="store_true", default=None,
+                   help="show a progress bar (default: when stderr is a terminal)")
+    p.add_argument("--no-progress", dest="progress", action="store_false")
+    p.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                   help="plan on the Dask scheduler at ADDRESS (tcp://host:8786); "
+                        "needs pip install graspidx[distributed]")
+    p.set_defaults(func=cmd_plan)
