@@ -21,6 +21,7 @@ from typing import Literal
 import numpy as np
 
 from . import _core, exceptions, scenarios
+from ._checks import _check_int
 from .exceptions import (
     GraspError,
     InvalidArgumentError,
@@ -91,14 +92,6 @@ __all__ = [
 ]
 
 ProgressCallback = Callable[[int, int], object]
-
-
-def _check_int(name: str, value: object, minimum: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise InvalidArgumentError(f"{name} must be an int, got {value!r}")
-    if value < minimum:
-        raise InvalidArgumentError(f"{name} must be at least {minimum}, got {value}")
-    return int(value)
 
 
 def plan(

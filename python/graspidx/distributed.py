@@ -38,6 +38,7 @@ from typing import Any
 import numpy as np
 
 from . import _core
+from ._checks import _check_int
 from .exceptions import (
     DistributedError,
     GraspError,
@@ -236,8 +237,6 @@ def plan_distributed(
     The result's ``scored`` (``count - excluded``) is checked against the chunks' scored
     counts: a chunk lost or counted twice raises :class:`DistributedError`.
     """
-    from . import _check_int  # the package's validation helper
-
     dd = _check_client(client)
     if not isinstance(problem, Problem):
         raise InvalidProblemError(
@@ -407,8 +406,6 @@ def plan_many(
     is reported in its item's ``error`` with its ``index``; the other problems complete.
     ``progress(done, total)`` counts finished problems.
     """
-    from . import _check_int
-
     problems = list(problems)
     n = len(problems)
     if tasks is None or isinstance(tasks, Task):

@@ -46,6 +46,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ._names import MEASURE_NAMES
 from .exceptions import InvalidArgumentError, InvalidProblemError, InvalidTaskError
 
 if TYPE_CHECKING:
@@ -63,18 +64,6 @@ __all__ = [
     "default_torque_scale",
     "normalize",
 ]
-
-#: The classical measures, in their fixed order.
-MEASURE_NAMES: tuple[str, ...] = (
-    "force_closure",
-    "epsilon_l1",
-    "epsilon_linf",
-    "gws_volume",
-    "min_singular",
-    "ellipsoid_volume",
-    "polygon_area",
-    "centroid_distance",
-)
 
 #: ``"maximize"`` or ``"minimize"`` for every measure and every seed index.
 DIRECTIONS: Mapping[str, str] = {

@@ -7,6 +7,7 @@ import numbers
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
+from ._names import MEASURE_NAMES
 from .exceptions import InvalidTaskError
 
 try:  # numpy booleans are accepted for require_force_closure
@@ -190,8 +191,6 @@ class Task:
 
 def _measure_pairs(measures: Mapping[str, float] | None) -> tuple[tuple[str, float], ...]:
     """Validated ``(name, weight)`` pairs in :data:`MEASURE_NAMES` order."""
-    from .measures import MEASURE_NAMES
-
     if measures is None:
         return ()
     if not isinstance(measures, Mapping):
