@@ -85,7 +85,7 @@ def main(argv=None) -> int:
     for w in args.workers:
         cl, client = cluster(w)
         try:
-            res, t = timed(lambda: plan_distributed(problem, task, client))
+            res, t = timed(lambda client=client: plan_distributed(problem, task, client))
             if not same(res, local) or res.scored + res.excluded != n:
                 print(f"MISMATCH with {w} workers", file=sys.stderr)
                 return 1
@@ -107,7 +107,7 @@ def main(argv=None) -> int:
         c, t0, latency, fit = overhead
         n5 = 19 * c * rate1
         print(f"\noverhead fit on 1 worker ({fit['candidates']:.3g} candidates):")
-        for k, tk in zip(fit["chunks"], fit["seconds"]):
+        for k, tk in zip(fit["chunks"], fit["seconds"], strict=True):
             print(f"  {k:>4} chunks: {tk:.3f} s")
         print(f"overhead per chunk (two Dask tasks): {1e3 * c:.2f} ms  (fit T = {t0:.3f} s + "
               f"{1e3 * c:.2f} ms x chunks)")
@@ -128,7 +128,7 @@ def measure_overhead(client, candidates: float):
     ks = [1, 4, 16, 64, 256]
     ts = []
     for k in ks:
-        _, t = timed(lambda: plan_distributed(problem, task, client, chunk=math.ceil(n / k)))
+        _, t = timed(lambda k=k: plan_distributed(problem, task, client, chunk=math.ceil(n / k)))
         ts.append(t)
     slope, intercept = np.polyfit(np.array(ks, float), np.array(ts), 1)
     # An empty-ish task: pass 1 of a one-candidate range, 200 of them, one at a time.

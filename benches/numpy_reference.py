@@ -38,7 +38,7 @@ _SPATIAL_B = tuple(
 def sample_regions(regions: Sequence[np.ndarray], samples: Sequence[int]) -> list[np.ndarray]:
     """Sample points ``(n_i, dim)`` of each segment region ``[start, end]``."""
     out = []
-    for seg, n in zip(regions, samples):
+    for seg, n in zip(regions, samples, strict=True):
         seg = np.asarray(seg, dtype=float)
         start, end = seg[0], seg[1]
         if n == 1:

@@ -137,7 +137,7 @@ def stability(p: np.ndarray) -> float:
 
 def uncertainty(p, centres, halves, mode: str = "relative") -> float:
     terms = []
-    for pi, c, h in zip(p, centres, halves):
+    for pi, c, h in zip(p, centres, halves, strict=True):
         d = float(np.linalg.norm(np.asarray(pi, float) - c))
         if mode == "absolute":
             terms.append(d)
@@ -253,7 +253,7 @@ def candidate_digits(samples) -> np.ndarray:
 
 def flat_index(digits, samples) -> int:
     k = 0
-    for j, n in zip(digits, samples):
+    for j, n in zip(digits, samples, strict=True):
         k = k * n + int(j)
     return k
 
@@ -358,7 +358,7 @@ def plan(segments, samples, weights, mode: str = "relative") -> OraclePlan:
     if isinstance(samples, (int, np.integer)):
         samples = [int(samples)] * nf
     samples = [int(n) for n in samples]
-    points = [segment_samples(s, e, n) for (s, e), n in zip(segments, samples)]
+    points = [segment_samples(s, e, n) for (s, e), n in zip(segments, samples, strict=True)]
     centres = np.array([segment_centre(s, e) for s, e in segments])
     halves = np.array([segment_half_extent(s, e) for s, e in segments])
     P = candidate_positions(points, samples)
@@ -380,6 +380,8 @@ def plan(segments, samples, weights, mode: str = "relative") -> OraclePlan:
 # --------------------------------------------------------------------------- the seed
 SEED_WEIGHTS = (1.0, 1.5, 1.0, 1.0, 1.0)
 SEED_REGIONS = {
-    "a": [((-0.03, -0.07), (-0.03, -0.03)), ((0.03, -0.07), (0.03, -0.04)), ((-0.02, -0.1), (0.02, -0.1))],
-    "b": [((-0.03, -0.07), (-0.03, -0.04)), ((0.03, -0.07), (0.03, -0.05)), ((-0.02, -0.1), (0.02, -0.1))],
+    "a": [((-0.03, -0.07), (-0.03, -0.03)), ((0.03, -0.07), (0.03, -0.04)),
+          ((-0.02, -0.1), (0.02, -0.1))],
+    "b": [((-0.03, -0.07), (-0.03, -0.04)), ((0.03, -0.07), (0.03, -0.05)),
+          ((-0.02, -0.1), (0.02, -0.1))],
 }

@@ -59,7 +59,8 @@ def test_reproduce_exit_code_and_json():
     "text, key",
     [
         ("[problem]\nsamples = 3\n", "problem.regions"),
-        ("[problem]\n[[problem.regions]]\nstart = [0, 0]\nend = [1, 'a']\n", "problem.regions[0].end"),
+        ("[problem]\n[[problem.regions]]\nstart = [0, 0]\nend = [1, 'a']\n",
+         "problem.regions[0].end"),
         ("[problem]\n[[problem.regions]]\nstart = [0, 0]\n", "problem.regions[0].end"),
         ("[problem]\nsamples = 3\n[[problem.regions]]\nstart = [0,0]\nend = [1,0]\n"
          "[[problem.regions]]\nstart = [0,1]\nend = [1,1]\n[task]\nweights = [1, 2]\n",

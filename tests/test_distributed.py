@@ -150,7 +150,7 @@ def batch():
 
 def check_batch(items, problems, tasks, indices=None):
     assert [it.index for it in items] == (indices or list(range(len(problems))))
-    for it, p, t in zip(items, problems, tasks):
+    for it, p, t in zip(items, problems, tasks, strict=True):
         assert it.ok, it
         local = gi.plan(p, t, top=5)
         assert it.result.top() == local.top()
@@ -238,7 +238,8 @@ def test_missing_dask_says_what_to_install(monkeypatch, capsys):
         lambda: gi.plan_many([problem], task, client=object()),
         lambda: plan_distributed(problem, task, object()),
     ):
-        with pytest.raises(MissingDependencyError, match=r"pip install graspidx\[distributed\]") as e:
+        with pytest.raises(MissingDependencyError,
+                           match=r"pip install graspidx\[distributed\]") as e:
             call()
         assert isinstance(e.value, ImportError) and isinstance(e.value, gi.GraspError)
     # Local batches need no Dask.

@@ -191,12 +191,15 @@ CRASH_SCRIPT = textwrap.dedent(
     good = [S((-0.1, 0), (-0.1, 0.1)), S((0.1, 0), (0.1, 0.1)), S((0, -0.1), (0.05, -0.1))]
     W = (1, 1.5, 1, 1, 1)
     cases = [
-        lambda: gi.plan(gi.Problem(regions=[S((0, math.nan), (0, 1))] + good[1:]), gi.Task(weights=W)),
-        lambda: gi.plan(gi.Problem(regions=[S((0, 0), (0, 0))] + good[1:], samples=3), gi.Task(weights=W)),
+        lambda: gi.plan(gi.Problem(regions=[S((0, math.nan), (0, 1))] + good[1:]),
+                        gi.Task(weights=W)),
+        lambda: gi.plan(gi.Problem(regions=[S((0, 0), (0, 0))] + good[1:], samples=3),
+                        gi.Task(weights=W)),
         lambda: gi.plan(gi.Problem(regions=good[:1]), gi.Task(weights=W)),
         lambda: gi.plan(gi.Problem(regions=good, samples=0), gi.Task(weights=W)),
         lambda: gi.plan(gi.Problem(regions=good, samples=[3, 3]), gi.Task(weights=W)),
-        lambda: gi.plan(gi.Problem(regions=[S((0, 0, 0), (0, 1, 0))] + good[1:]), gi.Task(weights=W)),
+        lambda: gi.plan(gi.Problem(regions=[S((0, 0, 0), (0, 1, 0))] + good[1:]),
+                        gi.Task(weights=W)),
         lambda: gi.Task(weights=(1, -1, 1, 1, 1)),
         lambda: gi.Task(weights=(1, math.nan, 1, 1, 1)),
         lambda: gi.Task(weights=(1, 1)),
@@ -261,7 +264,8 @@ def test_keep_all_too_large():
         S = gi.Segment
         good = [S((-0.1, 0), (-0.1, 0.1)), S((0.1, 0), (0.1, 0.1)), S((0, -0.1), (0.05, -0.1))]
         try:
-            gi.plan(gi.Problem(regions=good, samples=2000), gi.Task(weights=(1, 1, 1, 1, 1)), keep="all")
+            gi.plan(gi.Problem(regions=good, samples=2000), gi.Task(weights=(1, 1, 1, 1, 1)),
+                    keep="all")
         except ResultTooLargeError as e:
             print("raised", e)
         """

@@ -17,8 +17,12 @@ from scipy.spatial import ConvexHull, QhullError
 
 import graspidx as gi
 from graspidx import measures as gm
-from graspidx.exceptions import (InvalidArgumentError, InvalidProblemError, InvalidTaskError,
-                                 TaskFileError)
+from graspidx.exceptions import (
+    InvalidArgumentError,
+    InvalidProblemError,
+    InvalidTaskError,
+    TaskFileError,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 RTOL = 1e-9
@@ -36,7 +40,7 @@ def tangents(n):
 def edge_wrenches(pos, nrm, mu, k, s):
     """Per contact, its cone-edge wrenches (the issue's formulas, written afresh)."""
     out = []
-    for p, n in zip(pos, nrm):
+    for p, n in zip(pos, nrm, strict=True):
         if len(p) == 2:
             t = np.array([-n[1], n[0]])
             fs = np.array([n + mu * t, n - mu * t])
@@ -213,7 +217,8 @@ def test_square_of_four_contacts():
     assert got["epsilon_l1"] == pytest.approx(disc_epsilon(4, 0.5, 1.0, 1.0), rel=1e-12)
     # zonotope of 4 segments: min(2 mu, 4 h mu / sqrt(2 h^2 + mu^2)), h = mu R s
     mu = h = 0.5
-    assert got["epsilon_linf"] == pytest.approx(min(2 * mu, 4 * h * mu / math.sqrt(2 * h * h + mu * mu)))
+    assert got["epsilon_linf"] == pytest.approx(
+        min(2 * mu, 4 * h * mu / math.sqrt(2 * h * h + mu * mu)))
     # G^T G = 4 I for the unit square: every singular value is 2
     assert got["min_singular"] == pytest.approx(2.0, rel=1e-14)
     assert got["ellipsoid_volume"] == pytest.approx(8.0, rel=1e-14)
@@ -340,7 +345,7 @@ def independent_composite(problem, task):
     if task.require_force_closure:
         keep = vals["force_closure"] == 1.0
     columns = [(base.raw[idx, k], gi.measures.DIRECTIONS[n], w)
-               for k, (n, w) in enumerate(zip(gi.INDEX_NAMES, task.weights)) if w > 0]
+               for k, (n, w) in enumerate(zip(gi.INDEX_NAMES, task.weights, strict=True)) if w > 0]
     columns += [(vals[n], gi.measures.DIRECTIONS[n], w) for n, w in task.measure_weights.items()
                 if w > 0]
     comp = np.full(len(idx), np.inf)

@@ -259,7 +259,7 @@ def check_plan_all(segments, samples, weights, mode="relative"):
     problem = gi_problem(segments, samples, mode)
     assert problem.count == ref.count
     assert tuple(problem.samples) == tuple(samples)
-    for pts, (s, e), n in zip(problem.sample_points(), segments, samples):
+    for pts, (s, e), n in zip(problem.sample_points(), segments, samples, strict=True):
         np.testing.assert_allclose(pts, oracle.segment_samples(s, e, n), rtol=0, atol=1e-15)
     res = gi.plan(problem, gi.Task(weights=weights), keep="all")
     assert res.count == ref.count
@@ -384,7 +384,7 @@ def test_plan_best_top_k_matches_oracle_ranking(seed, nf):
     ctol = composite_tolerance(ref.normalized[v], weights, nf, ntol).max()
     expected = ref.order[:k]
     got = [g.index for g in top]
-    for rank, (g, e) in enumerate(zip(top, expected)):
+    for rank, (g, e) in enumerate(zip(top, expected, strict=True)):
         # same index, or a genuine tie (equal composites within the error bound)
         if g.index != e:
             assert abs(ref.composite[g.index] - ref.composite[e]) <= ctol, (rank, got, expected)
@@ -397,7 +397,7 @@ def test_plan_best_top_k_matches_oracle_ranking(seed, nf):
     assert len(set(got)) == len(got)
     # bests are in non-increasing composite order
     comps = [g.composite for g in top]
-    assert all(a >= b for a, b in zip(comps, comps[1:]))
+    assert all(a >= b for a, b in zip(comps, comps[1:], strict=False))
 
 
 @needs_graspidx

@@ -155,7 +155,7 @@ def test_plot_grasp_regions_samples_origin_and_aspect(peg, result_all):
 
     regions = sorted(lines_by_gid(ax, "region-"), key=lambda ln: ln.get_gid())
     assert len(regions) == 3
-    for line, (start, end) in zip(regions, TABLE1_A):
+    for line, (start, end) in zip(regions, TABLE1_A, strict=True):
         np.testing.assert_allclose(xy(line), [start, end], atol=1e-12)
 
     (samples,) = lines_by_gid(ax, "samples")
@@ -291,7 +291,7 @@ def test_plot_radar_one_closed_polygon_per_grasp(result_all, tmp_path):
     polygons = sorted(lines_by_gid(ax, "radar-"), key=lambda ln: ln.get_gid())
     assert len(polygons) == len(grasps)
     k = len(gi.INDEX_NAMES)
-    for line, grasp in zip(polygons, grasps):
+    for line, grasp in zip(polygons, grasps, strict=True):
         theta, r = (np.asarray(a, float) for a in line.get_data())
         assert theta.shape == r.shape == (k + 1,)
         assert r[0] == r[-1] and theta[0] == theta[-1]  # closed

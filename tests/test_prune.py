@@ -22,7 +22,8 @@ CASES = [
     ("peg a, 41 samples", lambda: scenarios.peg_in_hole("a", samples=41)),
     ("peg b, 23 samples", lambda: scenarios.peg_in_hole("b", samples=23)),
     ("box 4 fingers, soft", lambda: scenarios.box_grasp(4, samples=3, contact="soft_finger")),
-    ("box 3 fingers, frictionless", lambda: scenarios.box_grasp(3, samples=4, contact="frictionless")),
+    ("box 3 fingers, frictionless",
+     lambda: scenarios.box_grasp(3, samples=4, contact="frictionless")),
     ("four-finger hybrid", lambda: (scenarios.four_finger_hybrid()[0], gi.Task.preset("hybrid"))),
 ]
 

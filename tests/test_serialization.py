@@ -54,7 +54,7 @@ def test_problems_and_tasks_pickle(protocol):
         q = pickle.loads(pickle.dumps(p, protocol=protocol))
         assert q == p and q is not p
         assert q.samples == p.samples and q.uncertainty == p.uncertainty and q.dim == p.dim
-        for a, b in zip(p.regions, q.regions):
+        for a, b in zip(p.regions, q.regions, strict=True):
             assert a == b and type(a) is type(b)
             if isinstance(b, gi.Segment):
                 assert not b.start.flags.writeable

@@ -77,7 +77,7 @@ def raw_ref(P, N, model, centres, halves):
     force = math.inf if rg == 0 else 1 / sg.min()
     rb, _ = ratio(B_of(P, N, model))
     unc = np.mean([np.linalg.norm(p - c) / h if h > 0 else 0.0
-                   for p, c, h in zip(P, centres, halves)])
+                   for p, c, h in zip(P, centres, halves, strict=True)])
     return np.array([stability(P), unc, force, rg, rb]), np.linalg.cond(B_of(P, N, model))
 
 
@@ -157,7 +157,8 @@ def random_region(kind):
 
 def test_equilateral_triangle_in_the_xy_plane():
     r = 0.05
-    P = np.array([[r * math.cos(a), r * math.sin(a), 0.0] for a in (0, 2 * np.pi / 3, 4 * np.pi / 3)])
+    P = np.array([[r * math.cos(a), r * math.sin(a), 0.0]
+                  for a in (0, 2 * np.pi / 3, 4 * np.pi / 3)])
     # G^T G = [[3 I, 0], [0, J]], J = sum(|p|^2 I - p p^T) = diag(1.5 r^2, 1.5 r^2, 3 r^2).
     G = G_of(P, None, "point_friction")
     np.testing.assert_allclose(G.T @ G, np.diag([3, 3, 3, 1.5 * r * r, 1.5 * r * r, 3 * r * r]),
@@ -172,7 +173,8 @@ def test_equilateral_triangle_in_the_xy_plane():
 def test_regular_tetrahedron():
     r = 0.04
     V = np.array([[1, 1, 1], [1, -1, -1], [-1, 1, -1], [-1, -1, 1]]) * r / math.sqrt(3)
-    # sum p = 0 and sum p p^T = (4 r^2 / 3) I, so J = (8/3) r^2 I: lambda = {2, 2, 2, r sqrt(8/3) x3}.
+    # sum p = 0 and sum p p^T = (4 r^2 / 3) I, so J = (8/3) r^2 I:
+    # lambda = {2, 2, 2, r sqrt(8/3) x3}.
     problem = gi.Problem([gi.Segment(p, p * 1.1) for p in V], samples=1)
     raw = gi.evaluate(problem, V)
     lam = r * math.sqrt(8 / 3)
@@ -213,7 +215,8 @@ def random_grasp(nf):
 
 def problem_for(P, contact="point_friction"):
     N = -P / np.linalg.norm(P, axis=1)[:, None]
-    return gi.Problem([gi.Segment(p, p * 1.05, normal=n) for p, n in zip(P, N)], samples=1,
+    return gi.Problem([gi.Segment(p, p * 1.05, normal=n) for p, n in zip(P, N, strict=True)],
+                      samples=1,
                       contact=contact)
 
 
@@ -267,7 +270,7 @@ def test_plan_agrees_with_the_reference(contact):
         problem = gi.Problem(regions, samples=samples, contact=contact)
         weights = RNG.uniform(0.5, 2.0, size=5)
         res = gi.plan(problem, gi.Task(weights), keep="all", top=5)
-        per = [samples_ref(r, n) for r, n in zip(regions, samples)]
+        per = [samples_ref(r, n) for r, n in zip(regions, samples, strict=True)]
         geo = [centre_ref(r) for r in regions]
         assert res.count == math.prod(len(p[0]) for p in per)
         for flat, digits in enumerate(itertools.product(*[range(len(p[0])) for p in per])):

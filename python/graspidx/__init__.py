@@ -20,10 +20,12 @@ from typing import Literal
 
 import numpy as np
 
-from . import _core, exceptions, scenarios
+from . import _core, exceptions, measures, scenarios
 from ._checks import _check_int
+from .distributed import BatchItem, plan_many
 from .exceptions import (
     GraspError,
+    GraspWarning,
     InvalidArgumentError,
     InvalidProblemError,
     InvalidTaskError,
@@ -31,8 +33,8 @@ from .exceptions import (
     SimulationError,
     TaskFileError,
     TooManyCandidatesError,
-    GraspWarning,
 )
+from .measures import MEASURE_NAMES, evaluate_measures
 from .problem import (
     CONTACT_MODELS,
     Patch,
@@ -46,11 +48,8 @@ from .problem import (
 )
 from .progress import ProgressBar, as_progress
 from .results import Grasp, Result
-from .tasks import INDEX_NAMES, PRESETS, Task
-from . import measures
-from .measures import MEASURE_NAMES, evaluate_measures
-from .distributed import BatchItem, plan_many
 from .simulate import Hand, HybridTask, Simulation, simulate
+from .tasks import INDEX_NAMES, PRESETS, Task
 
 __version__ = _core.__version__
 
@@ -78,6 +77,7 @@ __all__ = [
     "exceptions",
     "ProgressBar",
     "GraspError",
+    "GraspWarning",
     "InvalidProblemError",
     "InvalidTaskError",
     "TaskFileError",
@@ -128,7 +128,9 @@ def plan(
     ``threads`` is then the core threads per Dask task; ``keep="all"`` is refused).
     """
     if not isinstance(problem, Problem):
-        raise InvalidProblemError(f"problem must be a graspidx.Problem, got {type(problem).__name__}")
+        raise InvalidProblemError(
+            f"problem must be a graspidx.Problem, got {type(problem).__name__}"
+        )
     if task is None:
         task = Task.preset("equal")
     if not isinstance(task, Task):
@@ -207,11 +209,11 @@ def evaluate(
     *,
     normals: np.ndarray | None = None,
     threads: int | None = None,
-    measures: "Sequence[str] | None" = None,
+    measures: Sequence[str] | None = None,
     friction: float = 0.5,
     cone_edges: int = 8,
     torque_scale: float | None = None,
-) -> "np.ndarray | dict[str, np.ndarray]":
+) -> np.ndarray | dict[str, np.ndarray]:
     """Raw indices of arbitrary contact sets: ``positions`` of shape ``(M, nf, dim)`` give an
     ``(M, 5)`` array, one grasp ``(nf, dim)`` gives ``(5,)``. The problem's regions supply the
     centres and extents the uncertainty index measures from (metres); contact models other
@@ -223,7 +225,9 @@ def evaluate(
     (:mod:`graspidx.measures`), and the normals default to the regions' (the coinciding or
     nearest sample's)."""
     if not isinstance(problem, Problem):
-        raise InvalidProblemError(f"problem must be a graspidx.Problem, got {type(problem).__name__}")
+        raise InvalidProblemError(
+            f"problem must be a graspidx.Problem, got {type(problem).__name__}"
+        )
     arr, single = positions_array(problem, positions)
     if threads is not None:
         threads = _check_int("threads", threads, 1)

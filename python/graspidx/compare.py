@@ -57,7 +57,8 @@ TRACKING = (
 def _positions(problem: Problem, index: int) -> np.ndarray:
     """The contact positions of flat candidate ``index`` (finger 1 slowest)."""
     samples = np.unravel_index(int(index), problem.samples)
-    return np.array([r.points(n)[j] for r, n, j in zip(problem.regions, problem.samples, samples)])
+    return np.array([r.points(n)[j] for r, n, j in zip(problem.regions, problem.samples, samples,
+                                                       strict=True)])
 
 
 def compare(k: int, problem: Problem | None = None, plan_task: Task | None = None,
@@ -112,7 +113,7 @@ def compare(k: int, problem: Problem | None = None, plan_task: Task | None = Non
     for key, *_ in TRACKING:
         vals = [r["metrics"][key] for r in rows]
         ok = [v is not None for v in vals]
-        rho[key] = spearman([r["composite"] for r, o in zip(rows, ok) if o],
+        rho[key] = spearman([r["composite"] for r, o in zip(rows, ok, strict=True) if o],
                             [v for v in vals if v is not None])
     return {"candidates": int(res.count), "scored": int(n), "rows": rows, "skipped": skipped,
             "spearman": rho, "verdict": _verdict(rho, len(rows))}

@@ -431,7 +431,7 @@ def plan_many(
         with ThreadPoolExecutor(max_workers=min(workers, n)) as pool:
             futures = {
                 pool.submit(_plan_one, p, t, top, None): i
-                for i, (p, t) in enumerate(zip(problems, task_list))
+                for i, (p, t) in enumerate(zip(problems, task_list, strict=True))
             }
             from concurrent.futures import as_completed
 

@@ -83,7 +83,7 @@ WRENCH_MEASURES = frozenset({"force_closure", "epsilon_l1", "epsilon_linf", "gws
 CONSTANT_RTOL = 1e-12
 
 
-def _needs_normals(problem: "Problem", names: Sequence[str]) -> bool:
+def _needs_normals(problem: Problem, names: Sequence[str]) -> bool:
     if any(n in WRENCH_MEASURES for n in names):
         return True
     return problem.contact != "point_friction" and any(
@@ -102,7 +102,7 @@ def _check_names(names: Sequence[str]) -> list[str]:
     return out
 
 
-def default_torque_scale(problem: "Problem") -> float:
+def default_torque_scale(problem: Problem) -> float:
     """``1 / L`` (1/m), ``L`` the largest distance from ``O_o`` to a point of the regions."""
     from . import _core
 
@@ -112,9 +112,9 @@ def default_torque_scale(problem: "Problem") -> float:
                                          **problem._options())[1])
 
 
-def _region_normals(problem: "Problem", names: Sequence[str]) -> list[np.ndarray]:
+def _region_normals(problem: Problem, names: Sequence[str]) -> list[np.ndarray]:
     out = []
-    for i, (r, n) in enumerate(zip(problem.regions, problem.samples)):
+    for i, (r, n) in enumerate(zip(problem.regions, problem.samples, strict=True)):
         nrm = r.normals(n)
         if nrm is None:
             wanted = ", ".join(m for m in names if m in WRENCH_MEASURES) or "the contact model"
@@ -126,7 +126,7 @@ def _region_normals(problem: "Problem", names: Sequence[str]) -> list[np.ndarray
     return out
 
 
-def contact_normals(problem: "Problem", positions: np.ndarray,
+def contact_normals(problem: Problem, positions: np.ndarray,
                     names: Sequence[str] = ("force_closure",)) -> np.ndarray:
     """Inward unit normals ``(M, nf, dim)`` of contacts ``positions (M, nf, dim)`` from the
     problem's regions: each contact takes the normal of its region's sample it coincides
@@ -136,7 +136,7 @@ def contact_normals(problem: "Problem", positions: np.ndarray,
     pos = np.asarray(positions, dtype=float)
     normals = _region_normals(problem, names)
     out = np.empty_like(pos)
-    for f, (pts, nrm) in enumerate(zip(problem.sample_points(), normals)):
+    for f, (pts, nrm) in enumerate(zip(problem.sample_points(), normals, strict=True)):
         p = pos[:, f, :]
         if len(pts) == 1:
             out[:, f, :] = nrm[0]
@@ -148,7 +148,7 @@ def contact_normals(problem: "Problem", positions: np.ndarray,
     return out
 
 
-def candidate_positions(problem: "Problem", indices: np.ndarray | None = None) -> np.ndarray:
+def candidate_positions(problem: Problem, indices: np.ndarray | None = None) -> np.ndarray:
     """Contact positions ``(N, nf, dim)`` of flat candidate ``indices`` (all when None),
     vectorized (finger 1 slowest, MODEL.md section 4)."""
     counts = problem.sample_counts
@@ -158,7 +158,7 @@ def candidate_positions(problem: "Problem", indices: np.ndarray | None = None) -
     return np.stack([pts[f][digits[f]] for f in range(problem.fingers)], axis=1)
 
 
-def candidate_normals(problem: "Problem", indices: np.ndarray | None = None,
+def candidate_normals(problem: Problem, indices: np.ndarray | None = None,
                       names: Sequence[str] = ("force_closure",)) -> np.ndarray:
     """The region normals ``(N, nf, dim)`` at the contacts of flat candidate ``indices``."""
     counts = problem.sample_counts
@@ -168,7 +168,7 @@ def candidate_normals(problem: "Problem", indices: np.ndarray | None = None,
     return np.stack([nrm[f][digits[f]] for f in range(problem.fingers)], axis=1)
 
 
-def _evaluate_arrays(problem: "Problem", arr: np.ndarray, names: list[str], *,
+def _evaluate_arrays(problem: Problem, arr: np.ndarray, names: list[str], *,
                      normals: np.ndarray | None, friction: float, cone_edges: int,
                      torque_scale: float | None, centre, threads: int | None
                      ) -> dict[str, np.ndarray]:
@@ -189,7 +189,7 @@ def _evaluate_arrays(problem: "Problem", arr: np.ndarray, names: list[str], *,
 
 
 def evaluate_measures(
-    problem: "Problem",
+    problem: Problem,
     positions: np.ndarray,
     measures: Sequence[str] = MEASURE_NAMES,
     friction: float = 0.5,
@@ -209,7 +209,9 @@ def evaluate_measures(
     from .problem import Problem, normals_array, positions_array
 
     if not isinstance(problem, Problem):
-        raise InvalidProblemError(f"problem must be a graspidx.Problem, got {type(problem).__name__}")
+        raise InvalidProblemError(
+            f"problem must be a graspidx.Problem, got {type(problem).__name__}"
+        )
     names = _check_names(measures)
     arr, single = positions_array(problem, positions)
     nrm = None if normals is None else normals_array(normals, arr, single)
@@ -258,8 +260,8 @@ def normalize(values: np.ndarray, direction: str, mask: np.ndarray | None = None
     return out
 
 
-def plan_with_measures(problem: "Problem", task: "Task", *, keep: str, top: int,
-                       threads: int | None, progress, max_all_bytes: int | None) -> "Result":
+def plan_with_measures(problem: Problem, task: Task, *, keep: str, top: int,
+                       threads: int | None, progress, max_all_bytes: int | None) -> Result:
     """``graspidx.plan`` for a task with measures (or ``require_force_closure``).
 
     The five indices come from one ``keep="all"`` search (so memory grows with the

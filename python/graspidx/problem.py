@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 import warnings
 from collections.abc import Sequence
-from typing import Union
+from typing import TypeAlias
 
 import numpy as np
 
@@ -170,7 +170,8 @@ class Polyline(_Region):
         if np.any(steps == 0):
             i = int(np.argmax(steps == 0))
             raise InvalidProblemError(
-                f"polyline points {i} and {i + 1} repeat {pts[i].tolist()}: every edge needs a length"
+                f"polyline points {i} and {i + 1} repeat {pts[i].tolist()}: every edge needs a "
+                "length"
             )
         self.vertices = pts
 
@@ -202,7 +203,8 @@ class Patch(_Region):
 
     def __init__(self, centre: Sequence[float], u: Sequence[float], v: Sequence[float],
                  shape: str = "rectangle", normal: Sequence[float] | None = None) -> None:
-        c, uu, vv = _point(centre, "patch centre"), _point(u, "patch axis u"), _point(v, "patch axis v")
+        c, uu, vv = (_point(centre, "patch centre"), _point(u, "patch axis u"),
+                     _point(v, "patch axis v"))
         if c.shape[0] != 3 or uu.shape[0] != 3 or vv.shape[0] != 3:
             raise InvalidProblemError("a patch is spatial: centre, u and v need 3 coordinates")
         if shape not in ("rectangle", "disc"):
@@ -222,12 +224,12 @@ class Patch(_Region):
                 raise InvalidProblemError("the patch normal must be perpendicular to the patch")
 
     @classmethod
-    def rectangle(cls, centre, u, v, normal=None) -> "Patch":
+    def rectangle(cls, centre, u, v, normal=None) -> Patch:
         """A rectangle with half-axes ``u`` and ``v``."""
         return cls(centre, u, v, "rectangle", normal)
 
     @classmethod
-    def disc(cls, centre, u, v, normal=None) -> "Patch":
+    def disc(cls, centre, u, v, normal=None) -> Patch:
         """A disc of radius ``|u|`` in the plane of ``u`` and ``v``."""
         return cls(centre, u, v, "disc", normal)
 
@@ -279,7 +281,9 @@ class Points(_Region):
                 )
             lengths = np.linalg.norm(ns, axis=1)
             if np.any(lengths == 0):
-                raise InvalidProblemError(f"normal {int(np.argmax(lengths == 0))} is the zero vector")
+                raise InvalidProblemError(
+                    f"normal {int(np.argmax(lengths == 0))} is the zero vector"
+                )
             if np.any(np.abs(lengths - 1.0) > 1e-9):
                 bad = int(np.count_nonzero(np.abs(lengths - 1.0) > 1e-9))
                 warnings.warn(f"{bad} of {len(lengths)} normals were not unit vectors and were "
@@ -313,7 +317,7 @@ class Points(_Region):
                          None if self.normal_vectors is None else self.normal_vectors.tolist()))
 
 
-Region = Union[Segment, Polyline, Patch, Points]
+Region: TypeAlias = Segment | Polyline | Patch | Points
 REGION_TYPES = (Segment, Polyline, Patch, Points)
 CONTACT_MODELS = ("point_friction", "frictionless", "soft_finger")
 
@@ -354,7 +358,7 @@ class Problem:
             kinds = ", ".join(f"region {i}: {r.dim}-D" for i, r in enumerate(regions))
             raise InvalidProblemError(f"regions mix 2-D and 3-D coordinates ({kinds})")
         counts = self._counts(samples, len(regions))
-        for i, (r, n) in enumerate(zip(regions, counts)):
+        for i, (r, n) in enumerate(zip(regions, counts, strict=True)):
             if isinstance(r, Segment) and n > 1 and r.half_extent == 0.0:
                 raise InvalidProblemError(
                     f"region {i}: zero-length segment at {r.start.tolist()} cannot hold "
@@ -373,7 +377,7 @@ class Problem:
                 "the soft-finger model is spatial: torsion about an in-plane normal has no "
                 "planar twist"
             )
-        total = math.prod(r.sample_count(n) for r, n in zip(regions, counts))
+        total = math.prod(r.sample_count(n) for r, n in zip(regions, counts, strict=True))
         if total >= 2**64:
             raise TooManyCandidatesError(
                 f"the product of the sample counts {list(counts)} is {total}, "
@@ -385,7 +389,7 @@ class Problem:
         self._uncertainty = uncertainty
         self._contact = contact
         if contact != "point_friction":
-            for i, (r, n) in enumerate(zip(regions, counts)):
+            for i, (r, n) in enumerate(zip(regions, counts, strict=True)):
                 if r.normals(n) is None:
                     raise InvalidProblemError(
                         f"region {i} ({r.kind}) has no contact normals, which the {contact} "
@@ -448,7 +452,7 @@ class Problem:
     @property
     def sample_counts(self) -> tuple[int, ...]:
         """Samples per finger as the regions take them (a rectangle patch ``n**2``, ...)."""
-        return tuple(r.sample_count(n) for r, n in zip(self._regions, self._samples))
+        return tuple(r.sample_count(n) for r, n in zip(self._regions, self._samples, strict=True))
 
     @property
     def count(self) -> int:
@@ -457,7 +461,7 @@ class Problem:
 
     def sample_points(self) -> list[np.ndarray]:
         """Each finger's sample points, shapes ``(n_i, dim)``."""
-        return [r.points(n) for r, n in zip(self._regions, self._samples)]
+        return [r.points(n) for r, n in zip(self._regions, self._samples, strict=True)]
 
     def positions_of(self, index: int) -> np.ndarray:
         """Contact positions ``(nf, dim)`` of flat candidate ``index`` (finger 1 slowest)."""
@@ -504,7 +508,7 @@ class Problem:
                           self._contact))
 
 
-def positions_array(problem: "Problem", positions: object) -> tuple[np.ndarray, bool]:
+def positions_array(problem: Problem, positions: object) -> tuple[np.ndarray, bool]:
     """``positions`` of contact sets for ``problem`` as a float array ``(M, nf, dim)``, and
     whether one set ``(nf, dim)`` was given; :class:`InvalidProblemError` for anything else
     (not numeric, wrong shape, a non-finite coordinate)."""

@@ -21,7 +21,7 @@ def _clock(s: float) -> str:
     return f"{h}:{m:02d}:{sec:02d}" if h else f"{m:02d}:{sec:02d}"
 
 
-def as_progress(progress: object) -> "ProgressBar | None | object":
+def as_progress(progress: object) -> ProgressBar | None | object:
     """The callback a ``progress=`` argument asks for: ``True`` a :class:`ProgressBar`,
     ``False`` or ``None`` none, a callable itself; anything else is an error."""
     from .exceptions import InvalidArgumentError

@@ -77,9 +77,11 @@ def report(checks: list[Check]) -> str:
     lines = [f"{'check':<{w}}  {'seed':>10}  {'graspidx':>10}  ok", "-" * (w + 30)]
     for c in checks:
         if isinstance(c.seed, float):
-            lines.append(f"{c.what:<{w}}  {c.seed:>10.3f}  {c.ours:>10.3f}  {'yes' if c.ok else 'NO'}")
+            lines.append(f"{c.what:<{w}}  {c.seed:>10.3f}  {c.ours:>10.3f}  "
+                         f"{'yes' if c.ok else 'NO'}")
         else:
-            lines.append(f"{c.what:<{w}}  {str(c.seed):>10}  {str(c.ours):>10}  {'yes' if c.ok else 'NO'}")
+            lines.append(f"{c.what:<{w}}  {str(c.seed):>10}  {str(c.ours):>10}  "
+                         f"{'yes' if c.ok else 'NO'}")
     bad = sum(not c.ok for c in checks)
     lines.append(f"{len(checks) - bad} of {len(checks)} published values reproduced"
                  + ("" if not bad else f"; {bad} DIFFER"))

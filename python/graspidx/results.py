@@ -37,7 +37,7 @@ class Grasp:
     measures_normalized: dict[str, float] | None = None
 
     @classmethod
-    def _from_native(cls, d: dict) -> "Grasp":
+    def _from_native(cls, d: dict) -> Grasp:
         return cls(
             index=int(d["index"]),
             samples=tuple(int(s) for s in d["samples"]),
@@ -58,8 +58,8 @@ class Grasp:
             "index": self.index,
             "samples": list(self.samples),
             "positions": self.positions.tolist(),
-            "raw": {k: clean(v) for k, v in zip(INDEX_NAMES, self.raw)},
-            "normalized": {k: clean(v) for k, v in zip(INDEX_NAMES, self.normalized)},
+            "raw": {k: clean(v) for k, v in zip(INDEX_NAMES, self.raw, strict=False)},
+            "normalized": {k: clean(v) for k, v in zip(INDEX_NAMES, self.normalized, strict=False)},
             "composite": self.composite,
         }
         if self.measures is not None:
@@ -86,8 +86,8 @@ class Grasp:
 class Result:
     """The outcome of :func:`graspidx.plan`."""
 
-    problem: "Problem"
-    task: "Task"
+    problem: Problem
+    task: Task
     count: int
     excluded: int
     bounds: np.ndarray
@@ -173,7 +173,7 @@ class Result:
             "count": self.count,
             "excluded": self.excluded,
             "elapsed_s": self.elapsed,
-            "weights": dict(zip(INDEX_NAMES, self.task.weights)),
+            "weights": dict(zip(INDEX_NAMES, self.task.weights, strict=True)),
             "bounds": {
                 k: {"min": float(self.bounds[0, i]), "max": float(self.bounds[1, i])}
                 for i, k in enumerate(INDEX_NAMES)

@@ -123,13 +123,13 @@ class Block:
     inertia: float
 
     @classmethod
-    def default(cls) -> "Block":
+    def default(cls) -> Block:
         """The default object (seed Fig. 11): a 0.04 m x 0.24 m wooden bar, 0.1728 kg."""
         d = _core.default_block()
         return cls(float(d["width"]), float(d["height"]), float(d["mass"]), float(d["inertia"]))
 
     @classmethod
-    def uniform(cls, width: float, height: float, mass: float) -> "Block":
+    def uniform(cls, width: float, height: float, mass: float) -> Block:
         """A uniform block, ``inertia = m (w^2 + h^2) / 12``."""
         return cls(width, height, mass, mass * (width**2 + height**2) / 12.0)
 
@@ -185,12 +185,12 @@ class HybridTask:
             )
 
     @classmethod
-    def from_degrees(cls, orientation_deg: float = 90.0, **kwargs: Any) -> "HybridTask":
+    def from_degrees(cls, orientation_deg: float = 90.0, **kwargs: Any) -> HybridTask:
         """A task with its orientation given in degrees (other fields as keywords)."""
         return cls(orientation=math.radians(_finite("orientation_deg", orientation_deg)),
                    **kwargs)
 
-    def with_orientation_deg(self, degrees: float) -> "HybridTask":
+    def with_orientation_deg(self, degrees: float) -> HybridTask:
         """A copy with the orientation set in degrees."""
         return replace(self, orientation=math.radians(_finite("orientation_deg", degrees)))
 
@@ -317,7 +317,9 @@ class Hand:
             )
         edges = self.encoder_edges
         if isinstance(edges, bool) or not isinstance(edges, (int, np.integer)) or edges < 1:
-            raise SimulationError(f"encoder edges per revolution must be an int >= 1, got {edges!r}")
+            raise SimulationError(
+                f"encoder edges per revolution must be an int >= 1, got {edges!r}"
+            )
         object.__setattr__(self, "encoder_edges", int(edges))
         if not isinstance(self.friction_feedforward, (bool, np.bool_)):
             raise SimulationError(
@@ -366,7 +368,9 @@ def _grasp_array(grasp: object) -> np.ndarray:
     try:
         g = np.array(grasp, dtype=float)
     except (TypeError, ValueError) as exc:
-        raise SimulationError(f"the grasp must be a ({FINGERS}, 2) array of numbers: {exc}") from exc
+        raise SimulationError(
+            f"the grasp must be a ({FINGERS}, 2) array of numbers: {exc}"
+        ) from exc
     if g.ndim != 2 or g.shape[0] != FINGERS or g.shape[1] not in (2, 3):
         raise SimulationError(
             f"the grasp must have shape ({FINGERS}, 2): the emulated hand has {FINGERS} planar "
@@ -467,7 +471,7 @@ class Simulation:
 
 
 def simulate(
-    grasp: "Grasp | np.ndarray | None" = None,
+    grasp: Grasp | np.ndarray | None = None,
     task: HybridTask | None = None,
     hand: Hand | None = None,
     duration: float | None = None,

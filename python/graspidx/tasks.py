@@ -95,7 +95,9 @@ class Task:
         try:
             values = tuple(float(w) for w in weights)
         except (TypeError, ValueError) as exc:
-            raise InvalidTaskError(f"weights must be {len(INDEX_NAMES)} numbers, got {weights!r}") from exc
+            raise InvalidTaskError(
+                f"weights must be {len(INDEX_NAMES)} numbers, got {weights!r}"
+            ) from exc
         if len(values) != len(INDEX_NAMES):
             raise InvalidTaskError(
                 f"weights must have {len(INDEX_NAMES)} values (one per index "
@@ -113,7 +115,8 @@ class Task:
             math.isfinite(friction) and friction >= 0
         ):
             raise InvalidTaskError(f"friction must be a finite number >= 0, got {friction!r}")
-        if isinstance(cone_edges, bool) or not isinstance(cone_edges, numbers.Integral) or cone_edges < 3:
+        if (isinstance(cone_edges, bool) or not isinstance(cone_edges, numbers.Integral)
+                or cone_edges < 3):
             raise InvalidTaskError(f"cone_edges must be an integer >= 3, got {cone_edges!r}")
         if torque_scale is not None and (
             isinstance(torque_scale, bool) or not isinstance(torque_scale, numbers.Real)
@@ -133,7 +136,8 @@ class Task:
         object.__setattr__(self, "measures", pairs)
         object.__setattr__(self, "friction", float(friction))
         object.__setattr__(self, "cone_edges", int(cone_edges))
-        object.__setattr__(self, "torque_scale", None if torque_scale is None else float(torque_scale))
+        object.__setattr__(self, "torque_scale",
+                           None if torque_scale is None else float(torque_scale))
         object.__setattr__(self, "require_force_closure", require_force_closure)
 
     @property
@@ -148,7 +152,7 @@ class Task:
         return bool(self.measures) or self.require_force_closure
 
     @classmethod
-    def preset(cls, name: str) -> "Task":
+    def preset(cls, name: str) -> Task:
         """A task-based preset: ``"equal"``, ``"peg_in_hole"``, ``"trajectory"``,
         ``"force"`` or ``"hybrid"`` (see :data:`PRESETS` for the reasoning of each)."""
         try:
@@ -205,5 +209,7 @@ def _measure_pairs(measures: Mapping[str, float] | None) -> tuple[tuple[str, flo
         if isinstance(w, bool) or not isinstance(w, numbers.Real) or not (
             math.isfinite(w) and w >= 0
         ):
-            raise InvalidTaskError(f"the weight of measure {name} must be finite and >= 0, got {w!r}")
+            raise InvalidTaskError(
+                f"the weight of measure {name} must be finite and >= 0, got {w!r}"
+            )
     return tuple((n, float(measures[n])) for n in MEASURE_NAMES if n in measures)

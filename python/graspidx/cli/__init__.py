@@ -2,7 +2,8 @@
 
 ``graspidx plan [TASK.toml]``   plan a task file (no file: the seed's Fig. 6(a) peg in hole)
 ``graspidx reproduce``          the seed's Tables 2 and 3 and optima beside graspidx's values
-``graspidx plan --scheduler ADDRESS``  plan on a Dask cluster (``pip install graspidx[distributed]``)
+``graspidx plan --scheduler ADDRESS``  plan on a Dask cluster
+                                (``pip install graspidx[distributed]``)
 ``graspidx plan-many DIR``      plan every ``*.toml`` in DIR (local threads, or ``--scheduler``)
 ``graspidx simulate [TASK.toml]``  execute a grasp on the emulated hand
 

@@ -14,4 +14,6 @@ def _connect(address: str, timeout: float = 20.0) -> Any:  # a dask.distributed.
     try:
         return dd.Client(address, timeout=timeout)
     except (OSError, TimeoutError) as exc:
-        raise DistributedError(f"cannot connect to the Dask scheduler at {address!r}: {exc}") from exc
+        raise DistributedError(
+            f"cannot connect to the Dask scheduler at {address!r}: {exc}"
+        ) from exc

@@ -28,9 +28,10 @@ def _print_plan(res: Result, title: str, top: int) -> None:
     best = res.best
     out = sys.stdout
     out.write(f"{title}\n")
+    rate = res.count / max(res.elapsed, 1e-12)
     out.write(f"candidates {res.count}, excluded {res.excluded}, scored {res.scored}, "
-              f"time {res.elapsed:.3f} s ({res.count / max(res.elapsed, 1e-12):.3g} candidates/s)\n")
-    out.write(f"weights {dict(zip(INDEX_NAMES, res.task.weights))}\n\n")
+              f"time {res.elapsed:.3f} s ({rate:.3g} candidates/s)\n")
+    out.write(f"weights {dict(zip(INDEX_NAMES, res.task.weights, strict=True))}\n\n")
     out.write(f"optimum: candidate {best.index}, composite I_G = {best.composite:.6f}\n")
     for f, p in enumerate(best.positions, start=1):
         out.write(f"  finger {f}: ({', '.join(f'{c:.6g}' for c in p)}) m\n")

@@ -38,7 +38,7 @@ def cmd_plan_many(args: argparse.Namespace) -> int:
     finally:
         if client is not None:
             client.close()
-    for (i, _), item in zip(loaded, items):
+    for (i, _), item in zip(loaded, items, strict=True):
         outcome[i] = item.result if item.ok else item.error
     rows = []
     for i, path in enumerate(files):

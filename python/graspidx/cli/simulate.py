@@ -145,7 +145,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     out = sys.stdout
     out.write(f"{title}\n")
     out.write(f"task: {task.duration:g} s at {task.speed:g} m/s along the wall, {task.force:g} N "
-              f"into it, orientation {task.orientation_deg:g} deg, K_o {list(map(list, task.stiffness))}\n")
+              f"into it, orientation {task.orientation_deg:g} deg, "
+              f"K_o {list(map(list, task.stiffness))}\n")
     out.write("grasp (m, operational frame): " + "  ".join(
         f"({p[0]:.4g}, {p[1]:.4g})" for p in sim.grasp) + "\n")
     out.write(f"{len(sim)} samples at {sim.control_period * 1e3:g} ms, physics step "

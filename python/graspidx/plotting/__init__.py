@@ -27,28 +27,26 @@ The modules: :mod:`._common` (matplotlib, saving, axes helpers), :mod:`.grasp` (
 from __future__ import annotations
 
 from ._common import PathLike as PathLike
-from .grasp import (
-    GID_CONTACT as GID_CONTACT,
-    GID_OBJECT as GID_OBJECT,
-    GID_ORIGIN as GID_ORIGIN,
-    GID_POLYGON as GID_POLYGON,
-    GID_REGION as GID_REGION,
-    GID_SAMPLES as GID_SAMPLES,
-    plot_grasp,
-)
+from .grasp import GID_CONTACT as GID_CONTACT
+from .grasp import GID_OBJECT as GID_OBJECT
+from .grasp import GID_ORIGIN as GID_ORIGIN
+from .grasp import GID_POLYGON as GID_POLYGON
+from .grasp import GID_REGION as GID_REGION
+from .grasp import GID_SAMPLES as GID_SAMPLES
+from .grasp import plot_grasp
 from .indices import GID_COMPOSITE as GID_COMPOSITE
 from .indices import GID_OPTIMUM as GID_OPTIMUM
 from .indices import GID_RADAR as GID_RADAR
 from .indices import plot_composite, plot_radar
 from .report import plot_report
+from .simulation import GID_ACTUAL as GID_ACTUAL
+from .simulation import GID_CURRENT as GID_CURRENT
+from .simulation import GID_CURRENT_LIMIT as GID_CURRENT_LIMIT
+from .simulation import GID_TARGET as GID_TARGET
+from .simulation import GID_VIRTUAL as GID_VIRTUAL
+from .simulation import GID_WALL as GID_WALL
+from .simulation import GID_WALL_FORCE as GID_WALL_FORCE
 from .simulation import (
-    GID_ACTUAL as GID_ACTUAL,
-    GID_CURRENT as GID_CURRENT,
-    GID_CURRENT_LIMIT as GID_CURRENT_LIMIT,
-    GID_TARGET as GID_TARGET,
-    GID_VIRTUAL as GID_VIRTUAL,
-    GID_WALL as GID_WALL,
-    GID_WALL_FORCE as GID_WALL_FORCE,
     plot_motor_currents,
     plot_simulation_report,
     plot_trajectory,

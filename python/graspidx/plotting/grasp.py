@@ -21,7 +21,9 @@ GID_ORIGIN = "origin"
 GID_OBJECT = "object"
 
 
-def _region_polyline(problem: Any, i: int, region: Any, samples: list[np.ndarray]) -> tuple[np.ndarray, str]:
+def _region_polyline(
+    problem: Any, i: int, region: Any, samples: list[np.ndarray]
+) -> tuple[np.ndarray, str]:
     """Points that draw region ``i`` and how to draw them: ``"line"`` or ``"points"``.
 
     Dispatches on the region's class name so that region kinds added later (polylines,
@@ -141,7 +143,8 @@ def plot_grasp(
         pts, style = _region_polyline(problem, i, region, samples)
         if len(pts) == 0:
             continue
-        common = dict(color=f"C{i}", label=f"region {i + 1}", gid=GID_REGION.format(i + 1), zorder=1)
+        common = dict(color=f"C{i}", label=f"region {i + 1}", gid=GID_REGION.format(i + 1),
+                      zorder=1)
         if style == "line":
             _plot_pts(ax, pts, "-", lw=7, alpha=0.45, solid_capstyle="round", **common)
         else:
@@ -150,7 +153,8 @@ def plot_grasp(
     # Candidate samples.
     if show_samples and samples:
         allpts = np.vstack([s.reshape(-1, dim) for s in samples])
-        _plot_pts(ax, allpts, ".", ls="none", ms=4, color="0.15", label="samples", gid=GID_SAMPLES, zorder=3)
+        _plot_pts(ax, allpts, ".", ls="none", ms=4, color="0.15", label="samples",
+                  gid=GID_SAMPLES, zorder=3)
 
     # Grasp polygon: contacts in finger order, closed back to finger 1.
     closed = np.vstack([positions, positions[:1]])
@@ -158,7 +162,8 @@ def plot_grasp(
 
     # Contacts, labelled 1..nf.
     centroid = positions.mean(axis=0)
-    extent = float(np.ptp(np.vstack([closed] + [s.reshape(-1, dim) for s in samples]), axis=0).max()) or 1.0
+    everything = np.vstack([closed] + [s.reshape(-1, dim) for s in samples])
+    extent = float(np.ptp(everything, axis=0).max()) or 1.0
     for i, p in enumerate(positions):
         _plot_pts(
             ax, p[None, :], "o", ls="none", ms=12, color=f"C{i}", mec="k", mew=1.2,
@@ -180,7 +185,8 @@ def plot_grasp(
 
     # Object frame origin O_o.
     origin = np.zeros((1, dim))
-    _plot_pts(ax, origin, "+", ls="none", ms=14, mew=2, color="k", label="$O_o$", gid=GID_ORIGIN, zorder=4)
+    _plot_pts(ax, origin, "+", ls="none", ms=14, mew=2, color="k", label="$O_o$", gid=GID_ORIGIN,
+              zorder=4)
     if dim == 2:
         arrow = 0.12 * extent
         for vec, name in (((arrow, 0.0), "x"), ((0.0, arrow), "y")):

@@ -195,13 +195,15 @@ def plot_radar(
     else:
         fig = _root_figure(ax)
         if getattr(ax, "name", "") != "polar":
-            raise InvalidArgumentError(f"plot_radar needs a polar axes (projection='polar'), got {ax.name!r}")
+            raise InvalidArgumentError(
+                f"plot_radar needs a polar axes (projection='polar'), got {ax.name!r}"
+            )
 
     theta = np.linspace(0.0, 2.0 * np.pi, k, endpoint=False)
     closed_theta = np.append(theta, theta[0])
     ax.set_theta_offset(np.pi / 2)
     ax.set_theta_direction(-1)
-    for i, (v, label) in enumerate(zip(values, labels)):
+    for i, (v, label) in enumerate(zip(values, labels, strict=True)):
         closed_v = np.append(v, v[0])
         color = f"C{i}"
         ax.plot(closed_theta, closed_v, "-o", lw=1.6, ms=4, color=color, label=label,

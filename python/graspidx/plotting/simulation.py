@@ -88,7 +88,9 @@ def plot_wall_force(sim: Any, path: PathLike | None = None, *, ax: Axes | None =
     return _finish(fig, path)
 
 
-def plot_motor_currents(sim: Any, path: PathLike | None = None, *, ax: Axes | None = None) -> Figure:
+def plot_motor_currents(
+    sim: Any, path: PathLike | None = None, *, ax: Axes | None = None
+) -> Figure:
     """The six winding currents over time with the amplifiers' current limit.
 
     Args:
