@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Sequence
-from typing import Literal
+from typing import Any, Literal, overload
 
 import numpy as np
 
@@ -203,6 +203,30 @@ def plan(
     )
 
 
+@overload
+def evaluate(
+    problem: Problem,
+    positions: np.ndarray,
+    *,
+    normals: np.ndarray | None = ...,
+    threads: int | None = ...,
+    measures: None = ...,
+    friction: float = ...,
+    cone_edges: int = ...,
+    torque_scale: float | None = ...,
+) -> np.ndarray: ...
+@overload
+def evaluate(
+    problem: Problem,
+    positions: np.ndarray,
+    *,
+    normals: np.ndarray | None = ...,
+    threads: int | None = ...,
+    measures: Sequence[str],
+    friction: float = ...,
+    cone_edges: int = ...,
+    torque_scale: float | None = ...,
+) -> dict[str, Any]: ...
 def evaluate(
     problem: Problem,
     positions: np.ndarray,
@@ -213,7 +237,7 @@ def evaluate(
     friction: float = 0.5,
     cone_edges: int = 8,
     torque_scale: float | None = None,
-) -> np.ndarray | dict[str, np.ndarray]:
+) -> np.ndarray | dict[str, Any]:
     """Raw indices of arbitrary contact sets: ``positions`` of shape ``(M, nf, dim)`` give an
     ``(M, 5)`` array, one grasp ``(nf, dim)`` gives ``(5,)``. The problem's regions supply the
     centres and extents the uncertainty index measures from (metres); contact models other
@@ -241,7 +265,7 @@ def evaluate(
                     f"unknown measure {name!r}; known: {', '.join(INDEX_NAMES + MEASURE_NAMES)}"
                 )
         classical = [n for n in wanted if n in MEASURE_NAMES]
-        got: dict = {}
+        got: dict[str, Any] = {}
         if classical:
             got = evaluate_measures(problem, arr, classical, friction=friction,
                                     cone_edges=cone_edges, torque_scale=torque_scale,

@@ -42,7 +42,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Mapping, Sequence
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -51,6 +51,7 @@ from .exceptions import InvalidArgumentError, InvalidProblemError, InvalidTaskEr
 
 if TYPE_CHECKING:
     from .problem import Problem
+    from .progress import ProgressCallback
     from .results import Result
     from .tasks import Task
 
@@ -170,7 +171,8 @@ def candidate_normals(problem: Problem, indices: np.ndarray | None = None,
 
 def _evaluate_arrays(problem: Problem, arr: np.ndarray, names: list[str], *,
                      normals: np.ndarray | None, friction: float, cone_edges: int,
-                     torque_scale: float | None, centre, threads: int | None
+                     torque_scale: float | None, centre: Sequence[float] | None,
+                     threads: int | None
                      ) -> dict[str, np.ndarray]:
     from . import _core
 
@@ -199,7 +201,7 @@ def evaluate_measures(
     *,
     centre: Sequence[float] | None = None,
     threads: int | None = None,
-) -> dict[str, np.ndarray]:
+) -> dict[str, Any]:
     """The classical measures of contact sets ``positions (M, nf, dim)`` (metres; or one
     grasp ``(nf, dim)``, then the values are floats): a dict ``name -> (M,) array``.
 
@@ -220,16 +222,16 @@ def evaluate_measures(
                            cone_edges=cone_edges, torque_scale=torque_scale, centre=centre,
                            threads=threads)
     if single:
-        return {n: float(v[0]) for n, v in out.items()}  # type: ignore[misc]
+        return {n: float(v[0]) for n, v in out.items()}
     return out
 
 
-def _check_params(friction: object, cone_edges: object, torque_scale: object) -> None:
+def _check_params(friction: float, cone_edges: int, torque_scale: float | None) -> None:
     from .tasks import Task
 
     try:  # one set of rules, the Task's
-        Task((1, 1, 1, 1, 1), friction=friction, cone_edges=cone_edges,  # type: ignore[arg-type]
-             torque_scale=torque_scale)  # type: ignore[arg-type]
+        Task((1, 1, 1, 1, 1), friction=friction, cone_edges=cone_edges,
+             torque_scale=torque_scale)
     except InvalidTaskError as exc:
         raise InvalidArgumentError(str(exc)) from None
 
@@ -261,7 +263,8 @@ def normalize(values: np.ndarray, direction: str, mask: np.ndarray | None = None
 
 
 def plan_with_measures(problem: Problem, task: Task, *, keep: str, top: int,
-                       threads: int | None, progress, max_all_bytes: int | None) -> Result:
+                       threads: int | None, progress: ProgressCallback | None,
+                       max_all_bytes: int | None) -> Result:
     """``graspidx.plan`` for a task with measures (or ``require_force_closure``).
 
     The five indices come from one ``keep="all"`` search (so memory grows with the

@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import math
 import warnings
-from collections.abc import Sequence
-from typing import TypeAlias
+from collections.abc import Iterable, Sequence
+from typing import Any, TypeAlias, TypedDict, cast
 
 import numpy as np
+import numpy.typing as npt
 
 from .exceptions import GraspWarning, InvalidProblemError, TooManyCandidatesError
 
@@ -17,6 +18,16 @@ __all__ = ["Segment", "Polyline", "Patch", "Points", "Region", "Problem", "CONTA
 COINCIDENCE_TOLERANCE = 1e-12
 #: The most fingers a problem may have.
 MAX_FINGERS = 16
+
+#: A region as the native core takes it: a kind, its defining points and its normals (or
+#: None); the ``RegionSpec`` of ``graspidx._core``.
+RegionSpec: TypeAlias = tuple[str, list[list[float]], list[list[float]] | None]
+
+
+class NativeOptions(TypedDict):
+    """The keyword arguments of the native calls beyond :meth:`Problem._native`."""
+
+    contact: str
 
 
 def _point(value: object, what: str) -> np.ndarray:
@@ -70,7 +81,7 @@ class _Region:
         """2 (planar) or 3 (spatial)."""
         raise NotImplementedError
 
-    def spec(self) -> tuple[str, list[list[float]], list[list[float]] | None]:
+    def spec(self) -> RegionSpec:
         """The form the native core takes: kind, defining points, normals."""
         raise NotImplementedError
 
@@ -90,11 +101,16 @@ class _Region:
         """How many samples the region has with sampling parameter ``n``."""
         return n
 
+    def to_dict(self) -> dict[str, Any]:
+        """A plain dict (the TOML form)."""
+        raise NotImplementedError
+
     def __eq__(self, other: object) -> bool:
-        return type(self) is type(other) and self.to_dict() == other.to_dict()  # type: ignore[attr-defined]
+        return (type(self) is type(other) and isinstance(other, _Region)
+                and self.to_dict() == other.to_dict())
 
     def __hash__(self) -> int:
-        return hash(repr(self.to_dict()))  # type: ignore[attr-defined]
+        return hash(repr(self.to_dict()))
 
 
 class Segment(_Region):
@@ -134,11 +150,11 @@ class Segment(_Region):
         """Half the length, metres."""
         return 0.5 * float(np.linalg.norm(self.end - self.start))
 
-    def spec(self):
+    def spec(self) -> RegionSpec:
         n = None if self.normal is None else [self.normal.tolist()]
         return ("segment", [self.start.tolist(), self.end.tolist()], n)
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         """A plain dict (the TOML form)."""
         d = {"kind": "segment", "start": self.start.tolist(), "end": self.end.tolist()}
         if self.normal is not None:
@@ -149,7 +165,7 @@ class Segment(_Region):
         extra = "" if self.normal is None else f", normal={self.normal.tolist()}"
         return f"Segment(start={self.start.tolist()}, end={self.end.tolist()}{extra})"
 
-    def __reduce__(self):
+    def __reduce__(self) -> tuple[Any, ...]:
         return (Segment, (self.start.tolist(), self.end.tolist(),
                           None if self.normal is None else self.normal.tolist()))
 
@@ -179,16 +195,16 @@ class Polyline(_Region):
     def dim(self) -> int:
         return int(self.vertices.shape[1])
 
-    def spec(self):
+    def spec(self) -> RegionSpec:
         return ("polyline", self.vertices.tolist(), None)
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         return {"kind": "polyline", "points": self.vertices.tolist()}
 
     def __repr__(self) -> str:
         return f"Polyline({self.vertices.tolist()})"
 
-    def __reduce__(self):
+    def __reduce__(self) -> tuple[Any, ...]:
         return (Polyline, (self.vertices.tolist(),))
 
 
@@ -224,12 +240,14 @@ class Patch(_Region):
                 raise InvalidProblemError("the patch normal must be perpendicular to the patch")
 
     @classmethod
-    def rectangle(cls, centre, u, v, normal=None) -> Patch:
+    def rectangle(cls, centre: Sequence[float], u: Sequence[float], v: Sequence[float],
+                  normal: Sequence[float] | None = None) -> Patch:
         """A rectangle with half-axes ``u`` and ``v``."""
         return cls(centre, u, v, "rectangle", normal)
 
     @classmethod
-    def disc(cls, centre, u, v, normal=None) -> Patch:
+    def disc(cls, centre: Sequence[float], u: Sequence[float], v: Sequence[float],
+             normal: Sequence[float] | None = None) -> Patch:
         """A disc of radius ``|u|`` in the plane of ``u`` and ``v``."""
         return cls(centre, u, v, "disc", normal)
 
@@ -240,11 +258,11 @@ class Patch(_Region):
     def sample_count(self, n: int) -> int:
         return n * n if self.shape == "rectangle" else 1 + 3 * n * (n - 1)
 
-    def spec(self):
+    def spec(self) -> RegionSpec:
         n = None if self.normal is None else [self.normal.tolist()]
         return (self.shape, [self.centre.tolist(), self.u.tolist(), self.v.tolist()], n)
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         d = {"kind": "patch", "shape": self.shape, "centre": self.centre.tolist(),
              "u": self.u.tolist(), "v": self.v.tolist()}
         if self.normal is not None:
@@ -255,7 +273,7 @@ class Patch(_Region):
         return (f"Patch(centre={self.centre.tolist()}, u={self.u.tolist()}, v={self.v.tolist()}, "
                 f"shape={self.shape!r})")
 
-    def __reduce__(self):
+    def __reduce__(self) -> tuple[Any, ...]:
         return (Patch, (self.centre.tolist(), self.u.tolist(), self.v.tolist(), self.shape,
                         None if self.normal is None else self.normal.tolist()))
 
@@ -268,7 +286,7 @@ class Points(_Region):
 
     kind = "points"
 
-    def __init__(self, points, normals=None) -> None:
+    def __init__(self, points: npt.ArrayLike, normals: npt.ArrayLike | None = None) -> None:
         pts = _points(points, "points")
         self.coords = pts
         self.normal_vectors = None
@@ -299,11 +317,11 @@ class Points(_Region):
     def sample_count(self, n: int) -> int:
         return int(self.coords.shape[0])
 
-    def spec(self):
+    def spec(self) -> RegionSpec:
         n = None if self.normal_vectors is None else self.normal_vectors.tolist()
         return ("points", self.coords.tolist(), n)
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         d = {"kind": "points", "points": self.coords.tolist()}
         if self.normal_vectors is not None:
             d["normals"] = self.normal_vectors.tolist()
@@ -312,7 +330,7 @@ class Points(_Region):
     def __repr__(self) -> str:
         return f"Points({self.coords.shape[0]} points)"
 
-    def __reduce__(self):
+    def __reduce__(self) -> tuple[Any, ...]:
         return (Points, (self.coords.tolist(),
                          None if self.normal_vectors is None else self.normal_vectors.tolist()))
 
@@ -399,10 +417,11 @@ class Problem:
     @staticmethod
     def _counts(samples: int | Sequence[int], nf: int) -> tuple[int, ...]:
         if isinstance(samples, (int, np.integer)) and not isinstance(samples, bool):
-            counts: tuple = (int(samples),) * nf
+            counts: tuple[int, ...] = (int(samples),) * nf
         else:
             try:
-                counts = tuple(samples)  # type: ignore[arg-type]
+                # Anything but ints (a bool, a non-iterable) raises TypeError, reported below.
+                counts = tuple(cast("Iterable[int]", samples))
             except TypeError as exc:
                 raise InvalidProblemError(
                     f"samples must be an int or one int per region, got {samples!r}"
@@ -475,17 +494,17 @@ class Problem:
         pts = self.sample_points()
         return np.array([pts[f][d] for f, d in enumerate(digits)])
 
-    def _native(self) -> tuple[int, list, list[int], str]:
+    def _native(self) -> tuple[int, list[RegionSpec], list[int], str]:
         """``(dim, regions, samples, uncertainty)`` for the native calls; pass
         :meth:`_options` as keyword arguments too."""
         return (self._dim, [r.spec() for r in self._regions], list(self._samples),
                 self._uncertainty)
 
-    def _options(self) -> dict[str, str]:
+    def _options(self) -> NativeOptions:
         """Keyword arguments of the native calls beyond ``_native()``."""
         return {"contact": self._contact}
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         """A plain dict (the ``[problem]`` table of a task file)."""
         return {
             "samples": list(self._samples),
@@ -503,12 +522,12 @@ class Problem:
             f"uncertainty={self._uncertainty!r}, contact={self._contact!r})"
         )
 
-    def __reduce__(self):
+    def __reduce__(self) -> tuple[Any, ...]:
         return (Problem, (list(self._regions), list(self._samples), self._uncertainty,
                           self._contact))
 
 
-def positions_array(problem: Problem, positions: object) -> tuple[np.ndarray, bool]:
+def positions_array(problem: Problem, positions: npt.ArrayLike) -> tuple[np.ndarray, bool]:
     """``positions`` of contact sets for ``problem`` as a float array ``(M, nf, dim)``, and
     whether one set ``(nf, dim)`` was given; :class:`InvalidProblemError` for anything else
     (not numeric, wrong shape, a non-finite coordinate)."""
@@ -529,7 +548,7 @@ def positions_array(problem: Problem, positions: object) -> tuple[np.ndarray, bo
     return arr, single
 
 
-def normals_array(normals: object, positions: np.ndarray, single: bool) -> np.ndarray:
+def normals_array(normals: npt.ArrayLike, positions: np.ndarray, single: bool) -> np.ndarray:
     """``normals`` as a contiguous float array of the shape of ``positions`` ``(M, nf, dim)``;
     ``single``: they were given for one grasp ``(nf, dim)``."""
     try:

@@ -4,7 +4,11 @@ from __future__ import annotations
 
 import sys
 import time
-from typing import TextIO
+from collections.abc import Callable
+from typing import TextIO, TypeAlias
+
+#: A ``progress(done, total)`` callback.
+ProgressCallback: TypeAlias = Callable[[int, int], object]
 
 
 def _si(x: float) -> str:
@@ -21,7 +25,7 @@ def _clock(s: float) -> str:
     return f"{h}:{m:02d}:{sec:02d}" if h else f"{m:02d}:{sec:02d}"
 
 
-def as_progress(progress: object) -> ProgressBar | None | object:
+def as_progress(progress: object) -> ProgressCallback | None:
     """The callback a ``progress=`` argument asks for: ``True`` a :class:`ProgressBar`,
     ``False`` or ``None`` none, a callable itself; anything else is an error."""
     from .exceptions import InvalidArgumentError

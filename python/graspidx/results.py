@@ -37,7 +37,7 @@ class Grasp:
     measures_normalized: dict[str, float] | None = None
 
     @classmethod
-    def _from_native(cls, d: dict) -> Grasp:
+    def _from_native(cls, d: dict[str, Any]) -> Grasp:
         return cls(
             index=int(d["index"]),
             samples=tuple(int(s) for s in d["samples"]),
@@ -94,7 +94,9 @@ class Result:
     elapsed: float
     keep: str
     _top: list[Grasp] = field(repr=False)
-    _all: dict[str, np.ndarray] | None = field(default=None, repr=False)
+    #: Every candidate's values (``keep="all"``): ``raw``, ``normalized``, ``composite``
+    #: arrays, and with measures the ``measures`` and ``measures_normalized`` dicts of arrays.
+    _all: dict[str, Any] | None = field(default=None, repr=False)
     #: Candidates left out because they are not force closure (``require_force_closure``).
     not_force_closure: int = 0
     #: The classical measures evaluated for the composite (empty without measures).
@@ -127,7 +129,7 @@ class Result:
             )
         return list(self._top[:k])
 
-    def _array(self, name: str) -> np.ndarray:
+    def _array(self, name: str) -> Any:
         if self._all is None:
             raise InvalidArgumentError(
                 f"result.{name} needs every candidate's values: plan with keep=\"all\""
@@ -155,7 +157,7 @@ class Result:
         excluded candidates)."""
         if self._all is not None and "measures" not in self._all:
             raise InvalidArgumentError("result.measures needs a task with measures")
-        return self._array("measures")  # type: ignore[return-value]
+        return self._array("measures")
 
     def to_dict(self, top: int | None = None) -> dict[str, Any]:
         """Plain-Python form (for JSON)."""

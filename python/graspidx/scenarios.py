@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import TypedDict
+
 from .exceptions import InvalidProblemError
 from .problem import Patch, Problem, Segment
 from .tasks import Task
@@ -9,7 +11,16 @@ from .tasks import Task
 __all__ = ["peg_in_hole", "PEG_IN_HOLE_EXPECTED", "block_on_wall"]
 
 #: The seed's published optima of Section 4.1 (metres) and composite of Fig. 6(a).
-PEG_IN_HOLE_EXPECTED = {
+class ExpectedOptimum(TypedDict, total=False):
+    """A published optimum: the contact positions (metres), and where published its
+    composite and flat candidate index."""
+
+    positions: list[tuple[float, float]]
+    composite: float
+    index: int
+
+
+PEG_IN_HOLE_EXPECTED: dict[str, ExpectedOptimum] = {
     "a": {"positions": [(-0.03, -0.034), (0.03, -0.055), (0.0, -0.1)], "composite": 0.628,
           "index": 1149},
     "b": {"positions": [(-0.03, -0.043), (0.03, -0.06), (0.0, -0.1)]},

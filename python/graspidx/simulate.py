@@ -57,9 +57,9 @@ SEED_STIFFNESS: tuple[tuple[float, ...], ...] = (
 FINGERS = 3
 
 
-def _finite(name: str, value: object) -> float:
+def _finite(name: str, value: Any) -> float:
     try:
-        v = float(value)  # type: ignore[arg-type]
+        v = float(value)
     except (TypeError, ValueError) as exc:
         raise SimulationError(f"{name} must be a number, got {value!r}") from exc
     if not math.isfinite(v):

@@ -37,7 +37,7 @@ from __future__ import annotations
 import os
 import tomllib
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Literal, overload
 
 from .exceptions import GraspError, TaskFileError
 from .problem import Patch, Points, Polyline, Problem, Region, Segment
@@ -94,7 +94,14 @@ def _numbers(value: Any, key: str) -> list[float]:
     return [float(v) for v in value]
 
 
-def _vector(table: dict, name: str, key: str, required: bool = True) -> list[float] | None:
+@overload
+def _vector(table: dict[str, Any], name: str, key: str,
+            required: Literal[True] = ...) -> list[float]: ...
+@overload
+def _vector(table: dict[str, Any], name: str, key: str,
+            required: bool) -> list[float] | None: ...
+def _vector(table: dict[str, Any], name: str, key: str,
+            required: bool = True) -> list[float] | None:
     if name not in table:
         if required:
             raise TaskFileError(f"{key}.{name} is missing")
@@ -105,7 +112,14 @@ def _vector(table: dict, name: str, key: str, required: bool = True) -> list[flo
     return v
 
 
-def _point_list(table: dict, name: str, key: str, required: bool = True) -> list | None:
+@overload
+def _point_list(table: dict[str, Any], name: str, key: str,
+                required: Literal[True] = ...) -> list[list[float]]: ...
+@overload
+def _point_list(table: dict[str, Any], name: str, key: str,
+                required: bool) -> list[list[float]] | None: ...
+def _point_list(table: dict[str, Any], name: str, key: str,
+                required: bool = True) -> list[list[float]] | None:
     if name not in table:
         if required:
             raise TaskFileError(f"{key}.{name} is missing")

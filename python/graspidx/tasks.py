@@ -6,12 +6,15 @@ import math
 import numbers
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 from ._names import MEASURE_NAMES
 from .exceptions import InvalidTaskError
 
 try:  # numpy booleans are accepted for require_force_closure
-    from numpy import bool_ as np_bool
+    import numpy as _np
+
+    np_bool: type = _np.bool_
 except ImportError:  # pragma: no cover
     np_bool = bool
 
@@ -188,7 +191,7 @@ class Task:
             d["require_force_closure"] = True
         return d
 
-    def __reduce__(self):
+    def __reduce__(self) -> tuple[Any, ...]:
         return (Task, (self.weights, self.name, dict(self.measures), self.friction,
                        self.cone_edges, self.torque_scale, self.require_force_closure))
 

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import os
-from typing import Any, Union
+from typing import TYPE_CHECKING, Any, TypeAlias, cast
 
 import numpy as np
 
@@ -15,7 +15,10 @@ except ImportError as exc:  # pragma: no cover - depends on the environment
         "graspidx.plotting needs matplotlib; install it with `pip install matplotlib`"
     ) from exc
 
-PathLike = Union[str, "os.PathLike[str]"]
+if TYPE_CHECKING:
+    from mpl_toolkits.mplot3d.axes3d import Axes3D
+
+PathLike: TypeAlias = str | os.PathLike[str]
 
 
 def _root_figure(ax: Axes) -> Figure:
@@ -23,7 +26,8 @@ def _root_figure(ax: Axes) -> Figure:
     fig = ax.figure
     while not isinstance(fig, Figure) and getattr(fig, "figure", None) not in (None, fig):
         fig = fig.figure
-    return fig  # type: ignore[return-value]
+    # The chain of .figure ends at the root Figure (a SubFigure's parent is a figure).
+    return cast(Figure, fig)
 
 
 def _finish(fig: Figure, path: PathLike | None, dpi: float | None = None) -> Figure:
@@ -38,6 +42,13 @@ def _finish(fig: Figure, path: PathLike | None, dpi: float | None = None) -> Fig
 
 def _is_3d(ax: Axes) -> bool:
     return getattr(ax, "name", "") == "3d"
+
+
+def _as_3d(ax: Axes) -> Axes3D:
+    """``ax`` as the 3-D axes it is (where :func:`_is_3d`); for the type checker only (the
+    3-D axes' ``text``, ``set_zlabel``, ``set_zlim`` ...: mpl_toolkits has no type
+    information, so this is ``Any`` to mypy)."""
+    return cast("Axes3D", ax)
 
 
 def _plot_pts(ax: Axes, pts: np.ndarray, *args: Any, **kwargs: Any) -> Any:

@@ -3,12 +3,24 @@
 from __future__ import annotations
 
 import itertools
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..exceptions import InvalidArgumentError
-from ._common import Axes, Figure, PathLike, _finish, _is_3d, _plot_pts, _root_figure
+from ._common import (
+    Axes,
+    Figure,
+    PathLike,
+    _as_3d,
+    _finish,
+    _is_3d,
+    _plot_pts,
+    _root_figure,
+)
+
+if TYPE_CHECKING:
+    from mpl_toolkits.mplot3d.axes3d import Axes3D
 
 __all__ = ["plot_grasp"]
 
@@ -180,8 +192,8 @@ def plot_grasp(
             )
         else:
             q = p + 0.12 * extent * away
-            ax.text(q[0], q[1], q[2], str(i + 1), ha="center", va="center",
-                    fontsize=12, fontweight="bold", zorder=5)
+            _as_3d(ax).text(q[0], q[1], q[2], str(i + 1), ha="center", va="center",
+                            fontsize=12, fontweight="bold", zorder=5)
 
     # Object frame origin O_o.
     origin = np.zeros((1, dim))
@@ -200,14 +212,14 @@ def plot_grasp(
         ax.update_datalim([(-0.25 * arrow, -0.25 * arrow), (1.3 * arrow, 1.3 * arrow)])
         ax.autoscale_view()
     else:
-        ax.text(0.0, 0.0, 0.0, "  $O_o$", fontsize=11)
+        _as_3d(ax).text(0.0, 0.0, 0.0, "  $O_o$", fontsize=11)
 
     # Axes in metres, equal aspect.
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     if dim == 3:
-        ax.set_zlabel("z [m]")
-        _equal_3d(ax, np.vstack([closed, origin] + [s.reshape(-1, dim) for s in samples]))
+        _as_3d(ax).set_zlabel("z [m]")
+        _equal_3d(_as_3d(ax), np.vstack([closed, origin] + [s.reshape(-1, dim) for s in samples]))
     else:
         ax.set_aspect("equal", adjustable="datalim")
         ax.grid(True, lw=0.4, alpha=0.5)
@@ -225,7 +237,7 @@ def plot_grasp(
     return _finish(fig, path)
 
 
-def _equal_3d(ax: Axes, pts: np.ndarray) -> None:
+def _equal_3d(ax: Axes3D, pts: np.ndarray) -> None:
     """Give a 3-D axes equal scale on x, y and z around ``pts``."""
     lo, hi = pts.min(axis=0), pts.max(axis=0)
     centre = (lo + hi) / 2

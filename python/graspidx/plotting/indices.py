@@ -4,9 +4,10 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
+from matplotlib.projections.polar import PolarAxes
 
 from ..exceptions import InvalidArgumentError
 from ..tasks import INDEX_NAMES
@@ -201,8 +202,9 @@ def plot_radar(
 
     theta = np.linspace(0.0, 2.0 * np.pi, k, endpoint=False)
     closed_theta = np.append(theta, theta[0])
-    ax.set_theta_offset(np.pi / 2)
-    ax.set_theta_direction(-1)
+    polar = cast(PolarAxes, ax)  # a polar axes: made so, or checked above
+    polar.set_theta_offset(np.pi / 2)
+    polar.set_theta_direction(-1)
     for i, (v, label) in enumerate(zip(values, labels, strict=True)):
         closed_v = np.append(v, v[0])
         color = f"C{i}"
@@ -215,7 +217,7 @@ def plot_radar(
     ax.set_ylim(0.0, 1.0)
     ax.set_yticks([0.25, 0.5, 0.75, 1.0])
     ax.set_yticklabels(["0.25", "0.5", "0.75", "1"], fontsize=7, color="0.4")
-    ax.set_rlabel_position(180.0 / k)
+    polar.set_rlabel_position(180.0 / k)
     ax.set_title("Normalized grasp indices", pad=18)
     ax.legend(loc="upper left", bbox_to_anchor=(1.08, 1.02), fontsize=8)
     return _finish(fig, path)
