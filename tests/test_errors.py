@@ -15,8 +15,8 @@ import textwrap
 import numpy as np
 import pytest
 
-gi = pytest.importorskip("graspidx")
-ex = pytest.importorskip("graspidx.exceptions")
+import graspidx as gi
+import graspidx.exceptions as ex
 
 SEG = [((-0.1, 0.0), (-0.1, 0.1)), ((0.1, 0.0), (0.1, 0.1)), ((0.0, -0.1), (0.05, -0.1))]
 W = (1.0, 1.5, 1.0, 1.0, 1.0)

@@ -16,9 +16,8 @@ import numpy as np
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+import graspidx as gi  # noqa: E402
 import oracle  # noqa: E402
-
-gi = pytest.importorskip("graspidx")
 
 S, U, F, T, SI = range(5)
 

@@ -39,14 +39,8 @@ import numpy as np
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+import graspidx as gi  # noqa: E402
 import oracle  # noqa: E402
-
-try:
-    import graspidx as gi
-except ImportError:  # the oracle's own checks still run
-    gi = None
-
-needs_graspidx = pytest.mark.skipif(gi is None, reason="graspidx is not importable")
 
 EPS = np.finfo(float).eps
 RTOL = 1e-12
@@ -234,7 +228,7 @@ def composite_tolerance(norm, weights, fingers, ntol):
     return tol + RTOL * np.abs(comp) + ATOL
 
 
-WORST = {}  # worst relative raw differences per index, reported at the end
+WORST = {}  # worst differences per index, reported at the end of the session (conftest.py)
 
 
 def record_worst(actual, expected, cond=None, prefix=""):
@@ -325,7 +319,6 @@ def check_plan_all(segments, samples, weights, mode="relative"):
 PLANAR_CASES = [(seed, 2 + seed % 4) for seed in range(60)]
 
 
-@needs_graspidx
 @pytest.mark.parametrize("seed,nf", PLANAR_CASES)
 def test_plan_all_matches_oracle_planar(seed, nf):
     rng = np.random.default_rng(1000 + seed)
@@ -335,14 +328,12 @@ def test_plan_all_matches_oracle_planar(seed, nf):
     check_plan_all(segments, samples, weights)
 
 
-@needs_graspidx
 def test_plan_all_matches_oracle_absolute_uncertainty():
     rng = np.random.default_rng(77)
     segments = random_segments(rng, 3)
     check_plan_all(segments, [7, 6, 5], (1.0, 2.0, 0.5, 1.0, 1.0), mode="absolute")
 
 
-@needs_graspidx
 def test_plan_all_matches_oracle_with_shared_endpoints():
     """Finger 2's region starts where finger 1's ends: those candidates are excluded."""
     rng = np.random.default_rng(5)
@@ -353,7 +344,6 @@ def test_plan_all_matches_oracle_with_shared_endpoints():
     assert ref.excluded.sum() > 0 and res.excluded == ref.excluded.sum()
 
 
-@needs_graspidx
 @pytest.mark.parametrize("seed,nf", [(0, 3), (1, 4), (2, 3), (3, 5), (4, 4)])
 def test_plan_all_matches_oracle_spatial(seed, nf):
     rng = np.random.default_rng(500 + seed)
@@ -362,7 +352,6 @@ def test_plan_all_matches_oracle_spatial(seed, nf):
     check_plan_all(segments, samples, random_weights(rng, nf))
 
 
-@needs_graspidx
 @pytest.mark.parametrize("seed,nf", [(s, 2 + s % 4) for s in range(24)])
 def test_plan_best_top_k_matches_oracle_ranking(seed, nf):
     rng = np.random.default_rng(2000 + seed)
@@ -400,7 +389,6 @@ def test_plan_best_top_k_matches_oracle_ranking(seed, nf):
     assert all(a >= b for a, b in zip(comps, comps[1:], strict=False))
 
 
-@needs_graspidx
 def test_plan_seed_scenario_matches_oracle():
     problem, task = gi.scenarios.peg_in_hole("a")
     res = gi.plan(problem, task, keep="best", top=5)
@@ -410,7 +398,6 @@ def test_plan_seed_scenario_matches_oracle():
     np.testing.assert_allclose(res.best.raw, ref.raw[1149], rtol=1e-12)
 
 
-@needs_graspidx
 @pytest.mark.parametrize("dim", [2, 3])
 def test_evaluate_matches_oracle(dim):
     rng = np.random.default_rng(42 + dim)
@@ -443,7 +430,6 @@ def _mp_truth(P):
         return np.array([float(1 / gl), float(gl / gh), float(bl / bh)])
 
 
-@needs_graspidx
 @pytest.mark.parametrize("scale", [0.5, 0.05, 0.005])
 def test_planar_svd_indices_against_high_precision(scale):
     """graspidx's planar force_ratio, task_isotropy and stiffness_isotropy are within 1e-12
@@ -462,7 +448,6 @@ def test_planar_svd_indices_against_high_precision(scale):
         assert (rel <= 1e-12).all(), (nf, rel.max(axis=0), oracle.batched_cond_B(P).max())
 
 
-@needs_graspidx
 def test_spatial_collinear_contacts_give_singular_G():
     """Spatial point contacts on one line (always so for 2 fingers) leave the rotation about
     that line free: lambda_min(G) = 0 exactly, so MODEL.md section 3 asks force_ratio = inf
@@ -484,13 +469,3 @@ def test_spatial_collinear_contacts_give_singular_G():
     problem3 = gi_problem(random_segments(rng, 3, dim=3), [3, 3, 3])
     raw3 = np.asarray(gi.evaluate(problem3, P3[None]))[0]
     assert raw3[2] == np.inf and raw3[3] == 0.0, raw3
-
-
-@needs_graspidx
-def test_zz_report_worst_differences(capsys):
-    """Not an assertion of its own: prints the worst relative raw differences seen."""
-    with capsys.disabled():
-        print("\nworst differences graspidx vs oracle (raw: relative; norm/composite: "
-              "absolute; SI_in_eps_cond: (rel diff / (eps cond B), cond B, rel diff)):")
-        for key, val in WORST.items():
-            print(f"  {key:32s} {val if isinstance(val, (tuple, int)) else f'{val:.3e}'}")

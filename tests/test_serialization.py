@@ -31,17 +31,16 @@ PROBLEMS = [
     box_problem(),
     box_problem(samples=2, uncertainty="absolute"),
 ]
-if hasattr(gi, "Polyline") and hasattr(gi, "Patch"):  # region kinds and contact models
-    PROBLEMS += [
-        gi.Problem([gi.Polyline([(-0.05, 0.0), (0.0, -0.05), (0.05, 0.0)]),
-                    gi.Segment((-0.05, 0.05), (0.05, 0.05)),
-                    gi.Segment((0.06, -0.02), (0.06, 0.03))], samples=[9, 4, 5],
-                   contact="frictionless"),
-        gi.Problem([gi.Patch.rectangle((0.0, 0.0, -0.05), (0.03, 0, 0), (0, 0.02, 0)),
-                    gi.Segment((-0.05, -0.03, 0.0), (-0.05, 0.03, 0.0), normal=(1, 0, 0)),
-                    gi.Segment((0.05, 0.03, 0.01), (0.05, -0.03, 0.01), normal=(-1, 0, 0))],
-                   samples=[9, 3, 4], contact="soft_finger"),
-    ]
+PROBLEMS += [  # the other region kinds and contact models
+    gi.Problem([gi.Polyline([(-0.05, 0.0), (0.0, -0.05), (0.05, 0.0)]),
+                gi.Segment((-0.05, 0.05), (0.05, 0.05)),
+                gi.Segment((0.06, -0.02), (0.06, 0.03))], samples=[9, 4, 5],
+               contact="frictionless"),
+    gi.Problem([gi.Patch.rectangle((0.0, 0.0, -0.05), (0.03, 0, 0), (0, 0.02, 0)),
+                gi.Segment((-0.05, -0.03, 0.0), (-0.05, 0.03, 0.0), normal=(1, 0, 0)),
+                gi.Segment((0.05, 0.03, 0.01), (0.05, -0.03, 0.01), normal=(-1, 0, 0))],
+               samples=[9, 3, 4], contact="soft_finger"),
+]
 TASKS = [gi.Task.preset(name) for name in gi.PRESETS] + [
     gi.Task((0.1, 2.5, 1 / 3, 0.0, 7.0)),
     gi.Task((1, 1, 1, 1, 1)),
