@@ -40,7 +40,7 @@ LAYERS: list[tuple[str, ...]] = [
     ("cli._common",),
     ("cli.plan", "cli.plan_many", "cli.reproduce", "cli.simulate"),
     ("cli", "simulate_cli"),
-    ("__main__",),
+    ("__main__", "cli.__main__"),
 ]
 
 #: Known upward imports, each ``(importer, imported): names``. All three call

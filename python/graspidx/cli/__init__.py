@@ -53,6 +53,3 @@ def main(argv: Sequence[str] | None = None) -> int:
         sys.stderr.write("\ngraspidx: interrupted\n")
         return 130
 
-
-if __name__ == "__main__":
-    sys.exit(main())

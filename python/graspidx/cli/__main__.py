@@ -1,0 +1,7 @@
+"""``python -m graspidx.cli``: the command line (as ``python -m graspidx``)."""
+
+import sys
+
+from . import main
+
+sys.exit(main())
