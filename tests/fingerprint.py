@@ -66,7 +66,8 @@ def _region(rng: np.random.Generator, dim: int, angle: float, need_normal: bool)
     u = _unit(np.cross(out, [0.0, 0.0, 1.0]))
     v = np.cross(out, u)
     centre = r * out
-    kind = ["segment", "rectangle", "disc", "points", "polyline"][rng.integers(4 if need_normal else 5)]
+    kinds = ["segment", "rectangle", "disc", "points", "polyline"]
+    kind = kinds[rng.integers(4 if need_normal else 5)]
     a, b = rng.uniform(0.004, 0.02, 2)
     if kind == "segment":
         return gi.Segment(tuple(centre - a * u), tuple(centre + a * u), normal=tuple(-out))
@@ -96,8 +97,8 @@ def make_case(seed: int) -> tuple[gi.Problem, gi.Task]:
     regions = [_region(rng, dim, float(a), need_normal) for a in angles]
     budget = 2500 if not use_measures else (600 if dim == 2 else 200)
     samples = [int(rng.integers(2, 12)) for _ in range(nf)]
-    while np.prod([r.sample_count(n) for r, n in zip(regions, samples)]) > budget:
-        f = int(np.argmax([r.sample_count(n) for r, n in zip(regions, samples)]))
+    while np.prod([r.sample_count(n) for r, n in zip(regions, samples, strict=True)]) > budget:
+        f = int(np.argmax([r.sample_count(n) for r, n in zip(regions, samples, strict=True)]))
         if samples[f] <= 1:
             break
         samples[f] -= 1
@@ -157,7 +158,7 @@ def fingerprint(seed: int, plan: Callable[..., gi.Result] = gi.plan) -> str:
             _feed(h, result.normalized)
             _feed(h, result.composite)
             if result.measure_names:
-                for name, values in sorted(result.measures.items()):
+                for _, values in sorted(result.measures.items()):
                     _feed(h, values)
     return h.hexdigest()
 

@@ -16,13 +16,16 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Sequence
-from typing import Literal
+from typing import Any, Literal, overload
 
 import numpy as np
 
-from . import _core, exceptions, scenarios
+from . import _core, exceptions, measures, scenarios
+from ._checks import _check_int
+from .distributed import BatchItem, plan_many
 from .exceptions import (
     GraspError,
+    GraspWarning,
     InvalidArgumentError,
     InvalidProblemError,
     InvalidTaskError,
@@ -30,8 +33,8 @@ from .exceptions import (
     SimulationError,
     TaskFileError,
     TooManyCandidatesError,
-    GraspWarning,
 )
+from .measures import MEASURE_NAMES, evaluate_measures
 from .problem import (
     CONTACT_MODELS,
     Patch,
@@ -45,11 +48,8 @@ from .problem import (
 )
 from .progress import ProgressBar, as_progress
 from .results import Grasp, Result
-from .tasks import INDEX_NAMES, PRESETS, Task
-from . import measures
-from .measures import MEASURE_NAMES, evaluate_measures
-from .distributed import BatchItem, plan_many
 from .simulate import Hand, HybridTask, Simulation, simulate
+from .tasks import INDEX_NAMES, PRESETS, Task
 
 __version__ = _core.__version__
 
@@ -77,6 +77,7 @@ __all__ = [
     "exceptions",
     "ProgressBar",
     "GraspError",
+    "GraspWarning",
     "InvalidProblemError",
     "InvalidTaskError",
     "TaskFileError",
@@ -91,14 +92,6 @@ __all__ = [
 ]
 
 ProgressCallback = Callable[[int, int], object]
-
-
-def _check_int(name: str, value: object, minimum: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise InvalidArgumentError(f"{name} must be an int, got {value!r}")
-    if value < minimum:
-        raise InvalidArgumentError(f"{name} must be at least {minimum}, got {value}")
-    return int(value)
 
 
 def plan(
@@ -135,7 +128,9 @@ def plan(
     ``threads`` is then the core threads per Dask task; ``keep="all"`` is refused).
     """
     if not isinstance(problem, Problem):
-        raise InvalidProblemError(f"problem must be a graspidx.Problem, got {type(problem).__name__}")
+        raise InvalidProblemError(
+            f"problem must be a graspidx.Problem, got {type(problem).__name__}"
+        )
     if task is None:
         task = Task.preset("equal")
     if not isinstance(task, Task):
@@ -203,17 +198,41 @@ def plan(
     )
 
 
+@overload
+def evaluate(
+    problem: Problem,
+    positions: np.ndarray,
+    *,
+    normals: np.ndarray | None = ...,
+    threads: int | None = ...,
+    measures: None = ...,
+    friction: float = ...,
+    cone_edges: int = ...,
+    torque_scale: float | None = ...,
+) -> np.ndarray: ...
+@overload
+def evaluate(
+    problem: Problem,
+    positions: np.ndarray,
+    *,
+    normals: np.ndarray | None = ...,
+    threads: int | None = ...,
+    measures: Sequence[str],
+    friction: float = ...,
+    cone_edges: int = ...,
+    torque_scale: float | None = ...,
+) -> dict[str, Any]: ...
 def evaluate(
     problem: Problem,
     positions: np.ndarray,
     *,
     normals: np.ndarray | None = None,
     threads: int | None = None,
-    measures: "Sequence[str] | None" = None,
+    measures: Sequence[str] | None = None,
     friction: float = 0.5,
     cone_edges: int = 8,
     torque_scale: float | None = None,
-) -> "np.ndarray | dict[str, np.ndarray]":
+) -> np.ndarray | dict[str, Any]:
     """Raw indices of arbitrary contact sets: ``positions`` of shape ``(M, nf, dim)`` give an
     ``(M, 5)`` array, one grasp ``(nf, dim)`` gives ``(5,)``. The problem's regions supply the
     centres and extents the uncertainty index measures from (metres); contact models other
@@ -225,7 +244,9 @@ def evaluate(
     (:mod:`graspidx.measures`), and the normals default to the regions' (the coinciding or
     nearest sample's)."""
     if not isinstance(problem, Problem):
-        raise InvalidProblemError(f"problem must be a graspidx.Problem, got {type(problem).__name__}")
+        raise InvalidProblemError(
+            f"problem must be a graspidx.Problem, got {type(problem).__name__}"
+        )
     arr, single = positions_array(problem, positions)
     if threads is not None:
         threads = _check_int("threads", threads, 1)
@@ -238,7 +259,7 @@ def evaluate(
                     f"unknown measure {name!r}; known: {', '.join(INDEX_NAMES + MEASURE_NAMES)}"
                 )
         classical = [n for n in wanted if n in MEASURE_NAMES]
-        got: dict = {}
+        got: dict[str, Any] = {}
         if classical:
             got = evaluate_measures(problem, arr, classical, friction=friction,
                                     cone_edges=cone_edges, torque_scale=torque_scale,

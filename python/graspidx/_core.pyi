@@ -1,24 +1,108 @@
-"""Type stubs of the native module ``graspidx._core`` (private: use ``graspidx``)."""
+"""Type stubs of the native module ``graspidx._core`` (private: use ``graspidx``).
+
+Written from the ``#[pyfunction]`` signatures in ``crates/graspidx-py/src/*.rs``; checked by
+``python -m mypy.stubtest graspidx._core``.
+"""
 
 from collections.abc import Callable
-from typing import Any
+from typing import Any, TypeAlias, final
 
 import numpy as np
 import numpy.typing as npt
 
+__all__ = [
+    "Problem",
+    "check_hand",
+    "check_hybrid_task",
+    "sample_region",
+    "evaluate_measures",
+    "assemble",
+    "bounds_range",
+    "top_range",
+    "evaluate",
+    "plan",
+    "default_block",
+    "simulate",
+    "INDEX_NAMES",
+    "INDEX_DIRECTIONS",
+    "MEASURE_NAMES",
+    "MEASURE_DIRECTIONS",
+    "WRENCH_MEASURES",
+    "MAX_FINGERS",
+    "COINCIDENCE_TOLERANCE",
+    "CONSTANT_RTOL",
+    "SEED_STIFFNESS",
+    "CHUNK",
+    "__version__",
+]
+
 INDEX_NAMES: list[str]
+INDEX_DIRECTIONS: list[str]
+MEASURE_NAMES: list[str]
+MEASURE_DIRECTIONS: list[str]
+WRENCH_MEASURES: list[str]
+MAX_FINGERS: int
+COINCIDENCE_TOLERANCE: float
+CONSTANT_RTOL: float
+SEED_STIFFNESS: list[list[float]]
 CHUNK: int
 __version__: str
 
-RegionSpec = tuple[str, list[list[float]]]
+#: One region as the Python layer sends it (``convert::RegionSpec``): a kind (``"segment"``,
+#: ``"polyline"``, ``"rectangle"``, ``"disc"`` or ``"points"``), its defining points and its
+#: normals (or None). Stub-only (private: not in the module).
+_RegionSpec: TypeAlias = tuple[str, list[list[float]], list[list[float]] | None]
 
+@final
+class Problem:
+    """A core problem, validated once (``crates/graspidx-py/src/problem.rs``)."""
+
+    def __new__(
+        cls,
+        dim: int,
+        regions: list[_RegionSpec],
+        samples: list[int],
+        uncertainty: str = "relative",
+        contact: str = "point_friction",
+    ) -> Problem: ...
+    @property
+    def dim(self) -> int: ...
+    @property
+    def fingers(self) -> int: ...
+    @property
+    def samples(self) -> list[int]: ...
+    @property
+    def sample_counts(self) -> list[int]: ...
+    @property
+    def count(self) -> int: ...
+    @property
+    def uncertainty(self) -> str: ...
+    @property
+    def contact(self) -> str: ...
+    def __reduce__(
+        self,
+    ) -> tuple[type[Problem], tuple[int, list[_RegionSpec], list[int], str, str]]: ...
+
+def check_hand(hand: dict[str, Any]) -> None: ...
+def check_hybrid_task(
+    *,
+    speed: float | None = None,
+    force: float | None = None,
+    stiffness: list[list[float]] | None = None,
+    orientation: float | None = None,
+    duration: float | None = None,
+    start_x: float | None = None,
+    wall_y: float | None = None,
+    transient: float | None = None,
+    block: tuple[float, float, float, float] | None = None,
+) -> None: ...
+def sample_region(
+    dim: int, spec: _RegionSpec, n: int
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64] | None]: ...
 def plan(
-    dim: int,
-    regions: list[RegionSpec],
-    samples: list[int],
+    problem: Problem,
     weights: list[float],
     *,
-    uncertainty: str = "relative",
     keep: str = "best",
     top: int = 10,
     threads: int | None = None,
@@ -28,14 +112,38 @@ def plan(
     prune: bool = True,
 ) -> dict[str, Any]: ...
 def evaluate(
-    dim: int,
-    regions: list[RegionSpec],
-    samples: list[int],
+    problem: Problem,
     positions: npt.NDArray[np.float64],
     *,
-    uncertainty: str = "relative",
+    normals: npt.NDArray[np.float64] | None = None,
     threads: int | None = None,
 ) -> npt.NDArray[np.float64]: ...
+def bounds_range(
+    problem: Problem,
+    start: int,
+    end: int,
+    *,
+    threads: int | None = None,
+) -> dict[str, Any]: ...
+def top_range(
+    problem: Problem,
+    weights: list[float],
+    bounds: npt.NDArray[np.float64],
+    start: int,
+    end: int,
+    top: int,
+    *,
+    threads: int | None = None,
+) -> dict[str, Any]: ...
+def assemble(
+    problem: Problem,
+    weights: list[float],
+    bounds: npt.NDArray[np.float64],
+    excluded: int,
+    scores: list[float],
+    indices: list[int],
+    top: int,
+) -> dict[str, Any]: ...
 def simulate(
     grasp: npt.NDArray[np.float64],
     *,
@@ -52,9 +160,7 @@ def simulate(
 ) -> dict[str, Any]: ...
 def default_block() -> dict[str, Any]: ...
 def evaluate_measures(
-    dim: int,
-    regions: list[RegionSpec],
-    samples: list[int],
+    problem: Problem,
     positions: npt.NDArray[np.float64],
     measures: list[str],
     *,
@@ -63,6 +169,5 @@ def evaluate_measures(
     cone_edges: int = 8,
     torque_scale: float | None = None,
     centre: list[float] | None = None,
-    contact: str = "point_friction",
     threads: int | None = None,
 ) -> tuple[dict[str, npt.NDArray[np.float64]], float]: ...

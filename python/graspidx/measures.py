@@ -42,14 +42,16 @@ from __future__ import annotations
 
 import time
 from collections.abc import Mapping, Sequence
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ._names import MEASURE_NAMES
 from .exceptions import InvalidArgumentError, InvalidProblemError, InvalidTaskError
 
 if TYPE_CHECKING:
     from .problem import Problem
+    from .progress import ProgressCallback
     from .results import Result
     from .tasks import Task
 
@@ -63,18 +65,6 @@ __all__ = [
     "default_torque_scale",
     "normalize",
 ]
-
-#: The classical measures, in their fixed order.
-MEASURE_NAMES: tuple[str, ...] = (
-    "force_closure",
-    "epsilon_l1",
-    "epsilon_linf",
-    "gws_volume",
-    "min_singular",
-    "ellipsoid_volume",
-    "polygon_area",
-    "centroid_distance",
-)
 
 #: ``"maximize"`` or ``"minimize"`` for every measure and every seed index.
 DIRECTIONS: Mapping[str, str] = {
@@ -94,7 +84,7 @@ WRENCH_MEASURES = frozenset({"force_closure", "epsilon_l1", "epsilon_linf", "gws
 CONSTANT_RTOL = 1e-12
 
 
-def _needs_normals(problem: "Problem", names: Sequence[str]) -> bool:
+def _needs_normals(problem: Problem, names: Sequence[str]) -> bool:
     if any(n in WRENCH_MEASURES for n in names):
         return True
     return problem.contact != "point_friction" and any(
@@ -113,7 +103,7 @@ def _check_names(names: Sequence[str]) -> list[str]:
     return out
 
 
-def default_torque_scale(problem: "Problem") -> float:
+def default_torque_scale(problem: Problem) -> float:
     """``1 / L`` (1/m), ``L`` the largest distance from ``O_o`` to a point of the regions."""
     from . import _core
 
@@ -121,9 +111,9 @@ def default_torque_scale(problem: "Problem") -> float:
     return float(_core.evaluate_measures(problem._native(), empty, [])[1])
 
 
-def _region_normals(problem: "Problem", names: Sequence[str]) -> list[np.ndarray]:
+def _region_normals(problem: Problem, names: Sequence[str]) -> list[np.ndarray]:
     out = []
-    for i, (r, n) in enumerate(zip(problem.regions, problem.samples)):
+    for i, (r, n) in enumerate(zip(problem.regions, problem.samples, strict=True)):
         nrm = r.normals(n)
         if nrm is None:
             wanted = ", ".join(m for m in names if m in WRENCH_MEASURES) or "the contact model"
@@ -135,7 +125,7 @@ def _region_normals(problem: "Problem", names: Sequence[str]) -> list[np.ndarray
     return out
 
 
-def contact_normals(problem: "Problem", positions: np.ndarray,
+def contact_normals(problem: Problem, positions: np.ndarray,
                     names: Sequence[str] = ("force_closure",)) -> np.ndarray:
     """Inward unit normals ``(M, nf, dim)`` of contacts ``positions (M, nf, dim)`` from the
     problem's regions: each contact takes the normal of its region's sample it coincides
@@ -145,7 +135,7 @@ def contact_normals(problem: "Problem", positions: np.ndarray,
     pos = np.asarray(positions, dtype=float)
     normals = _region_normals(problem, names)
     out = np.empty_like(pos)
-    for f, (pts, nrm) in enumerate(zip(problem.sample_points(), normals)):
+    for f, (pts, nrm) in enumerate(zip(problem.sample_points(), normals, strict=True)):
         p = pos[:, f, :]
         if len(pts) == 1:
             out[:, f, :] = nrm[0]
@@ -157,7 +147,7 @@ def contact_normals(problem: "Problem", positions: np.ndarray,
     return out
 
 
-def candidate_positions(problem: "Problem", indices: np.ndarray | None = None) -> np.ndarray:
+def candidate_positions(problem: Problem, indices: np.ndarray | None = None) -> np.ndarray:
     """Contact positions ``(N, nf, dim)`` of flat candidate ``indices`` (all when None),
     vectorized (finger 1 slowest, MODEL.md section 4)."""
     counts = problem.sample_counts
@@ -167,7 +157,7 @@ def candidate_positions(problem: "Problem", indices: np.ndarray | None = None) -
     return np.stack([pts[f][digits[f]] for f in range(problem.fingers)], axis=1)
 
 
-def candidate_normals(problem: "Problem", indices: np.ndarray | None = None,
+def candidate_normals(problem: Problem, indices: np.ndarray | None = None,
                       names: Sequence[str] = ("force_closure",)) -> np.ndarray:
     """The region normals ``(N, nf, dim)`` at the contacts of flat candidate ``indices``."""
     counts = problem.sample_counts
@@ -177,9 +167,10 @@ def candidate_normals(problem: "Problem", indices: np.ndarray | None = None,
     return np.stack([nrm[f][digits[f]] for f in range(problem.fingers)], axis=1)
 
 
-def _evaluate_arrays(problem: "Problem", arr: np.ndarray, names: list[str], *,
+def _evaluate_arrays(problem: Problem, arr: np.ndarray, names: list[str], *,
                      normals: np.ndarray | None, friction: float, cone_edges: int,
-                     torque_scale: float | None, centre, threads: int | None
+                     torque_scale: float | None, centre: Sequence[float] | None,
+                     threads: int | None
                      ) -> dict[str, np.ndarray]:
     from . import _core
 
@@ -197,7 +188,7 @@ def _evaluate_arrays(problem: "Problem", arr: np.ndarray, names: list[str], *,
 
 
 def evaluate_measures(
-    problem: "Problem",
+    problem: Problem,
     positions: np.ndarray,
     measures: Sequence[str] = MEASURE_NAMES,
     friction: float = 0.5,
@@ -207,7 +198,7 @@ def evaluate_measures(
     *,
     centre: Sequence[float] | None = None,
     threads: int | None = None,
-) -> dict[str, np.ndarray]:
+) -> dict[str, Any]:
     """The classical measures of contact sets ``positions (M, nf, dim)`` (metres; or one
     grasp ``(nf, dim)``, then the values are floats): a dict ``name -> (M,) array``.
 
@@ -217,7 +208,9 @@ def evaluate_measures(
     from .problem import Problem, normals_array, positions_array
 
     if not isinstance(problem, Problem):
-        raise InvalidProblemError(f"problem must be a graspidx.Problem, got {type(problem).__name__}")
+        raise InvalidProblemError(
+            f"problem must be a graspidx.Problem, got {type(problem).__name__}"
+        )
     names = _check_names(measures)
     arr, single = positions_array(problem, positions)
     nrm = None if normals is None else normals_array(normals, arr, single)
@@ -226,16 +219,16 @@ def evaluate_measures(
                            cone_edges=cone_edges, torque_scale=torque_scale, centre=centre,
                            threads=threads)
     if single:
-        return {n: float(v[0]) for n, v in out.items()}  # type: ignore[misc]
+        return {n: float(v[0]) for n, v in out.items()}
     return out
 
 
-def _check_params(friction: object, cone_edges: object, torque_scale: object) -> None:
+def _check_params(friction: float, cone_edges: int, torque_scale: float | None) -> None:
     from .tasks import Task
 
     try:  # one set of rules, the Task's
-        Task((1, 1, 1, 1, 1), friction=friction, cone_edges=cone_edges,  # type: ignore[arg-type]
-             torque_scale=torque_scale)  # type: ignore[arg-type]
+        Task((1, 1, 1, 1, 1), friction=friction, cone_edges=cone_edges,
+             torque_scale=torque_scale)
     except InvalidTaskError as exc:
         raise InvalidArgumentError(str(exc)) from None
 
@@ -266,8 +259,9 @@ def normalize(values: np.ndarray, direction: str, mask: np.ndarray | None = None
     return out
 
 
-def plan_with_measures(problem: "Problem", task: "Task", *, keep: str, top: int,
-                       threads: int | None, progress, max_all_bytes: int | None) -> "Result":
+def plan_with_measures(problem: Problem, task: Task, *, keep: str, top: int,
+                       threads: int | None, progress: ProgressCallback | None,
+                       max_all_bytes: int | None) -> Result:
     """``graspidx.plan`` for a task with measures (or ``require_force_closure``).
 
     The five indices come from one ``keep="all"`` search (so memory grows with the

@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import math
 import warnings
-from collections.abc import Sequence
-from typing import Union
+from collections.abc import Iterable, Sequence
+from typing import Any, TypeAlias, cast
 
 import numpy as np
+import numpy.typing as npt
 
 from . import _core
 from .exceptions import GraspWarning, InvalidProblemError
@@ -18,6 +18,10 @@ __all__ = ["Segment", "Polyline", "Patch", "Points", "Region", "Problem", "CONTA
 COINCIDENCE_TOLERANCE: float = _core.COINCIDENCE_TOLERANCE
 #: The most fingers a problem may have.
 MAX_FINGERS: int = _core.MAX_FINGERS
+
+#: A region as the native core takes it: a kind, its defining points and its normals (or
+#: None); the ``RegionSpec`` of ``graspidx._core``.
+RegionSpec: TypeAlias = tuple[str, list[list[float]], list[list[float]] | None]
 
 
 def _point(value: object, what: str) -> np.ndarray:
@@ -71,7 +75,7 @@ class _Region:
         """2 (planar) or 3 (spatial)."""
         raise NotImplementedError
 
-    def spec(self) -> tuple[str, list[list[float]], list[list[float]] | None]:
+    def spec(self) -> RegionSpec:
         """The form the native core takes: kind, defining points, normals."""
         raise NotImplementedError
 
@@ -87,11 +91,16 @@ class _Region:
         """How many samples the region has with sampling parameter ``n``."""
         return n
 
+    def to_dict(self) -> dict[str, Any]:
+        """A plain dict (the TOML form)."""
+        raise NotImplementedError
+
     def __eq__(self, other: object) -> bool:
-        return type(self) is type(other) and self.to_dict() == other.to_dict()  # type: ignore[attr-defined]
+        return (type(self) is type(other) and isinstance(other, _Region)
+                and self.to_dict() == other.to_dict())
 
     def __hash__(self) -> int:
-        return hash(repr(self.to_dict()))  # type: ignore[attr-defined]
+        return hash(repr(self.to_dict()))
 
 
 class Segment(_Region):
@@ -131,11 +140,11 @@ class Segment(_Region):
         """Half the length, metres."""
         return 0.5 * float(np.linalg.norm(self.end - self.start))
 
-    def spec(self):
+    def spec(self) -> RegionSpec:
         n = None if self.normal is None else [self.normal.tolist()]
         return ("segment", [self.start.tolist(), self.end.tolist()], n)
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         """A plain dict (the TOML form)."""
         d = {"kind": "segment", "start": self.start.tolist(), "end": self.end.tolist()}
         if self.normal is not None:
@@ -146,7 +155,7 @@ class Segment(_Region):
         extra = "" if self.normal is None else f", normal={self.normal.tolist()}"
         return f"Segment(start={self.start.tolist()}, end={self.end.tolist()}{extra})"
 
-    def __reduce__(self):
+    def __reduce__(self) -> tuple[Any, ...]:
         return (Segment, (self.start.tolist(), self.end.tolist(),
                           None if self.normal is None else self.normal.tolist()))
 
@@ -167,7 +176,8 @@ class Polyline(_Region):
         if np.any(steps == 0):
             i = int(np.argmax(steps == 0))
             raise InvalidProblemError(
-                f"polyline points {i} and {i + 1} repeat {pts[i].tolist()}: every edge needs a length"
+                f"polyline points {i} and {i + 1} repeat {pts[i].tolist()}: every edge needs a "
+                "length"
             )
         self.vertices = pts
 
@@ -175,16 +185,16 @@ class Polyline(_Region):
     def dim(self) -> int:
         return int(self.vertices.shape[1])
 
-    def spec(self):
+    def spec(self) -> RegionSpec:
         return ("polyline", self.vertices.tolist(), None)
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         return {"kind": "polyline", "points": self.vertices.tolist()}
 
     def __repr__(self) -> str:
         return f"Polyline({self.vertices.tolist()})"
 
-    def __reduce__(self):
+    def __reduce__(self) -> tuple[Any, ...]:
         return (Polyline, (self.vertices.tolist(),))
 
 
@@ -199,7 +209,8 @@ class Patch(_Region):
 
     def __init__(self, centre: Sequence[float], u: Sequence[float], v: Sequence[float],
                  shape: str = "rectangle", normal: Sequence[float] | None = None) -> None:
-        c, uu, vv = _point(centre, "patch centre"), _point(u, "patch axis u"), _point(v, "patch axis v")
+        c, uu, vv = (_point(centre, "patch centre"), _point(u, "patch axis u"),
+                     _point(v, "patch axis v"))
         if c.shape[0] != 3 or uu.shape[0] != 3 or vv.shape[0] != 3:
             raise InvalidProblemError("a patch is spatial: centre, u and v need 3 coordinates")
         if shape not in ("rectangle", "disc"):
@@ -219,12 +230,14 @@ class Patch(_Region):
                 raise InvalidProblemError("the patch normal must be perpendicular to the patch")
 
     @classmethod
-    def rectangle(cls, centre, u, v, normal=None) -> "Patch":
+    def rectangle(cls, centre: Sequence[float], u: Sequence[float], v: Sequence[float],
+                  normal: Sequence[float] | None = None) -> Patch:
         """A rectangle with half-axes ``u`` and ``v``."""
         return cls(centre, u, v, "rectangle", normal)
 
     @classmethod
-    def disc(cls, centre, u, v, normal=None) -> "Patch":
+    def disc(cls, centre: Sequence[float], u: Sequence[float], v: Sequence[float],
+             normal: Sequence[float] | None = None) -> Patch:
         """A disc of radius ``|u|`` in the plane of ``u`` and ``v``."""
         return cls(centre, u, v, "disc", normal)
 
@@ -235,11 +248,11 @@ class Patch(_Region):
     def sample_count(self, n: int) -> int:
         return n * n if self.shape == "rectangle" else 1 + 3 * n * (n - 1)
 
-    def spec(self):
+    def spec(self) -> RegionSpec:
         n = None if self.normal is None else [self.normal.tolist()]
         return (self.shape, [self.centre.tolist(), self.u.tolist(), self.v.tolist()], n)
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         d = {"kind": "patch", "shape": self.shape, "centre": self.centre.tolist(),
              "u": self.u.tolist(), "v": self.v.tolist()}
         if self.normal is not None:
@@ -250,7 +263,7 @@ class Patch(_Region):
         return (f"Patch(centre={self.centre.tolist()}, u={self.u.tolist()}, v={self.v.tolist()}, "
                 f"shape={self.shape!r})")
 
-    def __reduce__(self):
+    def __reduce__(self) -> tuple[Any, ...]:
         return (Patch, (self.centre.tolist(), self.u.tolist(), self.v.tolist(), self.shape,
                         None if self.normal is None else self.normal.tolist()))
 
@@ -263,7 +276,7 @@ class Points(_Region):
 
     kind = "points"
 
-    def __init__(self, points, normals=None) -> None:
+    def __init__(self, points: npt.ArrayLike, normals: npt.ArrayLike | None = None) -> None:
         pts = _points(points, "points")
         self.coords = pts
         self.normal_vectors = None
@@ -276,7 +289,9 @@ class Points(_Region):
                 )
             lengths = np.linalg.norm(ns, axis=1)
             if np.any(lengths == 0):
-                raise InvalidProblemError(f"normal {int(np.argmax(lengths == 0))} is the zero vector")
+                raise InvalidProblemError(
+                    f"normal {int(np.argmax(lengths == 0))} is the zero vector"
+                )
             if np.any(np.abs(lengths - 1.0) > 1e-9):
                 bad = int(np.count_nonzero(np.abs(lengths - 1.0) > 1e-9))
                 warnings.warn(f"{bad} of {len(lengths)} normals were not unit vectors and were "
@@ -292,11 +307,11 @@ class Points(_Region):
     def sample_count(self, n: int) -> int:
         return int(self.coords.shape[0])
 
-    def spec(self):
+    def spec(self) -> RegionSpec:
         n = None if self.normal_vectors is None else self.normal_vectors.tolist()
         return ("points", self.coords.tolist(), n)
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         d = {"kind": "points", "points": self.coords.tolist()}
         if self.normal_vectors is not None:
             d["normals"] = self.normal_vectors.tolist()
@@ -305,12 +320,12 @@ class Points(_Region):
     def __repr__(self) -> str:
         return f"Points({self.coords.shape[0]} points)"
 
-    def __reduce__(self):
+    def __reduce__(self) -> tuple[Any, ...]:
         return (Points, (self.coords.tolist(),
                          None if self.normal_vectors is None else self.normal_vectors.tolist()))
 
 
-Region = Union[Segment, Polyline, Patch, Points]
+Region: TypeAlias = Segment | Polyline | Patch | Points
 REGION_TYPES = (Segment, Polyline, Patch, Points)
 CONTACT_MODELS = ("point_friction", "frictionless", "soft_finger")
 
@@ -358,10 +373,11 @@ class Problem:
     @staticmethod
     def _counts(samples: int | Sequence[int], nf: int) -> tuple[int, ...]:
         if isinstance(samples, (int, np.integer)) and not isinstance(samples, bool):
-            counts: tuple = (int(samples),) * nf
+            counts: tuple[int, ...] = (int(samples),) * nf
         else:
             try:
-                counts = tuple(samples)  # type: ignore[arg-type]
+                # Anything but ints (a bool, a non-iterable) raises TypeError, reported below.
+                counts = tuple(cast("Iterable[int]", samples))
             except TypeError as exc:
                 raise InvalidProblemError(
                     f"samples must be an int or one int per region, got {samples!r}"
@@ -415,7 +431,7 @@ class Problem:
 
     def sample_points(self) -> list[np.ndarray]:
         """Each finger's sample points, shapes ``(n_i, dim)``."""
-        return [r.points(n) for r, n in zip(self._regions, self._samples)]
+        return [r.points(n) for r, n in zip(self._regions, self._samples, strict=True)]
 
     def positions_of(self, index: int) -> np.ndarray:
         """Contact positions ``(nf, dim)`` of flat candidate ``index`` (finger 1 slowest)."""
@@ -434,7 +450,7 @@ class Problem:
         calls take."""
         return self._core
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         """A plain dict (the ``[problem]`` table of a task file)."""
         return {
             "samples": list(self._samples),
@@ -452,12 +468,12 @@ class Problem:
             f"uncertainty={self._uncertainty!r}, contact={self._contact!r})"
         )
 
-    def __reduce__(self):
+    def __reduce__(self) -> tuple[Any, ...]:
         return (Problem, (list(self._regions), list(self._samples), self._uncertainty,
                           self._contact))
 
 
-def positions_array(problem: "Problem", positions: object) -> tuple[np.ndarray, bool]:
+def positions_array(problem: Problem, positions: npt.ArrayLike) -> tuple[np.ndarray, bool]:
     """``positions`` of contact sets for ``problem`` as a float array ``(M, nf, dim)``, and
     whether one set ``(nf, dim)`` was given; :class:`InvalidProblemError` for anything else
     (not numeric, wrong shape, a non-finite coordinate)."""
@@ -478,7 +494,7 @@ def positions_array(problem: "Problem", positions: object) -> tuple[np.ndarray, 
     return arr, single
 
 
-def normals_array(normals: object, positions: np.ndarray, single: bool) -> np.ndarray:
+def normals_array(normals: npt.ArrayLike, positions: np.ndarray, single: bool) -> np.ndarray:
     """``normals`` as a contiguous float array of the shape of ``positions`` ``(M, nf, dim)``;
     ``single``: they were given for one grasp ``(nf, dim)``."""
     try:

@@ -37,7 +37,7 @@ class Grasp:
     measures_normalized: dict[str, float] | None = None
 
     @classmethod
-    def _from_native(cls, d: dict) -> "Grasp":
+    def _from_native(cls, d: dict[str, Any]) -> Grasp:
         return cls(
             index=int(d["index"]),
             samples=tuple(int(s) for s in d["samples"]),
@@ -58,8 +58,8 @@ class Grasp:
             "index": self.index,
             "samples": list(self.samples),
             "positions": self.positions.tolist(),
-            "raw": {k: clean(v) for k, v in zip(INDEX_NAMES, self.raw)},
-            "normalized": {k: clean(v) for k, v in zip(INDEX_NAMES, self.normalized)},
+            "raw": {k: clean(v) for k, v in zip(INDEX_NAMES, self.raw, strict=False)},
+            "normalized": {k: clean(v) for k, v in zip(INDEX_NAMES, self.normalized, strict=False)},
             "composite": self.composite,
         }
         if self.measures is not None:
@@ -86,15 +86,17 @@ class Grasp:
 class Result:
     """The outcome of :func:`graspidx.plan`."""
 
-    problem: "Problem"
-    task: "Task"
+    problem: Problem
+    task: Task
     count: int
     excluded: int
     bounds: np.ndarray
     elapsed: float
     keep: str
     _top: list[Grasp] = field(repr=False)
-    _all: dict[str, np.ndarray] | None = field(default=None, repr=False)
+    #: Every candidate's values (``keep="all"``): ``raw``, ``normalized``, ``composite``
+    #: arrays, and with measures the ``measures`` and ``measures_normalized`` dicts of arrays.
+    _all: dict[str, Any] | None = field(default=None, repr=False)
     #: Candidates left out because they are not force closure (``require_force_closure``).
     not_force_closure: int = 0
     #: The classical measures evaluated for the composite (empty without measures).
@@ -127,7 +129,7 @@ class Result:
             )
         return list(self._top[:k])
 
-    def _array(self, name: str) -> np.ndarray:
+    def _array(self, name: str) -> Any:
         if self._all is None:
             raise InvalidArgumentError(
                 f"result.{name} needs every candidate's values: plan with keep=\"all\""
@@ -155,7 +157,7 @@ class Result:
         excluded candidates)."""
         if self._all is not None and "measures" not in self._all:
             raise InvalidArgumentError("result.measures needs a task with measures")
-        return self._array("measures")  # type: ignore[return-value]
+        return self._array("measures")
 
     def to_dict(self, top: int | None = None) -> dict[str, Any]:
         """Plain-Python form (for JSON)."""
@@ -173,7 +175,7 @@ class Result:
             "count": self.count,
             "excluded": self.excluded,
             "elapsed_s": self.elapsed,
-            "weights": dict(zip(INDEX_NAMES, self.task.weights)),
+            "weights": dict(zip(INDEX_NAMES, self.task.weights, strict=True)),
             "bounds": {
                 k: {"min": float(self.bounds[0, i]), "max": float(self.bounds[1, i])}
                 for i, k in enumerate(INDEX_NAMES)

@@ -6,11 +6,15 @@ import math
 import numbers
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
+from ._names import MEASURE_NAMES
 from .exceptions import InvalidTaskError
 
 try:  # numpy booleans are accepted for require_force_closure
-    from numpy import bool_ as np_bool
+    import numpy as _np
+
+    np_bool: type = _np.bool_
 except ImportError:  # pragma: no cover
     np_bool = bool
 
@@ -94,7 +98,9 @@ class Task:
         try:
             values = tuple(float(w) for w in weights)
         except (TypeError, ValueError) as exc:
-            raise InvalidTaskError(f"weights must be {len(INDEX_NAMES)} numbers, got {weights!r}") from exc
+            raise InvalidTaskError(
+                f"weights must be {len(INDEX_NAMES)} numbers, got {weights!r}"
+            ) from exc
         if len(values) != len(INDEX_NAMES):
             raise InvalidTaskError(
                 f"weights must have {len(INDEX_NAMES)} values (one per index "
@@ -112,7 +118,8 @@ class Task:
             math.isfinite(friction) and friction >= 0
         ):
             raise InvalidTaskError(f"friction must be a finite number >= 0, got {friction!r}")
-        if isinstance(cone_edges, bool) or not isinstance(cone_edges, numbers.Integral) or cone_edges < 3:
+        if (isinstance(cone_edges, bool) or not isinstance(cone_edges, numbers.Integral)
+                or cone_edges < 3):
             raise InvalidTaskError(f"cone_edges must be an integer >= 3, got {cone_edges!r}")
         if torque_scale is not None and (
             isinstance(torque_scale, bool) or not isinstance(torque_scale, numbers.Real)
@@ -132,7 +139,8 @@ class Task:
         object.__setattr__(self, "measures", pairs)
         object.__setattr__(self, "friction", float(friction))
         object.__setattr__(self, "cone_edges", int(cone_edges))
-        object.__setattr__(self, "torque_scale", None if torque_scale is None else float(torque_scale))
+        object.__setattr__(self, "torque_scale",
+                           None if torque_scale is None else float(torque_scale))
         object.__setattr__(self, "require_force_closure", require_force_closure)
 
     @property
@@ -147,7 +155,7 @@ class Task:
         return bool(self.measures) or self.require_force_closure
 
     @classmethod
-    def preset(cls, name: str) -> "Task":
+    def preset(cls, name: str) -> Task:
         """A task-based preset: ``"equal"``, ``"peg_in_hole"``, ``"trajectory"``,
         ``"force"`` or ``"hybrid"`` (see :data:`PRESETS` for the reasoning of each)."""
         try:
@@ -183,15 +191,13 @@ class Task:
             d["require_force_closure"] = True
         return d
 
-    def __reduce__(self):
+    def __reduce__(self) -> tuple[Any, ...]:
         return (Task, (self.weights, self.name, dict(self.measures), self.friction,
                        self.cone_edges, self.torque_scale, self.require_force_closure))
 
 
 def _measure_pairs(measures: Mapping[str, float] | None) -> tuple[tuple[str, float], ...]:
     """Validated ``(name, weight)`` pairs in :data:`MEASURE_NAMES` order."""
-    from .measures import MEASURE_NAMES
-
     if measures is None:
         return ()
     if not isinstance(measures, Mapping):
@@ -206,5 +212,7 @@ def _measure_pairs(measures: Mapping[str, float] | None) -> tuple[tuple[str, flo
         if isinstance(w, bool) or not isinstance(w, numbers.Real) or not (
             math.isfinite(w) and w >= 0
         ):
-            raise InvalidTaskError(f"the weight of measure {name} must be finite and >= 0, got {w!r}")
+            raise InvalidTaskError(
+                f"the weight of measure {name} must be finite and >= 0, got {w!r}"
+            )
     return tuple((n, float(measures[n])) for n in MEASURE_NAMES if n in measures)
