@@ -41,12 +41,13 @@ built: epsilon 0, not force closure, volume 0. Never an exception, never NaN.
 from __future__ import annotations
 
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ._names import MEASURE_NAMES
+from . import _core
+from ._names import DIRECTIONS, MEASURE_NAMES, WRENCH_MEASURES
 from .exceptions import InvalidArgumentError, InvalidProblemError, InvalidTaskError
 
 if TYPE_CHECKING:
@@ -66,22 +67,8 @@ __all__ = [
     "normalize",
 ]
 
-#: ``"maximize"`` or ``"minimize"`` for every measure and every seed index.
-DIRECTIONS: Mapping[str, str] = {
-    **{name: "maximize" for name in MEASURE_NAMES},
-    "centroid_distance": "minimize",
-    "stability": "minimize",
-    "uncertainty": "minimize",
-    "force_ratio": "minimize",
-    "task_isotropy": "maximize",
-    "stiffness_isotropy": "maximize",
-}
-
-#: The measures built from the wrench space: they need every contact's normal.
-WRENCH_MEASURES = frozenset({"force_closure", "epsilon_l1", "epsilon_linf", "gws_volume"})
-
 #: A spread of at most this fraction of an index's magnitude is constant (normalizes to 1).
-CONSTANT_RTOL = 1e-12
+CONSTANT_RTOL: float = _core.CONSTANT_RTOL
 
 
 def _needs_normals(problem: Problem, names: Sequence[str]) -> bool:

@@ -47,10 +47,8 @@ __all__ = ["Block", "HybridTask", "Hand", "Simulation", "simulate", "default_gra
 
 #: The seed's operational stiffness, eq. (26): rows/columns ``(x, y, rotation)`` in N/m,
 #: N/rad and N m/rad.
-SEED_STIFFNESS: tuple[tuple[float, ...], ...] = (
-    (3000.0, 0.0, 120.0),
-    (0.0, 600.0, 0.0),
-    (120.0, 0.0, 18.0),
+SEED_STIFFNESS: tuple[tuple[float, ...], ...] = tuple(
+    tuple(row) for row in _core.SEED_STIFFNESS
 )
 
 #: The emulated hand's finger count.

@@ -8,7 +8,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from ._names import MEASURE_NAMES
+from ._names import INDEX_NAMES, MEASURE_NAMES
 from .exceptions import InvalidTaskError
 
 try:  # numpy booleans are accepted for require_force_closure
@@ -20,14 +20,6 @@ except ImportError:  # pragma: no cover
 
 __all__ = ["INDEX_NAMES", "PRESETS", "Task"]
 
-#: The raw indices, in their fixed order.
-INDEX_NAMES: tuple[str, ...] = (
-    "stability",
-    "uncertainty",
-    "force_ratio",
-    "task_isotropy",
-    "stiffness_isotropy",
-)
 
 STRONG, MEDIUM, WEAK, UNUSED = 6.0, 3.0, 1.0, 0.0
 
