@@ -233,7 +233,7 @@ def test_friction_coefficient_must_be_positive(which, mu):
 
 
 def test_nan_friction_is_named():
-    with pytest.raises(SimulationError, match="finger_friction must be finite"):
+    with pytest.raises(SimulationError, match="finger friction coefficient must be > 0, got NaN"):
         gi.Hand(finger_friction=math.nan)
 
 

@@ -55,30 +55,18 @@ SEED_STIFFNESS: tuple[tuple[float, ...], ...] = tuple(
 FINGERS = 3
 
 
-def _finite(name: str, value: Any) -> float:
+def _number(name: str, value: Any) -> float:
+    """``value`` as a float (a type conversion: the values are checked by the core)."""
+    if isinstance(value, bool):
+        raise SimulationError(f"{name} must be a number, got {value!r}")
     try:
-        v = float(value)
+        return float(value)
     except (TypeError, ValueError) as exc:
         raise SimulationError(f"{name} must be a number, got {value!r}") from exc
-    if not math.isfinite(v):
-        raise SimulationError(f"{name} must be finite, got {v}")
-    return v
 
 
-def _positive(name: str, value: object, unit: str = "") -> float:
-    v = _finite(name, value)
-    if v <= 0:
-        raise SimulationError(f"{name} must be > 0{' ' + unit if unit else ''}, got {v}")
-    return v
-
-
-def check_stiffness(stiffness: object) -> np.ndarray:
-    """``K_o`` as a 3 x 3 array after the checks the emulator makes: finite, symmetric,
-    positive definite, and ``Kxy = 0`` (not achievable with diagonal fingertip stiffness).
-
-    Raises:
-        SimulationError: naming the problem.
-    """
+def _matrix3(stiffness: object) -> np.ndarray:
+    """``K_o`` as a 3 x 3 float array (a type conversion)."""
     try:
         k = np.array(stiffness, dtype=float)
     except (TypeError, ValueError) as exc:
@@ -87,25 +75,19 @@ def check_stiffness(stiffness: object) -> np.ndarray:
         raise SimulationError(
             f"K_o must be a 3 x 3 matrix (rows/columns x, y, rotation), got shape {k.shape}"
         )
-    if not np.all(np.isfinite(k)):
-        raise SimulationError(f"K_o must be finite, got {k.tolist()}")
-    scale = max(float(np.abs(k).max()), np.finfo(float).tiny)
-    bad = np.argwhere(np.abs(k - k.T) > 1e-12 * scale)
-    if bad.size:
-        r, c = (int(v) for v in bad[0])
-        raise SimulationError(
-            f"K_o is not symmetric: K[{r}][{c}] = {k[r, c]} but K[{c}][{r}] = {k[c, r]}"
-        )
-    low = float(np.linalg.eigvalsh(k).min())
-    if low <= 0:
-        raise SimulationError(
-            f"K_o is not positive definite: its smallest eigenvalue is {low:.6e}"
-        )
-    if k[0, 1] != 0:
-        raise SimulationError(
-            f"Kxy = {k[0, 1]} is not achievable with diagonal fingertip stiffness: G^T K_f G "
-            "has Kxy = 0 identically, so K_o[0][1] must be 0"
-        )
+    return k
+
+
+def check_stiffness(stiffness: object) -> np.ndarray:
+    """``K_o`` as a 3 x 3 array after the emulator's own checks (the core's): finite,
+    symmetric, positive definite, and ``Kxy = 0`` (not achievable with diagonal fingertip
+    stiffness).
+
+    Raises:
+        SimulationError: naming the problem.
+    """
+    k = _matrix3(stiffness)
+    _core.check_hybrid_task(stiffness=k.tolist())
     return k
 
 
@@ -167,30 +149,26 @@ class HybridTask:
     block: Block | None = None
 
     def __post_init__(self) -> None:
-        k = check_stiffness(self.stiffness)
+        k = _matrix3(self.stiffness)
         object.__setattr__(self, "stiffness", tuple(tuple(float(v) for v in row) for row in k))
-        for name in ("speed", "orientation", "start_x", "wall_y"):
-            object.__setattr__(self, name, _finite(name, getattr(self, name)))
-        object.__setattr__(self, "force", _positive("force into the wall", self.force, "N"))
-        object.__setattr__(self, "duration", _positive("duration", self.duration, "s"))
-        transient = _finite("transient", self.transient)
-        if transient < 0:
-            raise SimulationError(f"transient must be >= 0 s, got {transient}")
-        object.__setattr__(self, "transient", transient)
+        for name in ("speed", "force", "orientation", "duration", "start_x", "wall_y",
+                     "transient"):
+            object.__setattr__(self, name, _number(name, getattr(self, name)))
         if self.block is not None and not isinstance(self.block, Block):
             raise SimulationError(
                 f"block must be a graspidx.simulate.Block, got {type(self.block).__name__}"
             )
+        _core.check_hybrid_task(**self._native())  # every value check is the core's
 
     @classmethod
     def from_degrees(cls, orientation_deg: float = 90.0, **kwargs: Any) -> HybridTask:
         """A task with its orientation given in degrees (other fields as keywords)."""
-        return cls(orientation=math.radians(_finite("orientation_deg", orientation_deg)),
+        return cls(orientation=math.radians(_number("orientation_deg", orientation_deg)),
                    **kwargs)
 
     def with_orientation_deg(self, degrees: float) -> HybridTask:
         """A copy with the orientation set in degrees."""
-        return replace(self, orientation=math.radians(_finite("orientation_deg", degrees)))
+        return replace(self, orientation=math.radians(_number("orientation_deg", degrees)))
 
     @property
     def orientation_deg(self) -> float:
@@ -298,23 +276,9 @@ class Hand:
         for f in fields(self):
             if f.name in ("bases", "friction_feedforward", "encoder_edges"):
                 continue
-            object.__setattr__(self, f.name, _finite(f"hand {f.name}", getattr(self, f.name)))
-        for name in ("finger_friction", "wall_friction"):
-            mu = getattr(self, name)
-            if mu <= 0:
-                pretty = name.replace("_", " ")
-                raise SimulationError(f"{pretty} coefficient must be > 0, got {mu}")
-        cp = _positive("control period", self.control_period, "s")
-        ps = _positive("physics step", self.physics_step, "s")
-        ratio = cp / ps
-        n = round(ratio)
-        if n < 1 or abs(ratio - n) > 1e-9 * n:
-            raise SimulationError(
-                f"the physics step {ps} s does not divide the control period {cp} s (ratio "
-                f"{ratio:.6g}); choose a step of control_period / n"
-            )
+            object.__setattr__(self, f.name, _number(f"hand {f.name}", getattr(self, f.name)))
         edges = self.encoder_edges
-        if isinstance(edges, bool) or not isinstance(edges, (int, np.integer)) or edges < 1:
+        if isinstance(edges, bool) or not isinstance(edges, (int, np.integer)):
             raise SimulationError(
                 f"encoder edges per revolution must be an int >= 1, got {edges!r}"
             )
@@ -323,16 +287,18 @@ class Hand:
             raise SimulationError(
                 f"friction_feedforward must be a bool, got {self.friction_feedforward!r}"
             )
+        object.__setattr__(self, "friction_feedforward", bool(self.friction_feedforward))
         if self.bases is not None:
             try:
                 b = np.array(self.bases, dtype=float)
             except (TypeError, ValueError) as exc:
                 raise SimulationError(f"hand bases must be 3 (x, y) points: {exc}") from exc
-            if b.shape != (FINGERS, 2) or not np.all(np.isfinite(b)):
+            if b.shape != (FINGERS, 2):
                 raise SimulationError(
                     f"hand bases must be 3 finite (x, y) points in metres, got {self.bases!r}"
                 )
             object.__setattr__(self, "bases", tuple((float(x), float(y)) for x, y in b))
+        _core.check_hand(self.to_dict())  # every value check is the core's
 
     @property
     def substeps(self) -> int:
@@ -506,7 +472,7 @@ def simulate(
     if not isinstance(hand, Hand):
         raise SimulationError(f"hand must be a graspidx.Hand, got {type(hand).__name__}")
     if duration is not None:
-        task = replace(task, duration=_positive("duration", duration, "s"))
+        task = replace(task, duration=_number("duration", duration))
     g = _grasp_array(grasp)
     t0 = time.perf_counter()
     out = _core.simulate(g, hand=hand.to_dict(), **task._native())
