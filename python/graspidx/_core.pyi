@@ -14,6 +14,7 @@ __all__ = [
     "Problem",
     "check_hand",
     "check_hybrid_task",
+    "check_region",
     "sample_region",
     "evaluate_measures",
     "assemble",
@@ -96,6 +97,7 @@ def check_hybrid_task(
     transient: float | None = None,
     block: tuple[float, float, float, float] | None = None,
 ) -> None: ...
+def check_region(dim: int, spec: _RegionSpec) -> None: ...
 def sample_region(
     dim: int, spec: _RegionSpec, n: int
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64] | None]: ...

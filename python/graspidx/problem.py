@@ -31,8 +31,6 @@ def _point(value: object, what: str) -> np.ndarray:
         raise InvalidProblemError(f"{what} must be 2 or 3 numbers, got {value!r}") from exc
     if arr.ndim != 1 or arr.shape[0] not in (2, 3):
         raise InvalidProblemError(f"{what} must be 2 or 3 numbers, got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise InvalidProblemError(f"{what} has a non-finite coordinate: {arr.tolist()}")
     arr.setflags(write=False)
     return arr
 
@@ -41,11 +39,6 @@ def _normal(value: object, what: str, dim: int | None = None) -> np.ndarray:
     arr = _point(value, what)
     if dim is not None and arr.shape[0] != dim:
         raise InvalidProblemError(f"{what} has {arr.shape[0]} coordinates, expected {dim}")
-    length = float(np.linalg.norm(arr))
-    if length == 0.0:
-        raise InvalidProblemError(f"{what} is the zero vector")
-    if abs(length - 1.0) > 1e-9:
-        raise InvalidProblemError(f"{what} must be a unit vector, got length {length:.6g}")
     return arr
 
 
@@ -58,8 +51,6 @@ def _points(value: object, what: str) -> np.ndarray:
         raise InvalidProblemError(
             f"{what} must have shape (k, 2) or (k, 3) with k >= 1, got {arr.shape}"
         )
-    if not np.all(np.isfinite(arr)):
-        raise InvalidProblemError(f"{what} has a non-finite coordinate")
     arr.setflags(write=False)
     return arr
 
@@ -125,6 +116,7 @@ class Segment(_Region):
         self.start = s
         self.end = e
         self.normal = None if normal is None else _normal(normal, "segment normal", s.shape[0])
+        _core.check_region(self.dim, self.spec())
 
     @property
     def dim(self) -> int:
@@ -169,17 +161,8 @@ class Polyline(_Region):
     kind = "polyline"
 
     def __init__(self, points: Sequence[Sequence[float]]) -> None:
-        pts = _points(points, "polyline points")
-        if pts.shape[0] < 2:
-            raise InvalidProblemError(f"a polyline needs at least 2 points, got {pts.shape[0]}")
-        steps = np.linalg.norm(np.diff(pts, axis=0), axis=1)
-        if np.any(steps == 0):
-            i = int(np.argmax(steps == 0))
-            raise InvalidProblemError(
-                f"polyline points {i} and {i + 1} repeat {pts[i].tolist()}: every edge needs a "
-                "length"
-            )
-        self.vertices = pts
+        self.vertices = _points(points, "polyline points")
+        _core.check_region(self.dim, self.spec())
 
     @property
     def dim(self) -> int:
@@ -215,19 +198,9 @@ class Patch(_Region):
             raise InvalidProblemError("a patch is spatial: centre, u and v need 3 coordinates")
         if shape not in ("rectangle", "disc"):
             raise InvalidProblemError(f'patch shape must be "rectangle" or "disc", got {shape!r}')
-        lu, lv = float(np.linalg.norm(uu)), float(np.linalg.norm(vv))
-        if lu == 0.0 or lv == 0.0:
-            raise InvalidProblemError(
-                f"a patch needs non-zero axes (its size), got |u| = {lu:g}, |v| = {lv:g}"
-            )
-        if abs(float(uu @ vv)) > 1e-9 * lu * lv:
-            raise InvalidProblemError("patch axes u and v must be perpendicular")
         self.centre, self.u, self.v, self.shape = c, uu, vv, shape
         self.normal = None if normal is None else _normal(normal, "patch normal", 3)
-        if self.normal is not None:
-            plane = np.cross(uu, vv) / (lu * lv)
-            if abs(abs(float(plane @ self.normal)) - 1.0) > 1e-9:
-                raise InvalidProblemError("the patch normal must be perpendicular to the patch")
+        _core.check_region(self.dim, self.spec())
 
     @classmethod
     def rectangle(cls, centre: Sequence[float], u: Sequence[float], v: Sequence[float],
@@ -299,6 +272,7 @@ class Points(_Region):
                 ns = ns / lengths[:, None]
                 ns.setflags(write=False)
             self.normal_vectors = ns
+        _core.check_region(self.dim, self.spec())
 
     @property
     def dim(self) -> int:

@@ -151,6 +151,9 @@ fn check_point(p: &Point, what: &str) -> Result<()> {
 fn check_normal(n: &Point, what: &str) -> Result<()> {
     check_point(n, what)?;
     let len = norm(n);
+    if len == 0.0 {
+        return Err(problem_err!("{what} is the zero vector"));
+    }
     if (len - 1.0).abs() > 1e-9 {
         return Err(problem_err!(
             "{what} must be a unit vector, got length {len}"

@@ -234,3 +234,15 @@ pub fn contact_sets(
     };
     Ok((points_of(positions), normals, m))
 }
+
+/// Checks one region with the core's rules (finite coordinates, unit normals, non-zero and
+/// perpendicular patch axes, ...), so that `graspidx.Segment` and the other region kinds fail
+/// where they are built. Raises `InvalidProblemError` naming the value.
+#[pyfunction]
+#[pyo3(signature = (dim, spec))]
+pub fn check_region(py: Python<'_>, dim: usize, spec: RegionSpec) -> PyResult<()> {
+    let d = dim_of(py, dim)?;
+    let r = region(py, d, 0, &spec)?;
+    // One sample: what depends on the count is checked with the problem.
+    r.validate(1).map_err(|e| to_py(py, e))
+}

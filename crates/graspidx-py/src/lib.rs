@@ -19,6 +19,8 @@ use pyo3::prelude::*;
 #[pymodule]
 mod _core {
     #[pymodule_export]
+    use crate::convert::check_region;
+    #[pymodule_export]
     use crate::convert::sample_region;
     #[pymodule_export]
     use crate::measures::evaluate_measures;
