@@ -85,18 +85,7 @@ class Problem:
     ) -> tuple[type[Problem], tuple[int, list[_RegionSpec], list[int], str, str]]: ...
 
 def check_hand(hand: dict[str, Any]) -> None: ...
-def check_hybrid_task(
-    *,
-    speed: float | None = None,
-    force: float | None = None,
-    stiffness: list[list[float]] | None = None,
-    orientation: float | None = None,
-    duration: float | None = None,
-    start_x: float | None = None,
-    wall_y: float | None = None,
-    transient: float | None = None,
-    block: tuple[float, float, float, float] | None = None,
-) -> None: ...
+def check_hybrid_task(task: dict[str, Any]) -> None: ...
 def check_region(dim: int, spec: _RegionSpec) -> None: ...
 def sample_region(
     dim: int, spec: _RegionSpec, n: int

@@ -87,7 +87,7 @@ def check_stiffness(stiffness: object) -> np.ndarray:
         SimulationError: naming the problem.
     """
     k = _matrix3(stiffness)
-    _core.check_hybrid_task(stiffness=k.tolist())
+    _core.check_hybrid_task({"stiffness": k.tolist()})
     return k
 
 
@@ -158,7 +158,7 @@ class HybridTask:
             raise SimulationError(
                 f"block must be a graspidx.simulate.Block, got {type(self.block).__name__}"
             )
-        _core.check_hybrid_task(**self._native())  # every value check is the core's
+        _core.check_hybrid_task(self._native())  # every value check is the core's
 
     @classmethod
     def from_degrees(cls, orientation_deg: float = 90.0, **kwargs: Any) -> HybridTask:

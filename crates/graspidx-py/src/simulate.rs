@@ -167,6 +167,7 @@ fn hand_of(py: Python<'_>, dict: Option<&Bound<'_, PyDict>>) -> PyResult<Hand> {
 }
 
 /// The task's keyword arguments; `None` keeps the default of [`HybridTask::default`].
+#[derive(Default)]
 struct TaskArgs {
     speed: Option<f64>,
     force: Option<f64>,
@@ -459,37 +460,47 @@ pub fn check_hand(py: Python<'_>, hand: Bound<'_, PyDict>) -> PyResult<()> {
     hand_of(py, Some(&hand)).map(|_| ())
 }
 
-/// Checks a hybrid task (the keyword arguments of [`simulate`]; `None` keeps the default)
-/// with the emulator's own rules, so that `graspidx.HybridTask` fails where it is built.
-/// Raises `SimulationError` naming the value.
+/// Checks a hybrid task, given as the dict of [`simulate`]'s task keyword arguments (a
+/// missing or `None` value keeps the default), with the emulator's own rules, so that
+/// `graspidx.HybridTask` fails where it is built. Raises `SimulationError` naming the value.
 #[pyfunction]
-#[pyo3(signature = (*, speed=None, force=None, stiffness=None, orientation=None, duration=None, start_x=None, wall_y=None, transient=None, block=None))]
-#[allow(clippy::too_many_arguments)]
-pub fn check_hybrid_task(
-    py: Python<'_>,
-    speed: Option<f64>,
-    force: Option<f64>,
-    stiffness: Option<Vec<Vec<f64>>>,
-    orientation: Option<f64>,
-    duration: Option<f64>,
-    start_x: Option<f64>,
-    wall_y: Option<f64>,
-    transient: Option<f64>,
-    block: Option<(f64, f64, f64, f64)>,
-) -> PyResult<()> {
-    task_of(
-        py,
-        TaskArgs {
-            speed,
-            force,
-            stiffness,
-            orientation,
-            duration,
-            start_x,
-            wall_y,
-            transient,
-            block,
-        },
-    )
-    .map(|_| ())
+#[pyo3(signature = (task))]
+pub fn check_hybrid_task(py: Python<'_>, task: Bound<'_, PyDict>) -> PyResult<()> {
+    let mut a = TaskArgs::default();
+    for (k, v) in task.iter() {
+        let key: String = k
+            .extract()
+            .map_err(|_| sim_error(py, format!("task keys must be strings, got {k}")))?;
+        if v.is_none() {
+            continue;
+        }
+        let number = || number(py, &v, &format!("task {key}"));
+        match key.as_str() {
+            "speed" => a.speed = Some(number()?),
+            "force" => a.force = Some(number()?),
+            "orientation" => a.orientation = Some(number()?),
+            "duration" => a.duration = Some(number()?),
+            "start_x" => a.start_x = Some(number()?),
+            "wall_y" => a.wall_y = Some(number()?),
+            "transient" => a.transient = Some(number()?),
+            "stiffness" => {
+                a.stiffness = Some(v.extract().map_err(|_| {
+                    sim_error(
+                        py,
+                        format!("K_o must be a 3 x 3 matrix of numbers, got {v}"),
+                    )
+                })?)
+            }
+            "block" => {
+                a.block = Some(v.extract().map_err(|_| {
+                    sim_error(
+                        py,
+                        format!("the block must be (width, height, mass, inertia), got {v}"),
+                    )
+                })?)
+            }
+            other => return Err(sim_error(py, format!("unknown task key {other:?}"))),
+        }
+    }
+    task_of(py, a).map(|_| ())
 }
