@@ -3,7 +3,7 @@
 //! the same run.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use graspcore::control::{simulate, Hand, HybridTask};
+use graspcore::emulator::{simulate, Hand, HybridTask};
 use std::hint::black_box;
 use std::time::Instant;
 

@@ -75,7 +75,7 @@ fn results_do_not_depend_on_thread_count() {
 
 #[test]
 fn ranges_cut_anywhere_reassemble_the_local_plan() {
-    use graspcore::ranges::{assemble, bounds_in_range, top_in_range};
+    use graspcore::search::shards::{assemble, bounds_in_range, top_in_range};
     // Two regions share an end point, so some candidates are excluded.
     let problem = Problem::new(
         Dim::Planar,

@@ -5,7 +5,7 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop)]
 
-use graspcore::ranges::{bounds_in_range, top_in_range};
+use graspcore::search::shards::{bounds_in_range, top_in_range};
 use graspcore::{
     plan, ContactModel, Dim, Keep, Patch, PatchShape, Plan, Point, Problem, Region, SearchOptions,
     Segment, Silent, Task,

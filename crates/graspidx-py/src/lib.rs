@@ -8,8 +8,8 @@
 mod convert;
 mod error;
 mod measures;
-mod ranges;
 mod search;
+mod shards;
 mod simulate;
 
 use pyo3::prelude::*;
@@ -22,15 +22,15 @@ mod _core {
     #[pymodule_export]
     use crate::measures::evaluate_measures;
     #[pymodule_export]
-    use crate::ranges::assemble;
-    #[pymodule_export]
-    use crate::ranges::bounds_range;
-    #[pymodule_export]
-    use crate::ranges::top_range;
-    #[pymodule_export]
     use crate::search::evaluate;
     #[pymodule_export]
     use crate::search::plan;
+    #[pymodule_export]
+    use crate::shards::assemble;
+    #[pymodule_export]
+    use crate::shards::bounds_range;
+    #[pymodule_export]
+    use crate::shards::top_range;
     #[pymodule_export]
     use crate::simulate::default_block;
     #[pymodule_export]

@@ -3,11 +3,11 @@
 //! `simulate` takes the grasp as an `(nf, 2)` (or `(nf, 3)` with `z = 0`) array, the task as
 //! keyword arguments (each `None` keeps the core's default: the seed's experiment) and the
 //! hand as a dict of overrides of [`Hand::default`] (keys listed in [`HAND_KEYS`]). It builds
-//! the core values, runs [`graspcore::control::simulate`] with the GIL released and returns a
+//! the core values, runs [`graspcore::emulator::simulate`] with the GIL released and returns a
 //! dict of numpy arrays, the metrics, the resolved setup and the hand it used.
 
 use crate::error::to_py;
-use graspcore::control::{self, Block, Hand, HybridTask, Metrics, Setup, Trace};
+use graspcore::emulator::{self, Block, Hand, HybridTask, Metrics, Setup, Trace};
 use graspcore::{GraspError, Point};
 use numpy::{IntoPyArray, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
@@ -429,7 +429,7 @@ pub fn simulate<'py>(
     )?;
     let hand = hand_of(py, hand.as_ref())?;
     let trace = py
-        .detach(|| control::simulate(&points, &task, &hand))
+        .detach(|| emulator::simulate(&points, &task, &hand))
         .map_err(|e| to_py(py, e))?;
     trace_dict(py, trace, &hand)
 }
@@ -439,7 +439,7 @@ pub fn simulate<'py>(
 /// suggested grasp segments (start, end) per finger in the operational frame.
 #[pyfunction]
 pub fn default_block(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
-    let db = control::default_block();
+    let db = emulator::default_block();
     let d = PyDict::new(py);
     d.set_item("width", db.block.width)?;
     d.set_item("height", db.block.height)?;

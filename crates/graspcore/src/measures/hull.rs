@@ -21,7 +21,7 @@
 //! facets, which only numerically pathological input can cause), the hull is retried with a
 //! hundredfold tolerance, twice, before [`HullError`] is returned.
 
-use crate::geometry::dot_n as dot;
+use crate::model::geometry::dot_n as dot;
 use std::fmt;
 
 /// The relative tolerance of the hull: distances below `TOLERANCE_REL * max |coordinate|`

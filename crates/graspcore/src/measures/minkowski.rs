@@ -19,7 +19,7 @@
 
 use super::hull::null_vector;
 use crate::error::{GraspError, Result};
-use crate::geometry::dot_n as dot;
+use crate::model::geometry::dot_n as dot;
 
 /// The most candidate normals one grasp may need (about a second of work per grasp).
 pub const MAX_CANDIDATES: u64 = 2_000_000;

@@ -16,10 +16,10 @@ pub mod minkowski;
 pub mod wrench;
 
 use crate::error::{problem_err, GraspError, Result};
-use crate::geometry::{cross, dot, norm, Dim, PatchShape, Point, Region};
-use crate::indices::Direction;
-use crate::jacobian::grasp_matrix_model;
-use crate::problem::{ContactModel, Problem};
+use crate::model::geometry::{cross, dot, norm, Dim, PatchShape, Point, Region};
+use crate::model::indices::Direction;
+use crate::model::jacobian::grasp_matrix_model;
+use crate::model::problem::{ContactModel, Problem};
 use hull::{convex_hull, Hull, TOLERANCE_REL};
 use rayon::prelude::*;
 
@@ -365,7 +365,7 @@ fn one(
 
 /// The `min(rows, cols)` singular values of `G` under a contact model; values at or below
 /// `max(rows, cols) * eps * largest` are rounding noise of a rank-deficient `G` and are 0
-/// (the rule of [`crate::indices::singular_extremes`]).
+/// (the rule of [`crate::model::indices::singular_extremes`]).
 pub fn singular_values(
     pts: &[Point],
     normals: Option<&[Point]>,

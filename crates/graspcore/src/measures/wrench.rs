@@ -8,7 +8,7 @@
 //! component. The wrench of a force is `(f, s (p x f))` spatially and
 //! `(fx, fy, s (x fy - y fx))` in the plane, `s` the torque scale (1 / metres).
 
-use crate::geometry::{cross, Point};
+use crate::model::geometry::{cross, Point};
 
 /// The tangent basis `(t1, t2)` of a unit normal `n` (see the module docs).
 pub fn tangents(n: &Point) -> (Point, Point) {

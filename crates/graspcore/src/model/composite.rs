@@ -5,8 +5,8 @@
 //! [`Task`] turns raw indices into normalized ones and the composite.
 
 use crate::error::{GraspError, Result};
-use crate::indices::{Direction, Raw, DIRECTIONS, N_INDICES};
-use crate::problem::Task;
+use crate::model::indices::{Direction, Raw, DIRECTIONS, N_INDICES};
+use crate::model::problem::Task;
 
 /// An index whose spread over the candidate set is at most this fraction of its magnitude
 /// is constant up to rounding and normalizes to 1. MODEL.md asks `max = min`; an index that is

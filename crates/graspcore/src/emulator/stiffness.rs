@@ -4,14 +4,14 @@
 //!
 //! Start with [`rifds`]: with diagonal fingertip stiffness `K_f = diag(kx_1, ky_1, ...)`,
 //! `K_o = G^T K_f G` and its five elements that can be non-zero are `K_oo = B K_ff`
-//! ([`crate::jacobian::stiffness_matrix`]). Three fingers give six unknowns for five
+//! ([`crate::model::jacobian::stiffness_matrix`]). Three fingers give six unknowns for five
 //! equations: one degree of freedom is left, and [`rifds`] takes the least-norm solution on the
 //! segment of that line where every stiffness is positive.
 
 use super::sim_err;
 use crate::error::Result;
-use crate::geometry::{Dim, Point};
-use crate::jacobian::{grasp_matrix, stiffness_matrix};
+use crate::model::geometry::{Dim, Point};
+use crate::model::jacobian::{grasp_matrix, stiffness_matrix};
 use nalgebra::{Matrix2, Matrix3, SMatrix, SVector, Vector2, Vector3};
 
 /// Fingertip stiffnesses are kept at or above this fraction of `min(Kxx, Kyy)`: "positive"

@@ -3,150 +3,27 @@
 //!
 //! [`Sampled`] holds what every sample contributes (position, uncertainty term). A
 //! [`Kernel`] evaluates candidates from it: [`PlanarKernel`] is monomorphized on the finger
-//! count and runs the exact closed forms of [`crate::planar`]; [`GenericKernel`] covers every
+//! count and runs the exact closed forms of [`crate::kernel::planar`]; [`GenericKernel`] covers every
 //! other case through the SVD reference. [`Kernel::score_above`] computes the cheap indices
 //! first and stops as soon as the composite provably cannot beat a threshold, which is what
 //! makes the scoring pass cheap; the score it does return is the same number
 //! [`Scorer::score`] gives for the candidate's raw indices.
 
-use crate::blocks::Blocks;
-use crate::bordered;
-use crate::composite::{Bounds, Scorer};
-use crate::error::Result;
-use crate::geometry::{distance, Dim, Point};
-use crate::indices::{
+use crate::certify::spectrum::{grasp_intervals, ratio_interval, Decision, Inside, Kind, MARGIN};
+use crate::kernel::blocks::Blocks;
+use crate::kernel::planar;
+use crate::kernel::rows;
+use crate::kernel::sampled::each_digits;
+pub use crate::kernel::sampled::{Sampled, COINCIDENCE_TOLERANCE};
+use crate::model::composite::{Bounds, Scorer};
+use crate::model::contact::ContactModel;
+use crate::model::geometry::{Dim, Point};
+use crate::model::indices::{
     force_and_task, ratio, reference_raw, singular_extremes, stability, stability_constants,
-    uncertainty_term, vertex_terms, Raw, N_INDICES,
+    vertex_terms, Raw, N_INDICES,
 };
-use crate::jacobian::{grasp_matrix_model, stiffness_matrix, stiffness_matrix_model};
-use crate::planar::{self, MAX_FINGERS};
-use crate::problem::{ContactModel, Problem};
-use crate::prune::each_digits;
-use crate::spectrum::{grasp_intervals, ratio_interval, Decision, Inside, Kind, MARGIN};
-
-/// Two contacts closer than this (metres) coincide: the candidate is excluded.
-pub const COINCIDENCE_TOLERANCE: f64 = 1e-12;
-
-/// The problem sampled once: what each sample contributes to every candidate.
-#[derive(Debug, Clone)]
-pub struct Sampled {
-    pub(crate) dim: Dim,
-    pub(crate) contact: ContactModel,
-    pub(crate) counts: Vec<usize>,
-    pub(crate) points: Vec<Vec<Point>>,
-    pub(crate) normals: Option<Vec<Vec<Point>>>,
-    pub(crate) uncertainty: Vec<Vec<f64>>,
-    pub(crate) close_pairs: Vec<(usize, usize)>,
-    /// The per-sample blocks of `G` and `B`, built once when first needed (the kernel and
-    /// both passes' cell bounds share them).
-    pub(crate) blocks: std::sync::OnceLock<Blocks>,
-}
-
-fn boxes_near(a: &(Point, Point), b: &(Point, Point), tol: f64) -> bool {
-    (0..3).all(|k| a.0[k] <= b.1[k] + tol && b.0[k] <= a.1[k] + tol)
-}
-
-impl Sampled {
-    /// Samples every region and precomputes the per-sample uncertainty terms.
-    ///
-    /// # Errors
-    /// As [`crate::geometry::Region::sample`].
-    pub fn new(problem: &Problem) -> Result<Self> {
-        let mut points = Vec::with_capacity(problem.fingers());
-        let mut uncertainty = Vec::with_capacity(problem.fingers());
-        let planar = problem.dim() == Dim::Planar;
-        let mut normals = Vec::new();
-        for (i, (region, &n)) in problem.regions().iter().zip(problem.samples()).enumerate() {
-            let pts = region.sample(n)?;
-            if problem.contact().needs_normals() {
-                normals.push(region.normals(n, planar)?.ok_or_else(|| {
-                    crate::error::problem_err!("region {i} has no contact normals")
-                })?);
-            }
-            let (c, h) = (region.centre(), region.half_extent());
-            uncertainty.push(
-                pts.iter()
-                    .map(|p| uncertainty_term(p, &c, h, problem.uncertainty()))
-                    .collect(),
-            );
-            points.push(pts);
-        }
-        // Only regions whose bounding boxes touch can produce coinciding contacts.
-        let boxes: Vec<_> = problem.regions().iter().map(|r| r.bounding_box()).collect();
-        let mut close_pairs = Vec::new();
-        for a in 0..boxes.len() {
-            for b in a + 1..boxes.len() {
-                if boxes_near(&boxes[a], &boxes[b], COINCIDENCE_TOLERANCE) {
-                    close_pairs.push((a, b));
-                }
-            }
-        }
-        Ok(Sampled {
-            dim: problem.dim(),
-            contact: problem.contact(),
-            counts: problem.sample_counts(),
-            points,
-            normals: problem.contact().needs_normals().then_some(normals),
-            uncertainty,
-            close_pairs,
-            blocks: std::sync::OnceLock::new(),
-        })
-    }
-
-    /// The per-sample blocks of `G` and `B` ([`Blocks`]), built on the first call.
-    pub(crate) fn blocks(&self) -> &Blocks {
-        self.blocks.get_or_init(|| Blocks::new(self))
-    }
-
-    /// Number of fingers.
-    pub fn fingers(&self) -> usize {
-        self.counts.len()
-    }
-
-    /// Planar or spatial.
-    pub fn dim(&self) -> Dim {
-        self.dim
-    }
-
-    /// Writes the per-finger sample indices of flat candidate `index` into `digits`
-    /// (finger 1 slowest).
-    #[inline]
-    pub fn decode(&self, mut index: u64, digits: &mut [usize]) {
-        for f in (0..self.counts.len()).rev() {
-            let n = self.counts[f] as u64;
-            digits[f] = (index % n) as usize;
-            index /= n;
-        }
-    }
-
-    /// Steps `digits` to the next candidate.
-    #[inline]
-    pub fn advance(&self, digits: &mut [usize]) {
-        for f in (0..self.counts.len()).rev() {
-            digits[f] += 1;
-            if digits[f] < self.counts[f] {
-                return;
-            }
-            digits[f] = 0;
-        }
-    }
-
-    /// Contact positions of the candidate with these sample indices.
-    pub fn positions(&self, digits: &[usize]) -> Vec<Point> {
-        digits
-            .iter()
-            .enumerate()
-            .map(|(f, &d)| self.points[f][d])
-            .collect()
-    }
-
-    #[inline]
-    fn coincide(&self, p: &[Point]) -> bool {
-        self.close_pairs
-            .iter()
-            .any(|&(a, b)| distance(&p[a], &p[b]) < COINCIDENCE_TOLERANCE)
-    }
-}
+use crate::model::jacobian::{grasp_matrix_model, stiffness_matrix, stiffness_matrix_model};
+use crate::model::problem::MAX_FINGERS;
 
 /// The outcome of [`Kernel::score_above`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -282,7 +159,7 @@ pub fn planar_stiffness(x: &[f64], y: &[f64]) -> f64 {
 }
 
 /// The stability index of a planar polygon: the same definition as
-/// [`crate::indices::stability`] (`atan2(|a x b|, a . b)` at each vertex) without the
+/// [`crate::model::indices::stability`] (`atan2(|a x b|, a . b)` at each vertex) without the
 /// spatial cross product's square root.
 #[inline]
 pub fn planar_stability(x: &[f64], y: &[f64]) -> f64 {
@@ -363,7 +240,7 @@ fn approx_triangle_stability(x: &[f64], y: &[f64]) -> (f64, f64) {
     (value, 4.0 * APPROX_ATAN2_ERROR.to_degrees() / 240.0 + 1e-12)
 }
 
-/// The stability index of `p` (three contacts or more, [`crate::indices::stability`]) within
+/// The stability index of `p` (three contacts or more, [`crate::model::indices::stability`]) within
 /// the returned error: the angles by [`approx_atan2`] from the same terms. `None` where an
 /// angle is undefined (the exact index is then NaN).
 #[inline]
@@ -647,21 +524,21 @@ impl<'a> GenericKernel<'a> {
     ) -> u64 {
         let nf = lo.len();
         let last = nf - 1;
-        let mut row = bordered::Row::<P, M>::new(self.blocks, Kind::Stiffness, nf);
+        let mut row = rows::Row::<P, M>::new(self.blocks, Kind::Stiffness, nf);
         let mut excluded = 0;
         each_digits(&lo[..last], &hi[..last], |prefix| {
             let mut digits = [0usize; MAX_FINGERS];
             digits[..last].copy_from_slice(prefix);
-            let mut state = bordered::Start::Untried;
+            let mut state = rows::Start::Untried;
             for j in lo[last]..hi[last] {
                 digits[last] = j;
                 let d = &digits[..nf];
                 let included = self.include_with(d, bounds, wanted, |b| {
-                    if state == bordered::Start::Untried {
+                    if state == rows::Start::Untried {
                         let need = Self::stiffness_need(b);
                         state = row.start(self.blocks, prefix, lo[last]..hi[last], need);
                     }
-                    (state == bordered::Start::Ready && row.settles(self.blocks, j))
+                    (state == rows::Start::Ready && row.settles(self.blocks, j))
                         || self.stiffness_inside(d, b)
                 });
                 if !included {
@@ -698,12 +575,12 @@ impl Kernel for GenericKernel<'_> {
         // Rows of one candidate share nothing.
         let rows = wanted[4]
             && hi[nf - 1] - lo[nf - 1] >= 2
-            && bordered::applies(self.blocks, Kind::Stiffness, nf);
+            && rows::applies(self.blocks, Kind::Stiffness, nf);
         if !rows {
             return include_each(self, lo, hi, bounds, wanted);
         }
         let lead = self.blocks.m * (nf - 1);
-        bordered::with_row_sizes!(
+        rows::with_row_sizes!(
             self.blocks.m,
             lead,
             |P, M| self.include_rows::<P, M>(lo, hi, bounds, wanted),

@@ -10,17 +10,18 @@
 //! merge are exact, so the plan is the same, bit for bit, for either way and any number of
 //! threads. Memory is O(k) unless [`Keep::All`] asks for every candidate's values.
 
-pub use crate::candidates::COINCIDENCE_TOLERANCE;
-use crate::candidates::{raw_indices, GenericKernel, Kernel, PlanarKernel, Sampled, Scored};
-use crate::composite::{Bounds, Scorer};
 use crate::error::{problem_err, GraspError, Result};
-use crate::geometry::Point;
-use crate::indices::{reference_raw_model, uncertainty_term, Raw, N_INDICES};
-use crate::planar::MAX_FINGERS;
-use crate::problem::{Problem, Task};
-use crate::prune::{pruned_bounds, pruned_top, range_cells};
+use crate::kernel::candidates::{raw_indices, GenericKernel, Kernel, PlanarKernel, Scored};
+use crate::kernel::sampled::Sampled;
+use crate::model::composite::{Bounds, Scorer};
+use crate::model::geometry::Point;
+use crate::model::indices::{reference_raw_model, uncertainty_term, Raw, N_INDICES};
+use crate::model::problem::MAX_FINGERS;
+use crate::model::problem::{Problem, Task};
+use crate::search::progress::{Observer, Progress};
+use crate::search::prune::{pruned_bounds, pruned_top, range_cells};
+use crate::search::topk::TopK;
 use rayon::prelude::*;
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 /// Candidates per chunk: the unit of parallel work, progress and cancellation.
 pub const CHUNK: u64 = 1 << 15;
@@ -119,23 +120,6 @@ impl SearchOptions {
     }
 }
 
-/// Receives progress from a running search and may stop it.
-pub trait Observer: Sync {
-    /// Called after each chunk with the candidates finished so far. Return `false` to stop
-    /// the search, which then fails with [`GraspError::Interrupted`].
-    fn progress(&self, done: u64, total: u64) -> bool;
-}
-
-/// An observer that never stops anything.
-#[derive(Debug, Default, Clone, Copy)]
-pub struct Silent;
-
-impl Observer for Silent {
-    fn progress(&self, _done: u64, _total: u64) -> bool {
-        true
-    }
-}
-
 /// One scored candidate.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Candidate {
@@ -177,65 +161,6 @@ pub struct Plan {
     pub top: Vec<Candidate>,
     /// Every candidate's values with [`Keep::All`].
     pub all: Option<AllValues>,
-}
-
-/// Keeps the best `k` of the `(score, index)` pairs it is shown, best first.
-#[derive(Debug, Clone)]
-pub(crate) struct TopK {
-    k: usize,
-    items: Vec<(f64, u64)>,
-}
-
-#[inline]
-fn better(a: (f64, u64), b: (f64, u64)) -> bool {
-    a.0 > b.0 || (a.0 == b.0 && a.1 < b.1)
-}
-
-impl TopK {
-    pub(crate) fn new(k: usize) -> Self {
-        TopK {
-            k,
-            items: Vec::with_capacity(k.min(1024) + 1),
-        }
-    }
-
-    #[inline]
-    pub(crate) fn push(&mut self, score: f64, index: u64) {
-        let item = (score, index);
-        if self.items.len() == self.k {
-            match self.items.last() {
-                Some(&last) if better(item, last) => {}
-                _ => return,
-            }
-        }
-        let pos = self.items.partition_point(|&it| better(it, item));
-        self.items.insert(pos, item);
-        self.items.truncate(self.k);
-    }
-
-    /// The score a candidate must beat to enter: the k-th best once full.
-    #[inline]
-    pub(crate) fn threshold(&self) -> f64 {
-        if self.items.len() == self.k {
-            self.items.last().map_or(f64::NEG_INFINITY, |it| it.0)
-        } else {
-            f64::NEG_INFINITY
-        }
-    }
-
-    pub(crate) fn merge(lists: Vec<TopK>, k: usize) -> Vec<(f64, u64)> {
-        merge_top(lists.into_iter().flat_map(|t| t.items).collect(), k)
-    }
-}
-
-/// The best `k` of `(score, index)` pairs, best first, ties to the lowest index; a
-/// candidate listed twice counts once. Exact, so any partition of the candidates merges to
-/// the same list.
-pub(crate) fn merge_top(mut all: Vec<(f64, u64)>, k: usize) -> Vec<(f64, u64)> {
-    all.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
-    all.dedup_by_key(|it| it.1);
-    all.truncate(k);
-    all
 }
 
 fn available_memory() -> Option<u64> {
@@ -280,36 +205,6 @@ pub(crate) fn with_threads<T: Send>(
                     GraspError::InvalidArgument(format!("cannot start {n} threads: {e}"))
                 })?;
             Ok(pool.install(f))
-        }
-    }
-}
-
-/// Shared progress accounting of one pass.
-pub(crate) struct Progress<'a> {
-    observer: &'a dyn Observer,
-    done: AtomicU64,
-    total: u64,
-    stop: AtomicBool,
-}
-
-impl<'a> Progress<'a> {
-    pub(crate) fn new(observer: &'a dyn Observer, total: u64) -> Self {
-        Progress {
-            observer,
-            done: AtomicU64::new(0),
-            total,
-            stop: AtomicBool::new(false),
-        }
-    }
-
-    pub(crate) fn stopped(&self) -> bool {
-        self.stop.load(Ordering::Relaxed)
-    }
-
-    pub(crate) fn finish(&self, n: u64) {
-        let done = self.done.fetch_add(n, Ordering::Relaxed) + n;
-        if !self.observer.progress(done, self.total) {
-            self.stop.store(true, Ordering::Relaxed);
         }
     }
 }

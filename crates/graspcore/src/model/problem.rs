@@ -3,9 +3,12 @@
 //! can assume well-formed input.
 
 use crate::error::{problem_err, GraspError, Result};
-use crate::geometry::{Dim, Region};
-use crate::indices::{UncertaintyMode, N_INDICES};
-use crate::planar::MAX_FINGERS;
+pub use crate::model::contact::ContactModel;
+use crate::model::geometry::{Dim, Region};
+use crate::model::indices::{UncertaintyMode, N_INDICES};
+
+/// Largest number of fingers a problem may have (the kernels' stack buffers hold this many).
+pub const MAX_FINGERS: usize = 16;
 
 /// A grasp-planning problem: one feasible region per finger, sampled `samples[i]` times.
 #[derive(Debug, Clone, PartialEq)]
@@ -15,35 +18,6 @@ pub struct Problem {
     samples: Vec<usize>,
     uncertainty: UncertaintyMode,
     contact: ContactModel,
-}
-
-/// How a fingertip touches the object (MODEL.md section 2).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum ContactModel {
-    /// Point contact with friction: `m = 2` planar, `3` spatial (the seed's model).
-    #[default]
-    PointFriction,
-    /// Frictionless point contact: `m = 1`, the normal row `n^T G_i`. Needs normals.
-    Frictionless,
-    /// Soft finger (spatial): the three point-contact rows and `[0, 0, 0, n^T]` for torsion
-    /// about the normal, `m = 4`. Needs normals.
-    SoftFinger,
-}
-
-impl ContactModel {
-    /// Whether the model needs each contact's normal.
-    pub fn needs_normals(self) -> bool {
-        self != ContactModel::PointFriction
-    }
-
-    /// The model's name as the Python layer spells it.
-    pub fn name(self) -> &'static str {
-        match self {
-            ContactModel::PointFriction => "point_friction",
-            ContactModel::Frictionless => "frictionless",
-            ContactModel::SoftFinger => "soft_finger",
-        }
-    }
 }
 
 impl Problem {
@@ -214,7 +188,7 @@ impl Task {
             if !v.is_finite() || v < 0.0 {
                 return Err(GraspError::InvalidTask(format!(
                     "weight {k} ({}) must be finite and >= 0, got {v}",
-                    crate::indices::INDEX_NAMES[k]
+                    crate::model::indices::INDEX_NAMES[k]
                 )));
             }
             *slot = v;

@@ -15,9 +15,9 @@
 //!   stacks per-finger blocks `G_f` and `B` concatenates per-finger blocks `B_f`, so over a
 //!   cell `||E||_F^2 <= sum_f max_j ||X_f(j) - X_f(m_f)||_F^2`, `m_f` the finger's middle
 //!   sample. Where the per-finger blocks are row blocks of the Gram matrix's factor, also
-//!   the relative bound of [`crate::relative`] (Ostrowski), and the tighter of the two
+//!   the relative bound of [`crate::kernel::relative_bounds`] (Ostrowski), and the tighter of the two
 //!   holds. The singular values at the middle candidate are bracketed by
-//!   [`crate::spectrum`].
+//!   [`crate::certify::spectrum`].
 //! - Vertex angles: a vector that stays within `r < |u|` of `u` turns by at most
 //!   `asin(r / |u|)`, and the angle between two vectors is a metric on the sphere.
 //! - Uncertainty: the sum of the per-finger minima (maxima), added in the kernels' order
@@ -29,15 +29,19 @@
 //! in the stability index) far above the kernels' rounding, which agree with the SVD
 //! reference to ~1e-14.
 
-use crate::blocks::Blocks;
-use crate::candidates::{Kernel, Sampled, Scored, COINCIDENCE_TOLERANCE};
-use crate::composite::{Bounds, Scorer};
-use crate::geometry::distance;
-use crate::indices::{stability_constants, vertex_angle, Direction, Raw, DIRECTIONS, N_INDICES};
-use crate::planar::MAX_FINGERS;
-use crate::relative;
-use crate::search::{Progress, TopK};
-use crate::spectrum::{grasp_intervals, ratio_interval, Kind, SingularBrackets, MARGIN};
+use crate::certify::spectrum::{grasp_intervals, ratio_interval, Kind, SingularBrackets, MARGIN};
+use crate::kernel::blocks::Blocks;
+use crate::kernel::candidates::{Kernel, Scored};
+use crate::kernel::relative_bounds;
+use crate::kernel::sampled::{each_digits, Sampled, COINCIDENCE_TOLERANCE};
+use crate::model::composite::{Bounds, Scorer};
+use crate::model::geometry::distance;
+use crate::model::indices::{
+    stability_constants, vertex_angle, Direction, Raw, DIRECTIONS, N_INDICES,
+};
+use crate::model::problem::MAX_FINGERS;
+use crate::search::progress::Progress;
+use crate::search::topk::TopK;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -207,7 +211,7 @@ impl<'a> CellBounds<'a> {
         CellBounds {
             s,
             nf,
-            b_relative: relative::applies(blocks, Kind::Stiffness, nf),
+            b_relative: relative_bounds::applies(blocks, Kind::Stiffness, nf),
             long_rows: false,
             blocks,
             strides,
@@ -224,10 +228,10 @@ impl<'a> CellBounds<'a> {
     }
 
     /// Keeps rows of candidates (the last finger's samples) long in the cells' splits when
-    /// the kernels evaluate them row by row ([`crate::bordered`]): each row shares one
+    /// the kernels evaluate them row by row ([`crate::kernel::rows`]): each row shares one
     /// factorization. (Pass 1 only: pass 2 prunes better with the usual splits.)
     pub(crate) fn keep_rows(&mut self) {
-        self.long_rows = crate::bordered::applies(self.blocks, Kind::Stiffness, self.nf);
+        self.long_rows = crate::kernel::rows::applies(self.blocks, Kind::Stiffness, self.nf);
     }
 
     /// Certified intervals of every raw index over the cell.
@@ -361,7 +365,7 @@ impl<'a> CellBounds<'a> {
         let widened = |kind, r: f64| match self.blocks.brackets(kind, mid) {
             Some((b, cut)) => {
                 let w = b.widened(r);
-                match relative::factors(self.blocks, kind, lo_f, hi_f, mid, b.min.0) {
+                match relative_bounds::factors(self.blocks, kind, lo_f, hi_f, mid, b.min.0) {
                     Some((fa, fb)) => (w.intersect(b.scaled(fa, fb)), cut),
                     None => (w, cut),
                 }
@@ -386,7 +390,7 @@ impl<'a> CellBounds<'a> {
     }
 
     /// The stability interval of the cell from its middle polygon and position radii.
-    fn stability(&self, c: &[crate::geometry::Point], rp: &[f64]) -> (f64, f64) {
+    fn stability(&self, c: &[crate::model::geometry::Point], rp: &[f64]) -> (f64, f64) {
         let nf = self.nf;
         if nf < 3 {
             return (f64::NAN, f64::NAN);
@@ -426,29 +430,6 @@ impl<'a> CellBounds<'a> {
     /// Calls `f(digits)` for every candidate of the cell in index order.
     fn each(&self, cell: &Cell, f: impl FnMut(&[usize])) {
         each_digits(&cell.lo[..self.nf], &cell.hi[..self.nf], f);
-    }
-}
-
-/// Calls `f(digits)` for every `digits` with `lo[i] <= digits[i] < hi[i]` (all ranges
-/// non-empty, at most [`MAX_FINGERS`] of them), the last index fastest.
-pub(crate) fn each_digits(lo: &[usize], hi: &[usize], mut f: impl FnMut(&[usize])) {
-    let nf = lo.len();
-    let mut d = [0usize; MAX_FINGERS];
-    d[..nf].copy_from_slice(lo);
-    loop {
-        f(&d[..nf]);
-        let mut k = nf;
-        loop {
-            if k == 0 {
-                return;
-            }
-            k -= 1;
-            d[k] += 1;
-            if d[k] < hi[k] {
-                break;
-            }
-            d[k] = lo[k];
-        }
     }
 }
 
@@ -860,9 +841,9 @@ pub(crate) fn pruned_top<K: Kernel>(
 #[allow(clippy::unwrap_used, clippy::needless_range_loop)]
 mod tests {
     use super::*;
-    use crate::candidates::GenericKernel;
-    use crate::geometry::{Dim, Region, Segment};
-    use crate::problem::Problem;
+    use crate::kernel::candidates::GenericKernel;
+    use crate::model::geometry::{Dim, Region, Segment};
+    use crate::model::problem::Problem;
 
     fn seg(a: [f64; 2], b: [f64; 2]) -> Region {
         Region::Segment(Segment::new([a[0], a[1], 0.0], [b[0], b[1], 0.0]))
@@ -917,7 +898,7 @@ mod tests {
             vec![9; 3],
         )
         .unwrap()
-        .with_contact(crate::problem::ContactModel::SoftFinger)
+        .with_contact(crate::model::contact::ContactModel::SoftFinger)
         .unwrap();
         for problem in [planar, spatial] {
             let s = Sampled::new(&problem).unwrap();
@@ -926,7 +907,7 @@ mod tests {
             let count = problem.candidate_count().unwrap();
             let mut cells = range_cells(&s.counts, 0, count);
             let mut checked = 0;
-            let task = crate::problem::Task::new(&[1.0; N_INDICES]).unwrap();
+            let task = crate::model::problem::Task::new(&[1.0; N_INDICES]).unwrap();
             let scorer = Scorer::new(Bounds::default(), &task, s.fingers()).unwrap();
             while let Some(cell) = cells.pop() {
                 let info = cb.bound(&cell);
@@ -974,7 +955,7 @@ mod tests {
                 assert!(cells.len() <= 5);
                 let s = Sampled {
                     dim: Dim::Planar,
-                    contact: crate::problem::ContactModel::PointFriction,
+                    contact: crate::model::contact::ContactModel::PointFriction,
                     counts: counts.to_vec(),
                     points: vec![vec![[0.0; 3]; 3], vec![[0.0; 3]; 4], vec![[0.0; 3]; 5]],
                     normals: None,

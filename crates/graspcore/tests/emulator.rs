@@ -3,7 +3,7 @@
 //! rebuild of `G^T K_f G`, determinism, step convergence, and every bad input.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use graspcore::control::*;
+use graspcore::emulator::*;
 use graspcore::jacobian::stiffness_matrix;
 use graspcore::{Dim, GraspError};
 use nalgebra::{DMatrix, Matrix2, Vector2};

@@ -3,9 +3,10 @@
 //! finger (MODEL.md sections 2 and 3), so a candidate's matrices are assembled from
 //! per-sample blocks computed once, for any dimension and contact model.
 
-use crate::candidates::Sampled;
-use crate::jacobian::{grasp_matrix_model, stiffness_matrix_model};
-use crate::spectrum::{cut_off, decide, Decision, Inside, Kind, SingularBrackets};
+use crate::certify::spectrum::{cut_off, decide, Decision, Inside, Kind, SingularBrackets};
+use crate::model::contact::ContactModel;
+use crate::model::geometry::{Dim, Point};
+use crate::model::jacobian::{grasp_matrix_model, stiffness_matrix_model};
 
 /// Per finger, per sample: the blocks of `G` and `B`, row-major, and the tables their Gram
 /// matrices are assembled from.
@@ -34,16 +35,22 @@ impl std::fmt::Debug for Blocks {
 }
 
 impl Blocks {
-    pub(crate) fn new(s: &Sampled) -> Self {
+    pub(crate) fn new(
+        dim: Dim,
+        contact: ContactModel,
+        counts: &[usize],
+        points: &[Vec<Point>],
+        normals: Option<&[Vec<Point>]>,
+    ) -> Self {
         let (mut g, mut b) = (Vec::new(), Vec::new());
         let (mut m, mut t, mut rows) = (0, 0, 0);
-        for f in 0..s.fingers() {
+        for f in 0..counts.len() {
             let (mut gf, mut bf) = (Vec::new(), Vec::new());
-            for (j, p) in s.points[f].iter().enumerate() {
-                let n = s.normals.as_ref().map(|all| all[f][j]);
+            for (j, p) in points[f].iter().enumerate() {
+                let n = normals.map(|all| all[f][j]);
                 let n = n.as_ref().map(std::slice::from_ref);
-                let gm = grasp_matrix_model(std::slice::from_ref(p), n, s.dim, s.contact);
-                let bm = stiffness_matrix_model(std::slice::from_ref(p), n, s.dim, s.contact);
+                let gm = grasp_matrix_model(std::slice::from_ref(p), n, dim, contact);
+                let bm = stiffness_matrix_model(std::slice::from_ref(p), n, dim, contact);
                 (m, t, rows) = (gm.nrows(), gm.ncols(), bm.nrows());
                 // nalgebra is column-major: the transpose's storage is the row-major block.
                 gf.extend(gm.transpose().iter());
@@ -61,8 +68,8 @@ impl Blocks {
             rows,
         };
         blocks.grams = [
-            GramTable::new(&blocks, Kind::Grasp, &s.counts, MAX_PAIR_ENTRIES),
-            GramTable::new(&blocks, Kind::Stiffness, &s.counts, MAX_PAIR_ENTRIES),
+            GramTable::new(&blocks, Kind::Grasp, counts, MAX_PAIR_ENTRIES),
+            GramTable::new(&blocks, Kind::Stiffness, counts, MAX_PAIR_ENTRIES),
         ];
         blocks
     }
@@ -207,7 +214,7 @@ const MAX_PAIR_ENTRIES: usize = 1 << 23;
 ///   sample (`f = g`) and per pair of samples (`f < g`).
 ///
 /// Every entry is a sum of at most `inner` products in some order, so the rounding bound
-/// of [`crate::spectrum`] (`gamma_inner |N|^T |N|`) holds as for a Gram matrix formed
+/// of [`crate::certify::spectrum`] (`gamma_inner |N|^T |N|`) holds as for a Gram matrix formed
 /// directly.
 #[derive(Clone)]
 struct GramTable {
@@ -422,8 +429,9 @@ impl GramTable {
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
-    use crate::geometry::{Dim, Region, Segment};
-    use crate::problem::Problem;
+    use crate::kernel::sampled::Sampled;
+    use crate::model::geometry::{Dim, Region, Segment};
+    use crate::model::problem::Problem;
 
     /// Without pair tables (beyond the cap) the Gram matrices are the tabled ones to the
     /// bit: the same products summed in the same order.
@@ -442,7 +450,7 @@ mod tests {
         )
         .unwrap();
         let s = Sampled::new(&problem).unwrap();
-        let blocks = Blocks::new(&s);
+        let blocks = s.blocks().clone();
         // Spatial point contacts, four fingers: B's blocks are columns (pair tables).
         let capped = GramTable::new(&blocks, Kind::Stiffness, &s.counts, 0);
         assert!(capped.pairs.iter().all(Vec::is_empty));

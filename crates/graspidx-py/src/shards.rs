@@ -1,9 +1,9 @@
-//! The two search passes over explicit index ranges (`graspcore::ranges`), for the Dask layer.
+//! The two search passes over explicit index ranges (`graspcore::search::shards`), for the Dask layer.
 
 use crate::convert::{problem_of, task_of, RegionSpec};
 use crate::error::to_py;
 use crate::search::{bounds_array, plan_dict};
-use graspcore::ranges;
+use graspcore::search::shards;
 use graspcore::search::Silent;
 use graspcore::{Bounds, N_INDICES};
 use numpy::{IntoPyArray, PyReadonlyArray2, PyUntypedArrayMethods};
@@ -44,7 +44,7 @@ pub fn bounds_range<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let problem = problem_of(py, dim, &regions, samples, uncertainty, contact)?;
     let out = py
-        .detach(|| ranges::bounds_in_range(&problem, start, end, threads, &Silent))
+        .detach(|| shards::bounds_in_range(&problem, start, end, threads, &Silent))
         .map_err(|e| to_py(py, e))?;
     let d = PyDict::new(py);
     d.set_item("bounds", bounds_array(py, &out.bounds)?)?;
@@ -74,7 +74,7 @@ pub fn top_range<'py>(
     let task = task_of(py, &weights)?;
     let b = bounds_of(py, &bounds)?;
     let out = py
-        .detach(|| ranges::top_in_range(&problem, &task, &b, start, end, top, threads, &Silent))
+        .detach(|| shards::top_in_range(&problem, &task, &b, start, end, top, threads, &Silent))
         .map_err(|e| to_py(py, e))?;
     let d = PyDict::new(py);
     let scores: Vec<f64> = out.top.iter().map(|t| t.0).collect();
@@ -114,7 +114,7 @@ pub fn assemble<'py>(
     }
     let list: Vec<(f64, u64)> = scores.into_iter().zip(indices).collect();
     let plan = py
-        .detach(|| ranges::assemble(&problem, &task, b, excluded, vec![list], top))
+        .detach(|| shards::assemble(&problem, &task, b, excluded, vec![list], top))
         .map_err(|e| to_py(py, e))?;
     plan_dict(py, plan, dim)
 }

@@ -20,6 +20,8 @@
 //! Degenerate configurations (all contacts on one horizontal or vertical line, or `rho = 0`,
 //! always the case for two fingers) return `None`, and callers fall back to the SVD reference.
 
+use crate::model::problem::MAX_FINGERS;
+
 /// `(force_ratio, task_isotropy)` of planar point contacts, from the closed form of `G^T G`.
 #[inline]
 pub fn grasp_indices(x: &[f64], y: &[f64]) -> (f64, f64) {
@@ -36,7 +38,7 @@ pub fn grasp_indices(x: &[f64], y: &[f64]) -> (f64, f64) {
     let half = 0.5 * (n - c);
     let mu_plus = 0.5 * (n + c) + (half * half + sx * sx + sy * sy).sqrt();
     let mu_minus = n * spread / mu_plus;
-    crate::indices::force_and_task(mu_minus.sqrt(), mu_plus.sqrt())
+    crate::model::indices::force_and_task(mu_minus.sqrt(), mu_plus.sqrt())
 }
 
 /// Eigen-pairs of `T T^T` for `T = [[a, b], [0, d]]`, `a, d > 0`, with `w_k = (u_k . c)^2`:
@@ -159,9 +161,6 @@ fn centred(t: &[f64], u: &mut [f64]) -> (f64, f64, f64) {
     }
     (mean, s2, s3)
 }
-
-/// Largest number of fingers the kernel's stack buffers hold.
-pub const MAX_FINGERS: usize = 16;
 
 /// The secular equations of one grasp's stiffness mapping, set up and bracketed: what
 /// [`stiffness_isotropy`] solves. [`Secular::bounds`] brackets the answer from the set-up

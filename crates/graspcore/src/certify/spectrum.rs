@@ -87,7 +87,7 @@ pub(crate) struct SingularBrackets {
 pub(crate) const MARGIN: f64 = 1e-12;
 
 /// The kernels' rank cut-off factor for a `rows x cols` matrix: a smallest singular value
-/// at or below `cut * largest` is taken as 0 ([`crate::indices::singular_extremes`]).
+/// at or below `cut * largest` is taken as 0 ([`crate::model::indices::singular_extremes`]).
 pub(crate) fn cut_off(rows: usize, cols: usize) -> f64 {
     rows.max(cols) as f64 * f64::EPSILON
 }
@@ -111,7 +111,7 @@ impl SingularBrackets {
 
     /// The brackets scaled by factors `a <= 1 <= b`: over a cell whose matrices have every
     /// singular value within `[a, b]` times the one these brackets are for
-    /// ([`crate::relative`]).
+    /// ([`crate::kernel::relative_bounds`]).
     pub(crate) fn scaled(self, a: f64, b: f64) -> Self {
         let (a, b) = (
             a * (1.0 - 2.0 * f64::EPSILON),
@@ -310,7 +310,7 @@ pub(crate) fn solve_rounding(n: usize, trace: f64) -> f64 {
 /// the pivot until it is scaled; on return `c[k][i] = L_ik` (`i > k`), the diagonal holds
 /// the pivots, and `inv` their reciprocals. `false` (the factors incomplete) unless every
 /// pivot is positive: then the matrix plus a backward error `|E| <= gamma_{n+1} |L| |D| |L^T|`
-/// is positive definite ([`Sym::ldl_padded`], [`crate::bordered`]).
+/// is positive definite ([`Sym::ldl_padded`], [`crate::kernel::rows`]).
 #[inline(always)]
 pub(crate) fn ldl_columns<const N: usize>(c: &mut [[f64; N]; N], inv: &mut [f64; N]) -> bool {
     for k in 0..N {
@@ -739,8 +739,8 @@ mod tests {
     /// makes them worth computing.
     #[test]
     fn brackets_are_tight_on_grasps() {
-        use crate::geometry::Dim;
-        use crate::jacobian::{grasp_matrix, stiffness_matrix};
+        use crate::model::geometry::Dim;
+        use crate::model::jacobian::{grasp_matrix, stiffness_matrix};
         let mut rng = Rng(0x0fed_cba9_8765_4321);
         let mut widths = Vec::new();
         for _ in 0..2000 {

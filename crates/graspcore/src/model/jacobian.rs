@@ -1,12 +1,12 @@
 //! Grasp Jacobians `G` (seed eq. 3, MODEL.md section 2) and the stiffness mapping `B`
 //! (seed eqs. 13-14, MODEL.md section 3), built as dense matrices.
 //!
-//! These are the reference forms: clear, allocation-happy, used by [`crate::indices`] for
+//! These are the reference forms: clear, allocation-happy, used by [`crate::model::indices`] for
 //! problems the specialised kernels do not cover and by the tests as the thing the fast
 //! kernels must agree with. The search never builds them per candidate on its fast path.
 
-use crate::geometry::{cross, Dim, Point};
-use crate::problem::ContactModel;
+use crate::model::contact::ContactModel;
+use crate::model::geometry::{cross, Dim, Point};
 use nalgebra::DMatrix;
 
 /// The grasp Jacobian of point contacts with friction, `(m nf) x 3` planar or

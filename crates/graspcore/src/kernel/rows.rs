@@ -1,4 +1,4 @@
-//! Pass 1's single-factorization test ([`crate::spectrum`]) along a *row* of candidates:
+//! Pass 1's single-factorization test ([`crate::certify::spectrum`]) along a *row* of candidates:
 //! candidates that differ only in the last finger's sample.
 //!
 //! Where a kind's Gram matrix has the column layout ([`Blocks::column_layout`]: `m x m`
@@ -11,35 +11,35 @@
 //! each step puts one multiply-subtract on the dependent chain), with one shift `tau` for
 //! the whole row, chosen from bounds that hold for every candidate of the row (the largest
 //! trace, and `lambda_max(A_11) + lambda_max(A_22)` by Gershgorin). All pivots positive
-//! proves `lambda_min > tau - delta` as in [`crate::spectrum`]. From above, with `M = A - tau I` and the row's warm vector
+//! proves `lambda_min > tau - delta` as in [`crate::certify::spectrum`]. From above, with `M = A - tau I` and the row's warm vector
 //! `b` (fixed along the row: the forward solve `y_1 = L_11^-1 b_1` is the row's too),
 //! `b^T M^-1 b <= ||b||^2 / lambda_min(M)`, so
 //! `lambda_min(A) <= tau + ||b||^2 / sum_i y_i^2 / d_i` with `y = L^-1 b`: the forward
 //! solve of the border alone. Where that does not settle the candidate, the backward solve
 //! completes the inverse step `z = M^-1 b` and its Rayleigh quotient is tried, as in
-//! [`crate::spectrum`]. `lambda_max` is bounded from below by the Rayleigh quotient of the
+//! [`crate::certify::spectrum`]. `lambda_max` is bounded from below by the Rayleigh quotient of the
 //! row's fixed top vector. Where the half step does not settle a candidate, its whole
 //! inverse step becomes the row's bottom vector (and the warm one) from then on.
 //!
 //! Rounding: the factors are those of an `L D L^T` factorization computed in a different
 //! order of the same operations (each entry `a_ij - sum_k (d_k l_ik) l_jk`, then scaled by
-//! the reciprocal pivot), so the backward error bound of [`crate::spectrum`] holds as it
+//! the reciprocal pivot), so the backward error bound of [`crate::certify::spectrum`] holds as it
 //! is; `delta` and the solve's allowance use the candidate's own trace, `tau` the row's
 //! largest (a larger `tau` only demands more). The computed `y` solves
 //! `(L + dL) y = b` with `|dL| <= gamma_n |L|`, so `sum y_i^2 / d_i` is `b^T` times the
 //! inverse of `M + E`, `|E| <= (2 gamma_n + gamma_n^2) |L| |D| |L^T|` (whose norm is at
-//! most the trace), within the solve's allowance of [`crate::spectrum`]; the sum's own
+//! most the trace), within the solve's allowance of [`crate::certify::spectrum`]; the sum's own
 //! rounding is relative (a factor `1 + 2 (n + 2) eps` on the bound).
 
 // Dense small-matrix kernels read most clearly with explicit indices.
 #![allow(clippy::needless_range_loop)]
 
-use crate::blocks::Blocks;
-use crate::geometry::dot_n as dot;
-use crate::planar::MAX_FINGERS;
-use crate::spectrum::{
+use crate::certify::spectrum::{
     cut_off, ldl_columns, rounding, solve_rounding, with_warm, Inside, Kind, Requirements, MAX_N,
 };
+use crate::kernel::blocks::Blocks;
+use crate::model::geometry::dot_n as dot;
+use crate::model::problem::MAX_FINGERS;
 
 /// What [`Row::start`] found.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -437,10 +437,10 @@ pub(crate) use with_row_sizes;
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
-    use crate::candidates::{GenericKernel, Kernel, Sampled};
-    use crate::geometry::{Dim, Region, Segment};
-    use crate::problem::{ContactModel, Problem};
-    use crate::prune::each_digits;
+    use crate::kernel::candidates::{GenericKernel, Kernel};
+    use crate::kernel::sampled::{each_digits, Sampled};
+    use crate::model::geometry::{Dim, Region, Segment};
+    use crate::model::problem::{ContactModel, Problem};
 
     fn seg(a: [f64; 3], b: [f64; 3], n: [f64; 3]) -> Region {
         Region::Segment(Segment::new(a, b).with_normal(n))
@@ -518,7 +518,7 @@ mod tests {
     /// along rows).
     fn check<const P: usize, const M: usize>(s: &Sampled) -> (usize, usize, usize) {
         let kern = GenericKernel::new(s);
-        let blocks = Blocks::new(s);
+        let blocks = s.blocks().clone();
         let nf = s.fingers();
         assert!(blocks.column_layout(Kind::Stiffness) && blocks.m == M);
         let last = nf - 1;
@@ -595,7 +595,7 @@ mod tests {
     fn settled_candidates_satisfy_the_need() {
         for (problem, degenerate) in problems() {
             let s = Sampled::new(&problem).unwrap();
-            let blocks = Blocks::new(&s);
+            let blocks = s.blocks().clone();
             let lead = blocks.m * (s.fingers() - 1);
             let (roomy, settled, along) =
                 with_row_sizes!(blocks.m, lead, |P, M| check::<P, M>(&s), unreachable!());

@@ -3,11 +3,13 @@
 //! Index order is fixed everywhere: [`INDEX_NAMES`]. This module holds the definitions in
 //! their plainest form ([`reference_raw`], SVD-based, any dimension and finger count) and the
 //! two geometric indices that every path shares ([`stability`], uncertainty terms). The search
-//! uses the faster, equally exact kernel of [`crate::planar`] where it applies.
+//! uses the faster, equally exact kernel of [`crate::kernel::planar`] where it applies.
 
-use crate::geometry::{distance, Dim, Point};
-use crate::jacobian::{grasp_matrix, grasp_matrix_model, stiffness_matrix, stiffness_matrix_model};
-use crate::problem::ContactModel;
+use crate::model::contact::ContactModel;
+use crate::model::geometry::{distance, Dim, Point};
+use crate::model::jacobian::{
+    grasp_matrix, grasp_matrix_model, stiffness_matrix, stiffness_matrix_model,
+};
 use nalgebra::DMatrix;
 
 /// Number of raw indices.

@@ -22,7 +22,7 @@
 //! (no gravity).
 //!
 //! ```no_run
-//! use graspcore::control::{simulate, Hand, HybridTask};
+//! use graspcore::emulator::{simulate, Hand, HybridTask};
 //! let grasp = [[-0.02, -0.01, 0.0], [0.02, -0.01, 0.0], [0.0, -0.24, 0.0]];
 //! let trace = simulate(&grasp, &HybridTask::default(), &Hand::default())?;
 //! println!("mean wall force {:.3} N", trace.metrics.wall_force_mean);

@@ -13,7 +13,7 @@ use super::stiffness::{
 };
 use super::task::HybridTask;
 use crate::error::Result;
-use crate::geometry::Point;
+use crate::model::geometry::Point;
 use nalgebra::{Matrix2, Vector2};
 
 /// The resolved grasp: what the controller will use and where the hand is.

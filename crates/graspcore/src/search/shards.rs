@@ -8,14 +8,16 @@
 //! [`Plan`]. However the range `0..count` is cut, the plan is bit-identical to
 //! [`crate::plan`]'s: min, max and the top-k merge (score, then lowest index) are exact.
 
-use crate::candidates::{GenericKernel, PlanarKernel, Sampled};
-use crate::composite::{Bounds, Scorer};
 use crate::error::{GraspError, Result};
-use crate::problem::{Problem, Task};
-use crate::search::{
-    candidate_of, merge_top, range_bounds, range_top, with_kernel, with_threads, Observer, Plan,
-    Progress,
+use crate::kernel::candidates::{GenericKernel, PlanarKernel};
+use crate::kernel::sampled::Sampled;
+use crate::model::composite::{Bounds, Scorer};
+use crate::model::problem::{Problem, Task};
+use crate::search::driver::{
+    candidate_of, range_bounds, range_top, with_kernel, with_threads, Plan,
 };
+use crate::search::progress::{Observer, Progress};
+use crate::search::topk::merge_top;
 
 /// Pass 1 of a range: the bounds of its scored candidates and how many it excluded.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -29,8 +29,8 @@
 //! `gamma kappa` in the computed norms, which are added, four times over, to every term
 //! (and the bound is refused when they reach 1e-3).
 
-use crate::blocks::Blocks;
-use crate::spectrum::Kind;
+use crate::certify::spectrum::Kind;
+use crate::kernel::blocks::Blocks;
 
 /// Largest `q` (Gram dimension) handled: 15, the rows of the spatial `B`.
 const MAX_Q: usize = 15;
@@ -223,9 +223,9 @@ fn eigen_factors(eta: f64, xi: f64, nf: usize) -> (f64, f64) {
 #[allow(clippy::unwrap_used, clippy::needless_range_loop)]
 mod tests {
     use super::*;
-    use crate::candidates::Sampled;
-    use crate::geometry::{Dim, Region, Segment};
-    use crate::problem::{ContactModel, Problem};
+    use crate::kernel::sampled::Sampled;
+    use crate::model::geometry::{Dim, Region, Segment};
+    use crate::model::problem::{ContactModel, Problem};
     use nalgebra::DMatrix;
 
     /// Singular values of a candidate's matrix of this kind (the SVD reference).
@@ -320,7 +320,7 @@ mod tests {
         for (case, &(dim, contact, nf)) in cases.iter().cycle().take(3 * cases.len()).enumerate() {
             let p = problem(dim, contact, nf, case as u64 + 1);
             let s = Sampled::new(&p).unwrap();
-            let blocks = Blocks::new(&s);
+            let blocks = s.blocks().clone();
             for kind in [Kind::Grasp, Kind::Stiffness] {
                 for (half, at) in [(1usize, 4usize), (2, 4), (4, 4), (1, 1), (2, 6), (1, 7)] {
                     let mid: Vec<usize> = (0..nf).map(|f| (at + 3 * f) % 9).collect();
@@ -340,7 +340,7 @@ mod tests {
                     if a > 0.0 {
                         useful += 1;
                     }
-                    crate::prune::each_digits(&lo, &hi, |d| {
+                    crate::kernel::sampled::each_digits(&lo, &hi, |d| {
                         let sv = singular(&blocks, kind, d);
                         for (i, (&v, &w)) in sv.iter().zip(&sm).enumerate() {
                             assert!(

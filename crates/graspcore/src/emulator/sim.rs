@@ -7,7 +7,7 @@ use super::setup::{prepare_full, Setup};
 use super::sim_err;
 use super::task::HybridTask;
 use crate::error::Result;
-use crate::geometry::Point;
+use crate::model::geometry::Point;
 
 /// Most samples a [`Trace`] holds (about 3.5 GB of series): 10^7, i.e. 10^4 s at 1 ms.
 pub const MAX_SAMPLES: usize = 10_000_000;

@@ -1,0 +1,164 @@
+//! The problem sampled once ([`Sampled`]): every sample's position, normal and uncertainty
+//! term, the pairs of fingers whose contacts may coincide, and the candidates' digits
+//! (per-finger sample indices, [`each_digits`]).
+
+use crate::error::Result;
+use crate::kernel::blocks::Blocks;
+use crate::model::contact::ContactModel;
+use crate::model::geometry::{distance, Dim, Point};
+use crate::model::indices::uncertainty_term;
+use crate::model::problem::{Problem, MAX_FINGERS};
+
+/// Two contacts closer than this (metres) coincide: the candidate is excluded.
+pub const COINCIDENCE_TOLERANCE: f64 = 1e-12;
+
+/// The problem sampled once: what each sample contributes to every candidate.
+#[derive(Debug, Clone)]
+pub struct Sampled {
+    pub(crate) dim: Dim,
+    pub(crate) contact: ContactModel,
+    pub(crate) counts: Vec<usize>,
+    pub(crate) points: Vec<Vec<Point>>,
+    pub(crate) normals: Option<Vec<Vec<Point>>>,
+    pub(crate) uncertainty: Vec<Vec<f64>>,
+    pub(crate) close_pairs: Vec<(usize, usize)>,
+    /// The per-sample blocks of `G` and `B`, built once when first needed (the kernel and
+    /// both passes' cell bounds share them).
+    pub(crate) blocks: std::sync::OnceLock<Blocks>,
+}
+
+fn boxes_near(a: &(Point, Point), b: &(Point, Point), tol: f64) -> bool {
+    (0..3).all(|k| a.0[k] <= b.1[k] + tol && b.0[k] <= a.1[k] + tol)
+}
+
+impl Sampled {
+    /// Samples every region and precomputes the per-sample uncertainty terms.
+    ///
+    /// # Errors
+    /// As [`crate::model::geometry::Region::sample`].
+    pub fn new(problem: &Problem) -> Result<Self> {
+        let mut points = Vec::with_capacity(problem.fingers());
+        let mut uncertainty = Vec::with_capacity(problem.fingers());
+        let planar = problem.dim() == Dim::Planar;
+        let mut normals = Vec::new();
+        for (i, (region, &n)) in problem.regions().iter().zip(problem.samples()).enumerate() {
+            let pts = region.sample(n)?;
+            if problem.contact().needs_normals() {
+                normals.push(region.normals(n, planar)?.ok_or_else(|| {
+                    crate::error::problem_err!("region {i} has no contact normals")
+                })?);
+            }
+            let (c, h) = (region.centre(), region.half_extent());
+            uncertainty.push(
+                pts.iter()
+                    .map(|p| uncertainty_term(p, &c, h, problem.uncertainty()))
+                    .collect(),
+            );
+            points.push(pts);
+        }
+        // Only regions whose bounding boxes touch can produce coinciding contacts.
+        let boxes: Vec<_> = problem.regions().iter().map(|r| r.bounding_box()).collect();
+        let mut close_pairs = Vec::new();
+        for a in 0..boxes.len() {
+            for b in a + 1..boxes.len() {
+                if boxes_near(&boxes[a], &boxes[b], COINCIDENCE_TOLERANCE) {
+                    close_pairs.push((a, b));
+                }
+            }
+        }
+        Ok(Sampled {
+            dim: problem.dim(),
+            contact: problem.contact(),
+            counts: problem.sample_counts(),
+            points,
+            normals: problem.contact().needs_normals().then_some(normals),
+            uncertainty,
+            close_pairs,
+            blocks: std::sync::OnceLock::new(),
+        })
+    }
+
+    /// The per-sample blocks of `G` and `B` ([`Blocks`]), built on the first call.
+    pub(crate) fn blocks(&self) -> &Blocks {
+        self.blocks.get_or_init(|| {
+            Blocks::new(
+                self.dim,
+                self.contact,
+                &self.counts,
+                &self.points,
+                self.normals.as_deref(),
+            )
+        })
+    }
+
+    /// Number of fingers.
+    pub fn fingers(&self) -> usize {
+        self.counts.len()
+    }
+
+    /// Planar or spatial.
+    pub fn dim(&self) -> Dim {
+        self.dim
+    }
+
+    /// Writes the per-finger sample indices of flat candidate `index` into `digits`
+    /// (finger 1 slowest).
+    #[inline]
+    pub fn decode(&self, mut index: u64, digits: &mut [usize]) {
+        for f in (0..self.counts.len()).rev() {
+            let n = self.counts[f] as u64;
+            digits[f] = (index % n) as usize;
+            index /= n;
+        }
+    }
+
+    /// Steps `digits` to the next candidate.
+    #[inline]
+    pub fn advance(&self, digits: &mut [usize]) {
+        for f in (0..self.counts.len()).rev() {
+            digits[f] += 1;
+            if digits[f] < self.counts[f] {
+                return;
+            }
+            digits[f] = 0;
+        }
+    }
+
+    /// Contact positions of the candidate with these sample indices.
+    pub fn positions(&self, digits: &[usize]) -> Vec<Point> {
+        digits
+            .iter()
+            .enumerate()
+            .map(|(f, &d)| self.points[f][d])
+            .collect()
+    }
+
+    #[inline]
+    pub(crate) fn coincide(&self, p: &[Point]) -> bool {
+        self.close_pairs
+            .iter()
+            .any(|&(a, b)| distance(&p[a], &p[b]) < COINCIDENCE_TOLERANCE)
+    }
+}
+/// Calls `f(digits)` for every `digits` with `lo[i] <= digits[i] < hi[i]` (all ranges
+/// non-empty, at most [`MAX_FINGERS`] of them), the last index fastest.
+pub(crate) fn each_digits(lo: &[usize], hi: &[usize], mut f: impl FnMut(&[usize])) {
+    let nf = lo.len();
+    let mut d = [0usize; MAX_FINGERS];
+    d[..nf].copy_from_slice(lo);
+    loop {
+        f(&d[..nf]);
+        let mut k = nf;
+        loop {
+            if k == 0 {
+                return;
+            }
+            k -= 1;
+            d[k] += 1;
+            if d[k] < hi[k] {
+                break;
+            }
+            d[k] = lo[k];
+        }
+    }
+}

@@ -1,0 +1,15 @@
+//! The exhaustive two-pass search: [`plan`] and [`evaluate`] ([`driver`]), the pruned
+//! passes over cells of candidates ([`prune`]), and the passes over explicit index ranges
+//! for planning in pieces ([`shards`]). docs/architecture.md shows how the files depend on
+//! each other; docs/performance.md explains the pruned search.
+
+mod driver;
+mod progress;
+mod prune;
+pub mod shards;
+mod topk;
+
+pub use crate::kernel::sampled::COINCIDENCE_TOLERANCE;
+pub(crate) use driver::with_threads;
+pub use driver::{evaluate, plan, AllValues, Candidate, Keep, Plan, SearchOptions, CHUNK};
+pub use progress::{Observer, Silent};

@@ -1,0 +1,51 @@
+//! Progress and cancellation: the public [`Observer`] a caller passes, and the
+//! [`Progress`] accounting one pass shares between its threads.
+
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+
+/// Receives progress from a running search and may stop it.
+pub trait Observer: Sync {
+    /// Called after each chunk with the candidates finished so far. Return `false` to stop
+    /// the search, which then fails with [`crate::GraspError::Interrupted`].
+    fn progress(&self, done: u64, total: u64) -> bool;
+}
+
+/// An observer that never stops anything.
+#[derive(Debug, Default, Clone, Copy)]
+pub struct Silent;
+
+impl Observer for Silent {
+    fn progress(&self, _done: u64, _total: u64) -> bool {
+        true
+    }
+}
+
+/// Shared progress accounting of one pass.
+pub(crate) struct Progress<'a> {
+    observer: &'a dyn Observer,
+    done: AtomicU64,
+    total: u64,
+    stop: AtomicBool,
+}
+
+impl<'a> Progress<'a> {
+    pub(crate) fn new(observer: &'a dyn Observer, total: u64) -> Self {
+        Progress {
+            observer,
+            done: AtomicU64::new(0),
+            total,
+            stop: AtomicBool::new(false),
+        }
+    }
+
+    pub(crate) fn stopped(&self) -> bool {
+        self.stop.load(Ordering::Relaxed)
+    }
+
+    pub(crate) fn finish(&self, n: u64) {
+        let done = self.done.fetch_add(n, Ordering::Relaxed) + n;
+        if !self.observer.progress(done, self.total) {
+            self.stop.store(true, Ordering::Relaxed);
+        }
+    }
+}
