@@ -44,7 +44,7 @@ pub(crate) struct Warm {
 }
 
 thread_local! {
-    /// One [`Warm`] per matrix kind ([`Kind`]).
+    /// One [`Warm`] per matrix kind ([`Mapping`]).
     static WARM: std::cell::RefCell<[Warm; 2]> = const {
         std::cell::RefCell::new(
             [Warm { n: 0, top: [0.0; MAX_N], bottom: [0.0; MAX_N] }; 2],
@@ -54,13 +54,13 @@ thread_local! {
 
 /// Runs `f` on this thread's warm vectors of `kind` (see [`Warm`]).
 #[inline]
-pub(crate) fn with_warm<R>(kind: Kind, f: impl FnOnce(&mut Warm) -> R) -> R {
+pub(crate) fn with_warm<R>(kind: Mapping, f: impl FnOnce(&mut Warm) -> R) -> R {
     WARM.with(|w| f(&mut w.borrow_mut()[kind as usize]))
 }
 
 /// Which matrix a bracket is for: each keeps its own warm start.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum Kind {
+pub(crate) enum Mapping {
     /// The grasp Jacobian `G`.
     Grasp = 0,
     /// The stiffness mapping `B`.
@@ -357,7 +357,7 @@ pub(crate) enum Decision {
 /// it). `None` when `n` exceeds [`MAX_N`].
 #[inline]
 pub(crate) fn decide(
-    kind: Kind,
+    kind: Mapping,
     n: usize,
     inner: usize,
     fill: impl Fn(&mut [f64], usize),
@@ -670,7 +670,7 @@ mod tests {
                 a[i * stride..i * stride + n].copy_from_slice(&gram[i * n..(i + 1) * n]);
             }
         };
-        match decide(Kind::Grasp, n, inner, fill, None)? {
+        match decide(Mapping::Grasp, n, inner, fill, None)? {
             Decision::Brackets(b) => Some(b),
             Decision::Certain => None,
         }

@@ -3,7 +3,7 @@
 //! finger (MODEL.md sections 2 and 3), so a candidate's matrices are assembled from
 //! per-sample blocks computed once, for any dimension and contact model.
 
-use crate::certify::spectrum::{cut_off, decide, Decision, Inside, Kind, SingularBrackets};
+use crate::certify::spectrum::{cut_off, decide, Decision, Inside, Mapping, SingularBrackets};
 use crate::model::contact::ContactModel;
 use crate::model::geometry::{Dim, Point};
 use crate::model::jacobian::{grasp_matrix_model, stiffness_matrix_model};
@@ -14,7 +14,7 @@ use crate::model::jacobian::{grasp_matrix_model, stiffness_matrix_model};
 pub(crate) struct Blocks {
     g: Vec<Vec<f64>>,
     b: Vec<Vec<f64>>,
-    /// One per [`Kind`].
+    /// One per [`Mapping`].
     grams: [GramTable; 2],
     /// Rows of `G` (columns of `B`) per contact.
     pub(crate) m: usize,
@@ -68,8 +68,8 @@ impl Blocks {
             rows,
         };
         blocks.grams = [
-            GramTable::new(&blocks, Kind::Grasp, counts, MAX_PAIR_ENTRIES),
-            GramTable::new(&blocks, Kind::Stiffness, counts, MAX_PAIR_ENTRIES),
+            GramTable::new(&blocks, Mapping::Grasp, counts, MAX_PAIR_ENTRIES),
+            GramTable::new(&blocks, Mapping::Stiffness, counts, MAX_PAIR_ENTRIES),
         ];
         blocks
     }
@@ -91,17 +91,17 @@ impl Blocks {
     /// Element `(a, c)` of finger `f`'s block at sample `j` as rows, `N_f` (`m x q0`): the
     /// block of `G` itself, the transposed block of `B`.
     #[inline]
-    pub(crate) fn n_at(&self, kind: Kind, f: usize, j: usize, a: usize, c: usize) -> f64 {
+    pub(crate) fn n_at(&self, kind: Mapping, f: usize, j: usize, a: usize, c: usize) -> f64 {
         match kind {
-            Kind::Grasp => self.g(f, j)[a * self.t + c],
-            Kind::Stiffness => self.b(f, j)[c * self.m + a],
+            Mapping::Grasp => self.g(f, j)[a * self.t + c],
+            Mapping::Stiffness => self.b(f, j)[c * self.m + a],
         }
     }
 
     /// The dot product of two block rows `(finger, sample, row)` of `N` ([`Blocks::n_at`]):
     /// an entry of `N N^T`, in the one summation order the Gram tables use.
     #[inline]
-    fn row_dot(&self, kind: Kind, x: (usize, usize, usize), y: (usize, usize, usize)) -> f64 {
+    fn row_dot(&self, kind: Mapping, x: (usize, usize, usize), y: (usize, usize, usize)) -> f64 {
         (0..self.q0(kind))
             .map(|c| self.n_at(kind, x.0, x.1, x.2, c) * self.n_at(kind, y.0, y.1, y.2, c))
             .sum()
@@ -109,10 +109,10 @@ impl Blocks {
 
     /// Row `a` of `N_f` (see [`Blocks::n_at`]) at sample `j`, into `out[..q0]`.
     #[inline]
-    pub(crate) fn n_row(&self, kind: Kind, f: usize, j: usize, a: usize, out: &mut [f64]) {
+    pub(crate) fn n_row(&self, kind: Mapping, f: usize, j: usize, a: usize, out: &mut [f64]) {
         match kind {
-            Kind::Grasp => out[..self.t].copy_from_slice(&self.g(f, j)[a * self.t..][..self.t]),
-            Kind::Stiffness => {
+            Mapping::Grasp => out[..self.t].copy_from_slice(&self.g(f, j)[a * self.t..][..self.t]),
+            Mapping::Stiffness => {
                 let b = self.b(f, j);
                 for (c, v) in out[..self.rows].iter_mut().enumerate() {
                     *v = b[c * self.m + a];
@@ -124,7 +124,7 @@ impl Blocks {
     /// The candidate's Gram matrix of this kind (of the smaller dimension, as [`decide`]
     /// forms it) into `out`, zero on entry, entry `(i, k)` at `out[i * stride + k]`.
     #[inline]
-    pub(crate) fn gram(&self, kind: Kind, digits: &[usize], out: &mut [f64], stride: usize) {
+    pub(crate) fn gram(&self, kind: Mapping, digits: &[usize], out: &mut [f64], stride: usize) {
         self.grams[kind as usize].fill(self, kind, digits, out, stride);
     }
 
@@ -132,7 +132,7 @@ impl Blocks {
     /// of fingers, [`GramTable`]'s column layout): then a change of one finger changes one
     /// block row and column only.
     #[inline]
-    pub(crate) fn column_layout(&self, kind: Kind) -> bool {
+    pub(crate) fn column_layout(&self, kind: Mapping) -> bool {
         !self.grams[kind as usize].rows_layout
     }
 
@@ -142,7 +142,7 @@ impl Blocks {
     #[inline(always)]
     pub(crate) fn gram_block<const M: usize>(
         &self,
-        kind: Kind,
+        kind: Mapping,
         (f, j): (usize, usize),
         (g, k): (usize, usize),
     ) -> [[f64; M]; M] {
@@ -157,17 +157,17 @@ impl Blocks {
 
     /// `q0`, the columns of the blocks as rows (see [`Blocks::n_at`]).
     #[inline]
-    pub(crate) fn q0(&self, kind: Kind) -> usize {
+    pub(crate) fn q0(&self, kind: Mapping) -> usize {
         match kind {
-            Kind::Grasp => self.t,
-            Kind::Stiffness => self.rows,
+            Mapping::Grasp => self.t,
+            Mapping::Stiffness => self.rows,
         }
     }
 
     /// `(n, inner)` of the candidate's matrix of this kind for `nf` fingers: its smaller and
     /// larger dimension.
     #[inline]
-    pub(crate) fn dims(&self, kind: Kind, nf: usize) -> (usize, usize) {
+    pub(crate) fn dims(&self, kind: Mapping, nf: usize) -> (usize, usize) {
         let (a, b) = (self.m * nf, self.q0(kind));
         (a.min(b), a.max(b))
     }
@@ -177,7 +177,7 @@ impl Blocks {
     #[inline]
     pub(crate) fn decide(
         &self,
-        kind: Kind,
+        kind: Mapping,
         digits: &[usize],
         need: Option<Inside>,
     ) -> Option<(Decision, f64)> {
@@ -195,7 +195,11 @@ impl Blocks {
     /// Certified brackets of the extreme singular values of the candidate's matrix of this
     /// kind, with the rank cut-off factor.
     #[inline]
-    pub(crate) fn brackets(&self, kind: Kind, digits: &[usize]) -> Option<(SingularBrackets, f64)> {
+    pub(crate) fn brackets(
+        &self,
+        kind: Mapping,
+        digits: &[usize],
+    ) -> Option<(SingularBrackets, f64)> {
         match self.decide(kind, digits, None)? {
             (Decision::Brackets(b), cut) => Some((b, cut)),
             (Decision::Certain, _) => None, // not reached: nothing was asked
@@ -236,7 +240,7 @@ impl GramTable {
     };
 
     /// The tables of this kind, pair blocks only up to `max_pairs` entries in all.
-    fn new(blocks: &Blocks, kind: Kind, counts: &[usize], max_pairs: usize) -> Self {
+    fn new(blocks: &Blocks, kind: Mapping, counts: &[usize], max_pairs: usize) -> Self {
         let (m, q0, nf) = (blocks.m, blocks.q0(kind), counts.len());
         let rows_layout = m * nf >= q0;
         let dot = |f, j, a, g, k, b| blocks.row_dot(kind, (f, j, a), (g, k, b));
@@ -306,7 +310,14 @@ impl GramTable {
     /// The candidate's Gram matrix into `out` (zero on entry), entry `(i, k)` at
     /// `out[i * stride + k]`.
     #[inline]
-    fn fill(&self, blocks: &Blocks, kind: Kind, digits: &[usize], out: &mut [f64], stride: usize) {
+    fn fill(
+        &self,
+        blocks: &Blocks,
+        kind: Mapping,
+        digits: &[usize],
+        out: &mut [f64],
+        stride: usize,
+    ) {
         let m = blocks.m;
         if self.rows_layout {
             // `out` is zero on entry ([`decide`]). The common sizes with compile-time
@@ -359,7 +370,7 @@ impl GramTable {
     fn pair<const M: usize>(
         &self,
         blocks: &Blocks,
-        kind: Kind,
+        kind: Mapping,
         (f, j): (usize, usize),
         (g, k): (usize, usize),
     ) -> [[f64; M]; M] {
@@ -396,7 +407,7 @@ impl GramTable {
     fn fill_columns<const M: usize>(
         &self,
         blocks: &Blocks,
-        kind: Kind,
+        kind: Mapping,
         digits: &[usize],
         out: &mut [f64],
         stride: usize,
@@ -452,14 +463,14 @@ mod tests {
         let s = Sampled::new(&problem).unwrap();
         let blocks = s.blocks().clone();
         // Spatial point contacts, four fingers: B's blocks are columns (pair tables).
-        let capped = GramTable::new(&blocks, Kind::Stiffness, &s.counts, 0);
+        let capped = GramTable::new(&blocks, Mapping::Stiffness, &s.counts, 0);
         assert!(capped.pairs.iter().all(Vec::is_empty));
         assert!(blocks.grams[1].pairs.iter().any(|t| !t.is_empty()));
         let n = blocks.m * 4;
         for digits in [[0, 1, 2, 3], [4, 4, 0, 2], [2, 0, 3, 1]] {
             let (mut a, mut b) = (vec![0.0; n * n], vec![0.0; n * n]);
-            blocks.gram(Kind::Stiffness, &digits, &mut a, n);
-            capped.fill(&blocks, Kind::Stiffness, &digits, &mut b, n);
+            blocks.gram(Mapping::Stiffness, &digits, &mut a, n);
+            capped.fill(&blocks, Mapping::Stiffness, &digits, &mut b, n);
             assert_eq!(a, b, "{digits:?}");
             assert!(a.iter().all(|v| v.is_finite()) && a.iter().any(|&v| v != 0.0));
         }

@@ -9,7 +9,9 @@
 //! makes the scoring pass cheap; the score it does return is the same number
 //! [`Scorer::score`] gives for the candidate's raw indices.
 
-use crate::certify::spectrum::{grasp_intervals, ratio_interval, Decision, Inside, Kind, MARGIN};
+use crate::certify::spectrum::{
+    grasp_intervals, ratio_interval, Decision, Inside, Mapping, MARGIN,
+};
 use crate::kernel::blocks::Blocks;
 use crate::kernel::planar;
 use crate::kernel::rows;
@@ -393,7 +395,7 @@ impl<'a> GenericKernel<'a> {
             any: false,
         };
         let need = need.lo_abs.is_finite().then_some(need);
-        match self.blocks.decide(Kind::Grasp, digits, need) {
+        match self.blocks.decide(Mapping::Grasp, digits, need) {
             Some((Decision::Certain, _)) => true,
             Some((Decision::Brackets(g), cut)) => {
                 let [force, task] = grasp_intervals(g, cut);
@@ -422,7 +424,7 @@ impl<'a> GenericKernel<'a> {
     #[inline]
     fn stiffness_inside(&self, digits: &[usize], bounds: &Bounds) -> bool {
         let need = Self::stiffness_need(bounds);
-        match self.blocks.decide(Kind::Stiffness, digits, Some(need)) {
+        match self.blocks.decide(Mapping::Stiffness, digits, Some(need)) {
             Some((Decision::Certain, _)) => true,
             Some((Decision::Brackets(b), cut)) => {
                 let si = ratio_interval(b, cut);
@@ -439,7 +441,7 @@ impl<'a> GenericKernel<'a> {
     #[inline]
     fn term_bound(
         &self,
-        kind: Kind,
+        kind: Mapping,
         digits: &[usize],
         scorer: &Scorer,
         sigma: f64,
@@ -462,11 +464,11 @@ impl<'a> GenericKernel<'a> {
         match self.blocks.decide(kind, digits, need)? {
             (Decision::Certain, _) => Some(0.0),
             (Decision::Brackets(m), cut) => Some(match kind {
-                Kind::Grasp => {
+                Mapping::Grasp => {
                     let [force, task] = grasp_intervals(m, cut);
                     upper(2, force.0).min(upper(3, task.1))
                 }
-                Kind::Stiffness => upper(4, ratio_interval(m, cut).1),
+                Mapping::Stiffness => upper(4, ratio_interval(m, cut).1),
             }),
         }
     }
@@ -524,7 +526,7 @@ impl<'a> GenericKernel<'a> {
     ) -> u64 {
         let nf = lo.len();
         let last = nf - 1;
-        let mut row = rows::Row::<P, M>::new(self.blocks, Kind::Stiffness, nf);
+        let mut row = rows::Row::<P, M>::new(self.blocks, Mapping::Stiffness, nf);
         let mut excluded = 0;
         each_digits(&lo[..last], &hi[..last], |prefix| {
             let mut digits = [0usize; MAX_FINGERS];
@@ -575,7 +577,7 @@ impl Kernel for GenericKernel<'_> {
         // Rows of one candidate share nothing.
         let rows = wanted[4]
             && hi[nf - 1] - lo[nf - 1] >= 2
-            && rows::applies(self.blocks, Kind::Stiffness, nf);
+            && rows::applies(self.blocks, Mapping::Stiffness, nf);
         if !rows {
             return include_each(self, lo, hi, bounds, wanted);
         }
@@ -635,7 +637,7 @@ impl Kernel for GenericKernel<'_> {
             let force_t = scorer.cutoff(2, threshold);
             let sigma = force_t.map_or(0.0, |f| (1.0 / f) * (1.0 - 1e-15));
             let ratio = scorer.cutoff(3, threshold).unwrap_or(0.0);
-            if let Some(ub) = self.term_bound(Kind::Grasp, digits, scorer, sigma, ratio) {
+            if let Some(ub) = self.term_bound(Mapping::Grasp, digits, scorer, sigma, ratio) {
                 best = best.min(ub);
                 if best <= threshold {
                     return Scored::Below;
@@ -644,7 +646,7 @@ impl Kernel for GenericKernel<'_> {
         }
         if scorer.used(4) {
             let ratio = scorer.cutoff(4, threshold).unwrap_or(0.0);
-            if let Some(ub) = self.term_bound(Kind::Stiffness, digits, scorer, 0.0, ratio) {
+            if let Some(ub) = self.term_bound(Mapping::Stiffness, digits, scorer, 0.0, ratio) {
                 best = best.min(ub);
                 if best <= threshold {
                     return Scored::Below;

@@ -29,7 +29,7 @@
 //! `gamma kappa` in the computed norms, which are added, four times over, to every term
 //! (and the bound is refused when they reach 1e-3).
 
-use crate::certify::spectrum::Kind;
+use crate::certify::spectrum::Mapping;
 use crate::kernel::blocks::Blocks;
 
 /// Largest `q` (Gram dimension) handled: 15, the rows of the spatial `B`.
@@ -92,7 +92,7 @@ fn forward(
 }
 
 /// Whether [`factors`] can bound the matrix of this kind for `nf` fingers (row blocks).
-pub(crate) fn applies(blocks: &Blocks, kind: Kind, nf: usize) -> bool {
+pub(crate) fn applies(blocks: &Blocks, kind: Mapping, nf: usize) -> bool {
     let q0 = blocks.q0(kind);
     blocks.m * nf >= q0 && q0 <= MAX_Q
 }
@@ -104,7 +104,7 @@ pub(crate) fn applies(blocks: &Blocks, kind: Kind, nf: usize) -> bool {
 /// value. `None` when no bound applies (rank deficiency at the middle, rounding too large).
 pub(crate) fn factors(
     blocks: &Blocks,
-    kind: Kind,
+    kind: Mapping,
     lo: &[usize],
     hi: &[usize],
     mid: &[usize],
@@ -142,7 +142,7 @@ fn rounding(trace: f64, lambda_lo: f64, p: usize, q: usize) -> Option<(f64, f64)
 
 fn row_blocks(
     blocks: &Blocks,
-    kind: Kind,
+    kind: Mapping,
     lo: &[usize],
     hi: &[usize],
     mid: &[usize],
@@ -229,14 +229,14 @@ mod tests {
     use nalgebra::DMatrix;
 
     /// Singular values of a candidate's matrix of this kind (the SVD reference).
-    fn singular(blocks: &Blocks, kind: Kind, digits: &[usize]) -> Vec<f64> {
+    fn singular(blocks: &Blocks, kind: Mapping, digits: &[usize]) -> Vec<f64> {
         let nf = digits.len();
         let (m, t, rows) = (blocks.m, blocks.t, blocks.rows);
         let a = match kind {
-            Kind::Grasp => DMatrix::from_fn(m * nf, t, |r, c| {
+            Mapping::Grasp => DMatrix::from_fn(m * nf, t, |r, c| {
                 blocks.g(r / m, digits[r / m])[(r % m) * t + c]
             }),
-            Kind::Stiffness => DMatrix::from_fn(rows, m * nf, |r, c| {
+            Mapping::Stiffness => DMatrix::from_fn(rows, m * nf, |r, c| {
                 blocks.b(c / m, digits[c / m])[r * m + c % m]
             }),
         };
@@ -321,7 +321,7 @@ mod tests {
             let p = problem(dim, contact, nf, case as u64 + 1);
             let s = Sampled::new(&p).unwrap();
             let blocks = s.blocks().clone();
-            for kind in [Kind::Grasp, Kind::Stiffness] {
+            for kind in [Mapping::Grasp, Mapping::Stiffness] {
                 for (half, at) in [(1usize, 4usize), (2, 4), (4, 4), (1, 1), (2, 6), (1, 7)] {
                     let mid: Vec<usize> = (0..nf).map(|f| (at + 3 * f) % 9).collect();
                     let lo: Vec<usize> = mid.iter().map(|&c| c - half.min(c)).collect();

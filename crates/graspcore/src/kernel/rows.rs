@@ -35,7 +35,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use crate::certify::spectrum::{
-    cut_off, ldl_columns, rounding, solve_rounding, with_warm, Inside, Kind, Requirements, MAX_N,
+    cut_off, ldl_columns, rounding, solve_rounding, with_warm, Inside, Mapping, Requirements, MAX_N,
 };
 use crate::kernel::blocks::Blocks;
 use crate::model::geometry::dot_n as dot;
@@ -55,7 +55,7 @@ pub(crate) enum Start {
 
 /// Whether rows of candidates of `nf` fingers can use the test for `kind`: its Gram
 /// matrices have the column layout, of a supported size.
-pub(crate) fn applies(blocks: &Blocks, kind: Kind, nf: usize) -> bool {
+pub(crate) fn applies(blocks: &Blocks, kind: Mapping, nf: usize) -> bool {
     let lead = blocks.m * nf.saturating_sub(1);
     nf >= 2
         && blocks.column_layout(kind)
@@ -69,7 +69,7 @@ pub(crate) fn applies(blocks: &Blocks, kind: Kind, nf: usize) -> bool {
 /// of the factors, vectors and border rows are zero; the dot products run over the whole
 /// capacity, adding exact zeros.
 pub(crate) struct Row<const P: usize, const M: usize> {
-    kind: Kind,
+    kind: Mapping,
     nf: usize,
     /// Gram dimension `m nf`, leading block `p = n - m`, the matrix's larger dimension.
     n: usize,
@@ -111,7 +111,7 @@ pub(crate) struct Row<const P: usize, const M: usize> {
 impl<const P: usize, const M: usize> Row<P, M> {
     /// Storage for the rows of candidates of `nf` fingers, for `kind`'s Gram matrix, which
     /// must have the column layout with `m = M` and `m (nf - 1) <= P`.
-    pub(crate) fn new(blocks: &Blocks, kind: Kind, nf: usize) -> Self {
+    pub(crate) fn new(blocks: &Blocks, kind: Mapping, nf: usize) -> Self {
         let (n, inner) = blocks.dims(kind, nf);
         debug_assert!(blocks.column_layout(kind) && blocks.m == M && n == M * nf);
         debug_assert!(n - M <= P);
@@ -520,13 +520,13 @@ mod tests {
         let kern = GenericKernel::new(s);
         let blocks = s.blocks().clone();
         let nf = s.fingers();
-        assert!(blocks.column_layout(Kind::Stiffness) && blocks.m == M);
+        assert!(blocks.column_layout(Mapping::Stiffness) && blocks.m == M);
         let last = nf - 1;
         let lo: Vec<usize> = vec![0; last];
         let hi: Vec<usize> = s.counts[..last].to_vec();
         let range = 0..s.counts[last];
         let (mut roomy, mut settled, mut along) = (0, 0, 0);
-        let mut row = Row::<P, M>::new(&blocks, Kind::Stiffness, nf);
+        let mut row = Row::<P, M>::new(&blocks, Mapping::Stiffness, nf);
         each_digits(&lo, &hi, |prefix| {
             let mut digits = prefix.to_vec();
             digits.push(0);
@@ -539,7 +539,7 @@ mod tests {
                 })
                 .collect();
             digits[last] = 0;
-            blocks.decide(Kind::Stiffness, &digits, None).unwrap();
+            blocks.decide(Mapping::Stiffness, &digits, None).unwrap();
             for j in range.clone() {
                 let rj = r[j];
                 for (a, b) in [
@@ -567,7 +567,7 @@ mod tests {
                 }
                 // A roomy requirement, with warm vectors of the candidate itself.
                 digits[last] = j;
-                blocks.decide(Kind::Stiffness, &digits, None).unwrap();
+                blocks.decide(Mapping::Stiffness, &digits, None).unwrap();
                 roomy += 1;
                 let ok = row.start(&blocks, prefix, range.clone(), need(rj * 0.5, rj * 2.0))
                     == Start::Ready

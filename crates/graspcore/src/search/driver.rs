@@ -18,8 +18,10 @@ use crate::model::geometry::Point;
 use crate::model::indices::{reference_raw_model, uncertainty_term, Raw, N_INDICES};
 use crate::model::problem::MAX_FINGERS;
 use crate::model::problem::{Problem, Task};
+use crate::search::cells::range_cells;
+use crate::search::pass1::pruned_bounds;
+use crate::search::pass2::pruned_top;
 use crate::search::progress::{Observer, Progress};
-use crate::search::prune::{pruned_bounds, pruned_top, range_cells};
 use crate::search::topk::TopK;
 use rayon::prelude::*;
 

@@ -3,11 +3,17 @@
 //! for planning in pieces ([`shards`]). docs/architecture.md shows how the files depend on
 //! each other; docs/performance.md explains the pruned search.
 
+mod cells;
 mod driver;
+mod intervals;
+mod pass1;
+mod pass2;
+mod policy;
 mod progress;
-mod prune;
 pub mod shards;
+mod shared;
 mod topk;
+mod work;
 
 pub use crate::kernel::sampled::COINCIDENCE_TOLERANCE;
 pub(crate) use driver::with_threads;

@@ -1,0 +1,79 @@
+//! Pass 1 over cells ([`pruned_bounds`]): the raw-index bounds and the excluded count,
+//! skipping every cell whose intervals lie strictly inside the running bounds.
+
+use crate::kernel::candidates::Kernel;
+use crate::model::composite::Bounds;
+use crate::search::cells::Cell;
+use crate::search::intervals::{wanted, CellBounds};
+use crate::search::progress::Progress;
+use crate::search::shared::SharedBounds;
+use crate::search::work::{each_seed, unit_limit, units, Pending};
+use rayon::prelude::*;
+
+/// Pass 1 over the cells: the bounds and the excluded count, exactly as the exhaustive
+/// pass gives them.
+pub(crate) fn pruned_bounds<K: Kernel>(
+    kern: &K,
+    cells: Vec<Cell>,
+    progress: &Progress,
+) -> (Bounds, u64) {
+    let mut cb = CellBounds::new(kern.sampled());
+    let nf = cb.nf;
+    let total: u64 = cells.iter().map(|c| c.volume(nf)).sum();
+    let shared = SharedBounds::new();
+    let mut seeded = Bounds::default();
+    each_seed(&cb, &cells, |d, _| {
+        kern.include(d, &mut seeded);
+    });
+    shared.publish(&seeded);
+    // The running maximum only grows from the seeds'.
+    cb.cap_stiffness(seeded.max[4]);
+    cb.keep_rows();
+    let work = units(&cb, cells, unit_limit(total));
+    let excluded: u64 = work
+        .par_iter()
+        .map(|unit| {
+            let mut pending = Pending { progress, n: 0 };
+            let mut excluded = 0;
+            let mut bounds = shared.load();
+            let mut stack = vec![*unit];
+            while let Some(cell) = stack.pop() {
+                if progress.stopped() {
+                    break;
+                }
+                let vol = cell.volume(nf);
+                let info = if vol > K::PASS1_LEAF {
+                    cb.bound_or_split(&cell)
+                } else {
+                    cb.bound(&cell)
+                };
+                bounds = bounds.merge(&shared.load());
+                let want = wanted(&info, &bounds, nf);
+                if !info.coincide && !want.contains(&true) {
+                    pending.add(vol);
+                    continue;
+                }
+                if vol > K::PASS1_LEAF {
+                    if let Some(f) = info.split {
+                        let (a, b) = cell.halves(f);
+                        stack.push(b);
+                        stack.push(a);
+                        continue;
+                    }
+                }
+                // Indices the cell's intervals settle need no work per candidate.
+                let before = bounds;
+                excluded += kern.include_cell(&cell.lo[..nf], &cell.hi[..nf], &mut bounds, &want);
+                if bounds != before {
+                    shared.publish(&bounds);
+                }
+                if !pending.add(vol) {
+                    break;
+                }
+            }
+            shared.publish(&bounds);
+            excluded
+        })
+        .sum();
+    (shared.load(), excluded)
+}

@@ -1,0 +1,67 @@
+//! The bracket policy of pass 2 ([`BracketPolicy`]): whether computing a cell's
+//! singular-value brackets is worth it, learnt per cell size while the pass runs.
+
+use crate::search::intervals::CellInfo;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// Whether pass 2's brackets pay, across its threads, by cell size. A bracketed cell costs
+/// the brackets and relative bounds at its middle candidate (thousands of flops, the cost
+/// of a hundred or more candidates' cheap terms), and on some problems the brackets rarely
+/// prune what the cheap intervals leave: on the spatial four-finger benchmark about 2
+/// candidates per bracketed cell (the plan ran ~15 % faster without them), on the cube
+/// three-finger one about 40 (~10 % slower without them). Cells of a size (a power of
+/// two) are bracketed during the first [`BRACKET_TRIAL`] of them, then while their
+/// brackets pruned at least [`BRACKET_COST`] candidates per bracketed cell, and one in
+/// [`BRACKET_RETRY`] after that (the threshold rises: they may pay later). The results do
+/// not depend on it.
+pub(crate) struct BracketPolicy {
+    pub(crate) asked: [AtomicU64; 64],
+    pub(crate) tried: [AtomicU64; 64],
+    pub(crate) saved: [AtomicU64; 64],
+}
+
+/// Candidates a bracketed cell must prune, on average, for pass 2 to go on bracketing.
+pub(crate) const BRACKET_COST: u64 = 16;
+/// Cells of each size bracketed before [`BRACKET_COST`] is applied.
+pub(crate) const BRACKET_TRIAL: u64 = 8;
+/// One in this many cells of a size is bracketed anyway.
+pub(crate) const BRACKET_RETRY: u64 = 64;
+
+impl BracketPolicy {
+    pub(crate) fn new() -> Self {
+        BracketPolicy {
+            asked: std::array::from_fn(|_| AtomicU64::new(0)),
+            tried: std::array::from_fn(|_| AtomicU64::new(0)),
+            saved: std::array::from_fn(|_| AtomicU64::new(0)),
+        }
+    }
+
+    /// The counters' index for a cell of `vol` candidates: its size's power of two.
+    pub(crate) fn size_class(vol: u64) -> usize {
+        vol.max(1).ilog2() as usize
+    }
+
+    /// Whether the brackets of a cell of `vol` candidates are worth computing.
+    pub(crate) fn worth(&self, vol: u64) -> bool {
+        let b = Self::size_class(vol);
+        let asked = self.asked[b].fetch_add(1, Ordering::Relaxed);
+        let tried = self.tried[b].load(Ordering::Relaxed);
+        tried < BRACKET_TRIAL
+            || self.saved[b].load(Ordering::Relaxed) >= BRACKET_COST * tried
+            || asked.is_multiple_of(BRACKET_RETRY)
+    }
+
+    /// Counts a bound cell of `vol` candidates.
+    pub(crate) fn tried(&self, info: &CellInfo, vol: u64) {
+        if info.bracketed {
+            self.tried[Self::size_class(vol)].fetch_add(1, Ordering::Relaxed);
+        }
+    }
+
+    /// Counts a pruned cell of `vol` candidates.
+    pub(crate) fn pruned(&self, info: &CellInfo, vol: u64) {
+        if info.bracketed {
+            self.saved[Self::size_class(vol)].fetch_add(vol, Ordering::Relaxed);
+        }
+    }
+}
