@@ -1,4 +1,4 @@
-"""A vectorized NumPy implementation of graspidx's plan (docs/MODEL.md), the baseline of
+"""A vectorized NumPy implementation of graspidx's plan (docs/model.md), the baseline of
 ``bench_plan.py``.
 
 This is what a competent NumPy user would write: candidates are decoded from flat indices

@@ -26,12 +26,16 @@ pub mod measures;
 pub mod model;
 pub mod search;
 
+#[doc(hidden)]
+pub use emulator as control;
 pub use kernel::{candidates, planar};
 pub use model::{composite, geometry, indices, jacobian, problem};
+#[doc(hidden)]
+pub use search::shards as ranges;
 
 pub use composite::{Bounds, Scorer};
 pub use error::{GraspError, Result};
 pub use geometry::{Dim, Patch, PatchShape, Point, Region, Segment};
-pub use indices::{Direction, Raw, UncertaintyMode, DIRECTIONS, INDEX_NAMES, N_INDICES};
+pub use indices::{idx, Direction, Raw, UncertaintyMode, DIRECTIONS, INDEX_NAMES, N_INDICES};
 pub use problem::{ContactModel, Problem, Task, MAX_FINGERS};
 pub use search::{evaluate, plan, Candidate, Keep, Observer, Plan, SearchOptions, Silent};

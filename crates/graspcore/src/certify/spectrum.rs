@@ -1,22 +1,7 @@
-//! Certified brackets of the extreme singular values of a small matrix, from Cholesky
-//! tests on its Gram matrix: a few hundred flops where an SVD costs thousands.
-//!
-//! For a symmetric positive semi-definite Gram matrix `A` (`M^T M` or `M M^T`, whichever is
-//! smaller, so that its eigenvalues are the squared singular values of `M`):
-//! - a Rayleigh quotient `x^T A x / x^T x` lies between `lambda_min` and `lambda_max`: power
-//!   iteration gives a lower bound of `lambda_max`, inverse iteration an upper bound of
-//!   `lambda_min`;
-//! - a successful Cholesky factorization of `A - tau I` proves `lambda_min > tau`, one of
-//!   `tau I - A` proves `lambda_max < tau` (computed in the square-root-free `L D L^T`
-//!   form: all pivots positive, the same proof).
-//!
-//! Rounding is covered by `delta`, a bound on the error of the computed Gram matrix
-//! (`|fl(M^T M) - M^T M| <= gamma_k |M|^T |M|`, whose norm is at most `gamma_k ||M||_F^2`)
-//! plus the backward error of a factorization that runs to completion
-//! (Demmel: `||E|| <= (n + 1) gamma_{n+1} tr`, for `L D L^T` as for Cholesky since
-//! `|L| |D| |L^T| = |L D^1/2| |D^1/2 L^T|`), both taken four times over. The bracket
-//! therefore holds the exact singular values of `M`; it is used to decide cheaply whether a
-//! candidate needs its exact (SVD) values at all, never as a value.
+//! Certified brackets of the extreme singular values of a small matrix ([`SingularBrackets`],
+//! [`decide`]) from `L D L^T` tests on its Gram matrix: a few hundred flops where an SVD costs
+//! thousands. They decide whether a candidate needs its exact values at all, never stand in
+//! for a value. The proof and its rounding allowance: docs/performance.md, section 2.
 
 // Dense small-matrix kernels read most clearly with explicit indices.
 #![allow(clippy::needless_range_loop)]
@@ -34,7 +19,7 @@ const WARM_STEPS: usize = 2;
 /// capacity `N` with zeros past `n` (what [`Sym::ldl_padded`]'s padding needs; copies of a
 /// compile-time length are also inlined, where `[..n]` ones call memcpy).
 #[derive(Clone, Copy)]
-pub(crate) struct Warm {
+pub(crate) struct WarmStart {
     /// The Gram dimension the vectors are for; 0 when they are not valid.
     pub(crate) n: usize,
     /// Estimate of the eigenvector of the largest eigenvalue.
@@ -44,17 +29,17 @@ pub(crate) struct Warm {
 }
 
 thread_local! {
-    /// One [`Warm`] per matrix kind ([`Mapping`]).
-    static WARM: std::cell::RefCell<[Warm; 2]> = const {
+    /// One [`WarmStart`] per [`Mapping`].
+    static WARM: std::cell::RefCell<[WarmStart; 2]> = const {
         std::cell::RefCell::new(
-            [Warm { n: 0, top: [0.0; MAX_N], bottom: [0.0; MAX_N] }; 2],
+            [WarmStart { n: 0, top: [0.0; MAX_N], bottom: [0.0; MAX_N] }; 2],
         )
     };
 }
 
-/// Runs `f` on this thread's warm vectors of `kind` (see [`Warm`]).
+/// Runs `f` on this thread's warm vectors of `kind` (see [`WarmStart`]).
 #[inline]
-pub(crate) fn with_warm<R>(kind: Mapping, f: impl FnOnce(&mut Warm) -> R) -> R {
+pub(crate) fn with_warm<R>(kind: Mapping, f: impl FnOnce(&mut WarmStart) -> R) -> R {
     WARM.with(|w| f(&mut w.borrow_mut()[kind as usize]))
 }
 
@@ -220,7 +205,7 @@ macro_rules! with_capacity {
 /// (0 and infinity for no requirement), with `sigma_min` not cut to 0 ([`cut_off`]) when
 /// `lo_rel > 0`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct Inside {
+pub(crate) struct SingularLimits {
     pub(crate) lo_abs: f64,
     pub(crate) lo_rel: f64,
     pub(crate) hi_abs: f64,
@@ -234,7 +219,7 @@ pub(crate) struct Inside {
 /// exact one, rounding of the ratio included.
 const SLACK: f64 = 4.0 * MARGIN;
 
-/// An [`Inside`] moved from the computed singular values to the exact eigenvalues of the
+/// An [`SingularLimits`] moved from the computed singular values to the exact eigenvalues of the
 /// Gram matrix, given an upper bound `max_hi` of its largest eigenvalue.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Requirements {
@@ -250,7 +235,7 @@ impl Requirements {
     /// `None` when no brackets could show `need` (an upper requirement that is not
     /// positive).
     #[inline]
-    pub(crate) fn new(need: Inside, max_hi: f64, cut: f64) -> Option<Self> {
+    pub(crate) fn new(need: SingularLimits, max_hi: f64, cut: f64) -> Option<Self> {
         let s = SLACK * max_hi.sqrt();
         let req = Requirements {
             lo_abs: need.lo_abs + s,
@@ -340,7 +325,7 @@ pub(crate) fn ldl_columns<const N: usize>(c: &mut [[f64; N]; N], inv: &mut [f64;
 /// What [`decide`] found about a matrix.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) enum Decision {
-    /// Its exact singular values certainly satisfy the [`Inside`] asked for.
+    /// Its exact singular values certainly satisfy the [`SingularLimits`] asked for.
     Certain,
     /// Not shown (never "violated"): certified brackets of its extreme singular values.
     Brackets(SingularBrackets),
@@ -361,7 +346,7 @@ pub(crate) fn decide(
     n: usize,
     inner: usize,
     fill: impl Fn(&mut [f64], usize),
-    need: Option<Inside>,
+    need: Option<SingularLimits>,
 ) -> Option<Decision> {
     if n == 0 || n > MAX_N {
         return None;
@@ -489,7 +474,7 @@ impl<const N: usize> Sym<N> {
 
     /// See [`decide`]. One step of power and of inverse iteration from the warm
     /// vectors (the inverse step on the factor the test computes anyway) keeps them fresh.
-    fn inside(&self, warm: &mut Warm, need: Inside, cut: f64) -> bool {
+    fn inside(&self, warm: &mut WarmStart, need: SingularLimits, cut: f64) -> bool {
         let n = self.n;
         let delta = self.delta();
         // Exact eigenvalues: lambda_max <= max_hi (Gershgorin).
@@ -540,7 +525,7 @@ impl<const N: usize> Sym<N> {
 
     /// Brackets of the extreme eigenvalues of the exact Gram matrix, as singular values of
     /// the matrix it was formed from.
-    fn brackets(&self, warm: &mut Warm) -> SingularBrackets {
+    fn brackets(&self, warm: &mut WarmStart) -> SingularBrackets {
         let n = self.n;
         let warm_start = warm.n == n;
         let tr = self.trace();

@@ -1,5 +1,5 @@
 //! The hand emulator: a three-fingered planar hand with DC motors, gearheads and encoders
-//! executing the seed's hybrid position/force task (Section 5, MODEL.md section 8) under
+//! executing the seed's hybrid position/force task (Section 5; docs/model.md, section 7) under
 //! compliance control, so that a planned grasp can be judged on the task it was planned for.
 //!
 //! Where to start reading:

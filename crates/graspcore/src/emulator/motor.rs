@@ -12,7 +12,7 @@ use super::sim_err;
 use crate::error::Result;
 
 /// Electrical and mechanical constants of a DC motor. [`Default`]: MicroMo DC-Micromotor
-/// 2342-024CR (MODEL.md section 8).
+/// 2342-024CR (docs/model.md, section 7).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MotorParams {
     /// Terminal resistance, ohm (7.1).

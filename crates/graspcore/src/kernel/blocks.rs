@@ -1,9 +1,11 @@
 //! What each sample contributes to the grasp Jacobian `G` and the stiffness mapping `B`:
 //! `G` stacks one block of rows per finger, `B` concatenates one block of columns per
-//! finger (MODEL.md sections 2 and 3), so a candidate's matrices are assembled from
+//! finger (docs/model.md, sections 2 and 3), so a candidate's matrices are assembled from
 //! per-sample blocks computed once, for any dimension and contact model.
 
-use crate::certify::spectrum::{cut_off, decide, Decision, Inside, Mapping, SingularBrackets};
+use crate::certify::spectrum::{
+    cut_off, decide, Decision, Mapping, SingularBrackets, SingularLimits,
+};
 use crate::model::contact::ContactModel;
 use crate::model::geometry::{Dim, Point};
 use crate::model::jacobian::{grasp_matrix_model, stiffness_matrix_model};
@@ -179,7 +181,7 @@ impl Blocks {
         &self,
         kind: Mapping,
         digits: &[usize],
-        need: Option<Inside>,
+        need: Option<SingularLimits>,
     ) -> Option<(Decision, f64)> {
         let (n, inner) = self.dims(kind, digits.len());
         let d = decide(

@@ -10,7 +10,7 @@
 //! [`Scorer::score`] gives for the candidate's raw indices.
 
 use crate::certify::spectrum::{
-    grasp_intervals, ratio_interval, Decision, Inside, Mapping, MARGIN,
+    grasp_intervals, ratio_interval, Decision, Mapping, SingularLimits, MARGIN,
 };
 use crate::kernel::blocks::Blocks;
 use crate::kernel::planar;
@@ -20,6 +20,7 @@ pub use crate::kernel::sampled::{Sampled, COINCIDENCE_TOLERANCE};
 use crate::model::composite::{Bounds, Scorer};
 use crate::model::contact::ContactModel;
 use crate::model::geometry::{Dim, Point};
+use crate::model::indices::idx;
 use crate::model::indices::{
     force_and_task, ratio, reference_raw, singular_extremes, stability, stability_constants,
     vertex_terms, Raw, N_INDICES,
@@ -387,11 +388,11 @@ impl<'a> GenericKernel<'a> {
     #[inline]
     fn grasp_inside(&self, digits: &[usize], bounds: &Bounds) -> bool {
         // force = 1 / sigma_min in (min, max); task = sigma_min / sigma_max in (min, max).
-        let need = Inside {
-            lo_abs: (1.0 / bounds.max[2]) * (1.0 + 1e-15),
-            hi_abs: (1.0 / bounds.min[2]) * (1.0 - 1e-15),
-            lo_rel: bounds.min[3],
-            hi_rel: bounds.max[3],
+        let need = SingularLimits {
+            lo_abs: (1.0 / bounds.max[idx::FORCE_RATIO]) * (1.0 + 1e-15),
+            hi_abs: (1.0 / bounds.min[idx::FORCE_RATIO]) * (1.0 - 1e-15),
+            lo_rel: bounds.min[idx::TASK_ISOTROPY],
+            hi_rel: bounds.max[idx::TASK_ISOTROPY],
             any: false,
         };
         let need = need.lo_abs.is_finite().then_some(need);
@@ -409,12 +410,12 @@ impl<'a> GenericKernel<'a> {
     /// What the stiffness mapping's singular values must satisfy for `stiffness_isotropy`
     /// to lie strictly inside `bounds`.
     #[inline]
-    fn stiffness_need(bounds: &Bounds) -> Inside {
-        Inside {
+    fn stiffness_need(bounds: &Bounds) -> SingularLimits {
+        SingularLimits {
             lo_abs: 0.0,
             hi_abs: f64::INFINITY,
-            lo_rel: bounds.min[4],
-            hi_rel: bounds.max[4],
+            lo_rel: bounds.min[idx::STIFFNESS_ISOTROPY],
+            hi_rel: bounds.max[idx::STIFFNESS_ISOTROPY],
             any: false,
         }
     }
@@ -447,7 +448,7 @@ impl<'a> GenericKernel<'a> {
         sigma: f64,
         ratio: f64,
     ) -> Option<f64> {
-        let need = (sigma > 0.0 || ratio > 0.0).then_some(Inside {
+        let need = (sigma > 0.0 || ratio > 0.0).then_some(SingularLimits {
             lo_abs: 0.0,
             lo_rel: 0.0,
             hi_abs: sigma,
@@ -489,7 +490,7 @@ impl<'a> GenericKernel<'a> {
             return false;
         };
         let nf = self.s.fingers();
-        if wanted[0] {
+        if wanted[idx::STABILITY] {
             // The exact angles only when the bracket could move the bounds.
             let (v, err) = self.stability_bracket(&p[..nf]);
             if err == 0.0 {
@@ -503,19 +504,21 @@ impl<'a> GenericKernel<'a> {
         // the bounds.
         let normals = self.normals(digits);
         let (p, n) = (&p[..nf], normals.as_ref().map(|n| &n[..nf]));
-        if (wanted[2] || wanted[3]) && !self.grasp_inside(digits, bounds) {
+        if (wanted[idx::FORCE_RATIO] || wanted[idx::TASK_ISOTROPY])
+            && !self.grasp_inside(digits, bounds)
+        {
             let (force, task) = self.exact_grasp(p, n);
             bounds.include_one(2, force);
             bounds.include_one(3, task);
         }
-        if wanted[4] && !stiffness_settled(bounds) {
+        if wanted[idx::STIFFNESS_ISOTROPY] && !stiffness_settled(bounds) {
             bounds.include_one(4, self.exact_stiffness(p, n));
         }
         true
     }
 
     /// [`Kernel::include_cell`] along rows of the cell (the last finger's samples), with the
-    /// stiffness test of [`bordered`] for the stiffness mapping's column-layout Gram
+    /// stiffness test of [`rows`] for the stiffness mapping's column-layout Gram
     /// matrices with `M` rows per contact.
     fn include_rows<const P: usize, const M: usize>(
         &self,
@@ -531,16 +534,16 @@ impl<'a> GenericKernel<'a> {
         each_digits(&lo[..last], &hi[..last], |prefix| {
             let mut digits = [0usize; MAX_FINGERS];
             digits[..last].copy_from_slice(prefix);
-            let mut state = rows::Start::Untried;
+            let mut state = rows::RowStart::Untried;
             for j in lo[last]..hi[last] {
                 digits[last] = j;
                 let d = &digits[..nf];
                 let included = self.include_with(d, bounds, wanted, |b| {
-                    if state == rows::Start::Untried {
+                    if state == rows::RowStart::Untried {
                         let need = Self::stiffness_need(b);
                         state = row.start(self.blocks, prefix, lo[last]..hi[last], need);
                     }
-                    (state == rows::Start::Ready && row.settles(self.blocks, j))
+                    (state == rows::RowStart::Ready && row.settles(self.blocks, j))
                         || self.stiffness_inside(d, b)
                 });
                 if !included {
@@ -575,7 +578,7 @@ impl Kernel for GenericKernel<'_> {
     ) -> u64 {
         let nf = lo.len();
         // Rows of one candidate share nothing.
-        let rows = wanted[4]
+        let rows = wanted[idx::STIFFNESS_ISOTROPY]
             && hi[nf - 1] - lo[nf - 1] >= 2
             && rows::applies(self.blocks, Mapping::Stiffness, nf);
         if !rows {
@@ -737,13 +740,13 @@ impl<const NF: usize> Kernel for PlanarKernel<'_, NF> {
         let Some((x, y, unc)) = self.gather(digits) else {
             return false;
         };
-        if wanted[2] || wanted[3] {
+        if wanted[idx::FORCE_RATIO] || wanted[idx::TASK_ISOTROPY] {
             let (force, task) = planar::grasp_indices(&x, &y);
             bounds.include_one(2, force);
             bounds.include_one(3, task);
         }
         // Stability: skip the exact angles when a cheap bracket cannot move the bounds.
-        let skip = !wanted[0]
+        let skip = !wanted[idx::STABILITY]
             || (NF == 3 && {
                 let (v, err) = approx_triangle_stability(&x, &y);
                 bounds.strictly_contains(0, v - err, v + err)
@@ -752,7 +755,7 @@ impl<const NF: usize> Kernel for PlanarKernel<'_, NF> {
             bounds.include_one(0, planar_stability(&x, &y));
         }
         bounds.include_one(1, unc);
-        if wanted[4] {
+        if wanted[idx::STIFFNESS_ISOTROPY] {
             match planar::stiffness_secular(&x, &y) {
                 Some(sec) => {
                     let (lo, hi) = sec.bounds();

@@ -1,24 +1,10 @@
 //! The exact fast kernel for planar point contacts with friction: force ratio, task isotropy
 //! and stiffness isotropy without forming or decomposing `G` or `B`.
 //!
-//! Start at [`jacobian_indices`]. Two facts make it fast and, unlike the Gram-matrix shortcut,
-//! accurate:
-//!
-//! * `G^T G = [[n, 0, -Sy], [0, n, Sx], [-Sy, Sx, Sr2]]` has the eigenvalue `n` (eigenvector
-//!   `(Sx, Sy, 0)`) and two more from a 2x2 whose determinant is `n * sum |p_i - p_mean|^2`;
-//!   computing the small one as `det / large` from the centred spread keeps full accuracy.
-//! * `B^T = Q R` is known in closed form: the `kx` columns span `1, -y, y^2`, the `ky` columns
-//!   `1, x, x^2`, and centring (`u = y - mean y`) orthogonalizes `1` against `u` exactly. `R` is
-//!   upper triangular, two 2x2 blocks coupled through the last column, whose last diagonal
-//!   `rho` is the residual of fitting `y^2` and `x^2` by lines (a Vandermonde product for three
-//!   fingers). The extreme eigenvalues of `R^T R = B B^T` then solve secular equations whose
-//!   terms are all positive, so the smallest singular value keeps its relative accuracy where
-//!   `eig(B B^T)` loses about `kappa(B)^2 * eps` (1e-7 on the seed's problem).
-//!
-//! Measured against 40-digit SVDs on random 3- to 6-finger grasps the kernel is within a few
-//! ulps (under 1e-14 relative), while LAPACK's SVD of `B` itself is off by up to 3e-11.
-//! Degenerate configurations (all contacts on one horizontal or vertical line, or `rho = 0`,
-//! always the case for two fingers) return `None`, and callers fall back to the SVD reference.
+//! Start at [`jacobian_indices`]. Degenerate configurations (all contacts on one horizontal or
+//! vertical line, or `rho = 0`, always the case for two fingers) return `None`, and callers
+//! fall back to the SVD reference. The closed forms and their accuracy: docs/performance.md,
+//! section 5.
 
 use crate::model::problem::MAX_FINGERS;
 

@@ -1,33 +1,7 @@
-//! Relative perturbation bounds on the singular values of `G` and `B` over a cell.
-//!
-//! Weyl's bound `|sigma_k(A + E) - sigma_k(A)| <= ||E||` is absolute: it is useless for a
-//! smallest singular value far below the largest, as in the stiffness mapping `B`, whose rows
-//! carry 1, metres and square metres (`sigma_min / sigma_max ~ 1e-4` on the seed's problem),
-//! although that singular value moves by well under 1 % from one sample to the next.
-//! The bounds here are relative. Orient the candidate's matrix tall, `X` (`p x q`, `p >= q`,
-//! full column rank at the cell's middle candidate), whose per-finger blocks are then either
-//! blocks of rows or blocks of columns:
-//!
-//! * **Row blocks** (`G`; `B^T` when `m nf >= rows`): `M = X^T X = sum_f X_f^T X_f`. With
-//!   `M = C C^T` and `M' = M + sum_f E_f` the Gram matrix of another candidate of the cell,
-//!   `M' = C (I + K) C^T`, `K = sum_f C^-1 E_f C^-T`, and by Ostrowski's theorem
-//!   `lambda_i(M') = theta_i lambda_i(M)` with `theta_i` in `[1 - ||K||, 1 + ||K||]`.
-//!   `C^-1 E_f C^-T = W_j W_j^T - W_m W_m^T`, `W = C^-1 X_f^T`: computed per sample, never
-//!   forming the (cancelling) `E_f`.
-//! * **Column blocks** (`B` when `m nf < rows`: spatial point contacts with four fingers or
-//!   fewer): no relative bound. `M' - M` then couples every pair of fingers
-//!   (`X^T Delta_f + Delta_f^T X + Delta^T Delta`); a bound through `Q^T Delta_f` and the rows
-//!   of `C^-T` is valid but costs a dense `q x q0` product per sample, and measured on the
-//!   spatial four-finger benchmark it cost more than it saved (the stiffness isotropy moves
-//!   by 5-30 % per sample there, so few cells settle). (The tempting `X' = X (I + X^+ Delta)`
-//!   is wrong for a tall `X`: it drops the part of `Delta` outside the range of `X`.)
-//!
-//! Rounding: the Gram matrix and its Cholesky factor carry a backward error
-//! `||Gamma + Phi|| <= (gamma_p + gamma_{q+1}) tr(M)` (Higham, Thm. 10.3), the triangular
-//! solves one of `gamma_{q+1} |C|` (by rounded reciprocals of the diagonal); with
-//! `kappa = tr(M) / lambda_min(M)` these give relative errors of at most a few
-//! `gamma kappa` in the computed norms, which are added, four times over, to every term
-//! (and the bound is refused when they reach 1e-3).
+//! Relative (Ostrowski) bounds on the singular values of `G` and `B` over a cell
+//! ([`factors`]), where the per-finger blocks are row blocks of the Gram matrix's factor
+//! ([`applies`]). Why relative bounds, why none for column blocks, and the rounding
+//! allowance: docs/performance.md, section 4.
 
 use crate::certify::spectrum::Mapping;
 use crate::kernel::blocks::Blocks;

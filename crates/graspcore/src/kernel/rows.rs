@@ -1,41 +1,16 @@
-//! Pass 1's single-factorization test ([`crate::certify::spectrum`]) along a *row* of candidates:
-//! candidates that differ only in the last finger's sample.
-//!
-//! Where a kind's Gram matrix has the column layout ([`Blocks::column_layout`]: `m x m`
-//! blocks `N_f N_g^T` per pair of fingers, the stiffness mapping of spatial grasps with few
-//! point contacts), the candidates of a row share its leading `p x p` block (`p = n - m`,
-//! the fingers before the last) and differ in the last block row and column only. So the
-//! `L D L^T` factorization of `A - tau I` over the leading block is computed once per row of
-//! candidates, and each candidate factors only its `m` border rows (about `m p^2 / 2`
-//! multiply-adds where the whole factorization costs `n^3 / 6`; right-looking, so that
-//! each step puts one multiply-subtract on the dependent chain), with one shift `tau` for
-//! the whole row, chosen from bounds that hold for every candidate of the row (the largest
-//! trace, and `lambda_max(A_11) + lambda_max(A_22)` by Gershgorin). All pivots positive
-//! proves `lambda_min > tau - delta` as in [`crate::certify::spectrum`]. From above, with `M = A - tau I` and the row's warm vector
-//! `b` (fixed along the row: the forward solve `y_1 = L_11^-1 b_1` is the row's too),
-//! `b^T M^-1 b <= ||b||^2 / lambda_min(M)`, so
-//! `lambda_min(A) <= tau + ||b||^2 / sum_i y_i^2 / d_i` with `y = L^-1 b`: the forward
-//! solve of the border alone. Where that does not settle the candidate, the backward solve
-//! completes the inverse step `z = M^-1 b` and its Rayleigh quotient is tried, as in
-//! [`crate::certify::spectrum`]. `lambda_max` is bounded from below by the Rayleigh quotient of the
-//! row's fixed top vector. Where the half step does not settle a candidate, its whole
-//! inverse step becomes the row's bottom vector (and the warm one) from then on.
-//!
-//! Rounding: the factors are those of an `L D L^T` factorization computed in a different
-//! order of the same operations (each entry `a_ij - sum_k (d_k l_ik) l_jk`, then scaled by
-//! the reciprocal pivot), so the backward error bound of [`crate::certify::spectrum`] holds as it
-//! is; `delta` and the solve's allowance use the candidate's own trace, `tau` the row's
-//! largest (a larger `tau` only demands more). The computed `y` solves
-//! `(L + dL) y = b` with `|dL| <= gamma_n |L|`, so `sum y_i^2 / d_i` is `b^T` times the
-//! inverse of `M + E`, `|E| <= (2 gamma_n + gamma_n^2) |L| |D| |L^T|` (whose norm is at
-//! most the trace), within the solve's allowance of [`crate::certify::spectrum`]; the sum's own
-//! rounding is relative (a factor `1 + 2 (n + 2) eps` on the bound).
+//! Row factorizations: pass 1's single-factorization test ([`crate::certify::spectrum`])
+//! along a *row* of candidates, those that differ only in the last finger's sample. Where a
+//! Gram matrix has the column layout ([`Blocks::column_layout`]), the leading block's
+//! `L D L^T` is computed once per row ([`Row::start`]) and each candidate factors only its
+//! border rows ([`Row::settles`]); [`applies`] says where it is used. The derivation and its
+//! rounding analysis: docs/performance.md, section 3.
 
 // Dense small-matrix kernels read most clearly with explicit indices.
 #![allow(clippy::needless_range_loop)]
 
 use crate::certify::spectrum::{
-    cut_off, ldl_columns, rounding, solve_rounding, with_warm, Inside, Mapping, Requirements, MAX_N,
+    cut_off, ldl_columns, rounding, solve_rounding, with_warm, Mapping, Requirements,
+    SingularLimits, MAX_N,
 };
 use crate::kernel::blocks::Blocks;
 use crate::model::geometry::dot_n as dot;
@@ -43,7 +18,7 @@ use crate::model::problem::MAX_FINGERS;
 
 /// What [`Row::start`] found.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum Start {
+pub(crate) enum RowStart {
     /// Not tried yet, or no warm vectors yet (try again at the next candidate).
     Untried,
     /// The row's leading block is factored: [`Row::settles`] may be called.
@@ -151,8 +126,8 @@ impl<const P: usize, const M: usize> Row<P, M> {
         blocks: &Blocks,
         prefix: &[usize],
         last: std::ops::Range<usize>,
-        need: Inside,
-    ) -> Start {
+        need: SingularLimits,
+    ) -> RowStart {
         let (n, p, nf) = (self.n, self.p, self.nf);
         let ready = with_warm(self.kind, |w| {
             if w.n != n {
@@ -165,7 +140,7 @@ impl<const P: usize, const M: usize> Row<P, M> {
             true
         });
         if !ready {
-            return Start::Untried;
+            return RowStart::Untried;
         }
         self.prefix[..nf - 1].copy_from_slice(prefix);
         // The leading block's lower triangle into `lead` by columns (factored below in
@@ -214,7 +189,7 @@ impl<const P: usize, const M: usize> Row<P, M> {
         let delta = rounding(n, self.inner, trace_max);
         let max_hi = (lead_rows + last_rows).min(trace_max) + delta;
         let Some(req) = Requirements::new(need, max_hi, cut_off(n, self.inner)) else {
-            return Start::Useless;
+            return RowStart::Useless;
         };
         self.req = Some(req);
         self.tau = req.tau(delta);
@@ -228,7 +203,7 @@ impl<const P: usize, const M: usize> Row<P, M> {
             };
         }
         if !ldl_columns(&mut self.lead, &mut self.inv) {
-            return Start::Useless;
+            return RowStart::Useless;
         }
         for i in 0..P {
             self.lead[i][i] = 0.0;
@@ -237,9 +212,9 @@ impl<const P: usize, const M: usize> Row<P, M> {
         self.bb = dot(b, b) + dot(&self.b_border, &self.b_border);
         self.forward_lead();
         if !(self.bb > 0.0 && self.xx > 0.0) {
-            return Start::Useless;
+            return RowStart::Useless;
         }
-        Start::Ready
+        RowStart::Ready
     }
 
     /// Whether the test settles the candidate of the row whose last finger is at sample
@@ -440,6 +415,7 @@ mod tests {
     use crate::kernel::candidates::{GenericKernel, Kernel};
     use crate::kernel::sampled::{each_digits, Sampled};
     use crate::model::geometry::{Dim, Region, Segment};
+    use crate::model::indices::idx;
     use crate::model::problem::{ContactModel, Problem};
 
     fn seg(a: [f64; 3], b: [f64; 3], n: [f64; 3]) -> Region {
@@ -500,8 +476,8 @@ mod tests {
         ]
     }
 
-    fn need(lo_rel: f64, hi_rel: f64) -> Inside {
-        Inside {
+    fn need(lo_rel: f64, hi_rel: f64) -> SingularLimits {
+        SingularLimits {
             lo_abs: 0.0,
             lo_rel,
             hi_abs: f64::INFINITY,
@@ -535,7 +511,7 @@ mod tests {
                 .clone()
                 .map(|j| {
                     digits[last] = j;
-                    kern.raw(&digits).unwrap()[4]
+                    kern.raw(&digits).unwrap()[idx::STIFFNESS_ISOTROPY]
                 })
                 .collect();
             digits[last] = 0;
@@ -554,7 +530,7 @@ mod tests {
                 ] {
                     let (lo_rel, hi_rel) = (rj * a, rj * b);
                     if row.start(&blocks, prefix, range.clone(), need(lo_rel, hi_rel))
-                        != Start::Ready
+                        != RowStart::Ready
                     {
                         continue;
                     }
@@ -570,7 +546,7 @@ mod tests {
                 blocks.decide(Mapping::Stiffness, &digits, None).unwrap();
                 roomy += 1;
                 let ok = row.start(&blocks, prefix, range.clone(), need(rj * 0.5, rj * 2.0))
-                    == Start::Ready
+                    == RowStart::Ready
                     && row.settles(&blocks, j);
                 settled += ok as usize;
             }
@@ -579,7 +555,7 @@ mod tests {
                 .iter()
                 .fold((1.0f64, 0.0f64), |(a, b), &v| (a.min(v), b.max(v)));
             let (lo_rel, hi_rel) = (rmin * 0.5, rmax * 2.0);
-            if row.start(&blocks, prefix, range.clone(), need(lo_rel, hi_rel)) == Start::Ready {
+            if row.start(&blocks, prefix, range.clone(), need(lo_rel, hi_rel)) == RowStart::Ready {
                 for j in range.clone() {
                     if row.settles(&blocks, j) {
                         assert!(lo_rel < r[j] && r[j] < hi_rel);

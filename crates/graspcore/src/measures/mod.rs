@@ -37,7 +37,7 @@ pub enum Measure {
     EpsilonLinf,
     /// Volume of the L1 grasp wrench space (3-volume planar, 6-volume spatial); 0 when flat.
     GwsVolume,
-    /// The smallest singular value of the grasp Jacobian `G` (MODEL.md section 2, the
+    /// The smallest singular value of the grasp Jacobian `G` (docs/model.md section 2, the
     /// problem's contact model, no torque scale): `1 / force_ratio`.
     MinSingular,
     /// Product of the singular values of `G` (3 planar, 6 spatial): the volume of the

@@ -1,15 +1,15 @@
 //! Normalization over the candidate set (seed eqs. 16-20) and the weighted-min composite
-//! (eq. 21), MODEL.md section 5.
+//! (eq. 21); docs/model.md, section 6.
 //!
 //! [`Bounds`] is what the first search pass reduces; a [`Scorer`] built from it and a
 //! [`Task`] turns raw indices into normalized ones and the composite.
 
 use crate::error::{GraspError, Result};
-use crate::model::indices::{Direction, Raw, DIRECTIONS, N_INDICES};
+use crate::model::indices::{idx, Direction, Raw, DIRECTIONS, N_INDICES};
 use crate::model::problem::Task;
 
 /// An index whose spread over the candidate set is at most this fraction of its magnitude
-/// is constant up to rounding and normalizes to 1. MODEL.md asks `max = min`; an index that is
+/// is constant up to rounding and normalizes to 1. The seed asks `max = min`; an index that is
 /// constant in exact arithmetic (the stability of every rectangle, say) varies by a few ulps
 /// in floating point, and normalizing that noise to `[0, 1]` would decide the composite by
 /// rounding.
@@ -95,7 +95,7 @@ impl Scorer {
         let weights = *task.weights();
         let mut used = [false; N_INDICES];
         for k in 0..N_INDICES {
-            used[k] = weights[k] > 0.0 && !(k == 0 && fingers < 3);
+            used[k] = weights[k] > 0.0 && !(k == idx::STABILITY && fingers < 3);
         }
         if !used.iter().any(|&u| u) {
             return Err(GraspError::InvalidTask(
@@ -147,7 +147,7 @@ impl Scorer {
         self.used[k]
     }
 
-    /// Normalized value of index `k` (MODEL.md section 5): in `[0, 1]`, 1 for an index
+    /// Normalized value of index `k` (docs/model.md, section 6): in `[0, 1]`, 1 for an index
     /// constant over the set (see [`CONSTANT_RTOL`]), 0 for a non-finite raw value.
     #[inline]
     pub fn normalize_one(&self, k: usize, v: f64) -> f64 {

@@ -1,7 +1,7 @@
 //! The contact models: which wrench components a fingertip transmits, hence the rows
 //! each contact contributes to `G` and `B` (docs/model.md, "Contact models").
 
-/// How a fingertip touches the object (MODEL.md section 2).
+/// How a fingertip touches the object (docs/model.md, section 2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum ContactModel {
     /// Point contact with friction: `m = 2` planar, `3` spatial (the seed's model).

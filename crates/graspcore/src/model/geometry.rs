@@ -1,4 +1,4 @@
-//! Feasible grasp regions and their sampling (MODEL.md sections 1, 3 and 4).
+//! Feasible grasp regions and their sampling (docs/model.md, sections 1 and 5).
 //!
 //! A [`Region`] is the set of points one finger may touch, in metres, measured from the
 //! object's operational frame. Every region knows three things: how to place `n` samples on
@@ -302,7 +302,7 @@ impl Region {
         Ok(())
     }
 
-    /// How many samples the region has with sampling parameter `n` (MODEL.md section 4):
+    /// How many samples the region has with sampling parameter `n` (docs/model.md, section 5):
     /// `n` on a segment or polyline, `n^2` on a rectangle, `1 + 3 n (n - 1)` on a disc, and
     /// every point of a point set.
     pub fn sample_count(&self, n: usize) -> usize {
@@ -313,7 +313,7 @@ impl Region {
         }
     }
 
-    /// The sample points (MODEL.md section 4): for a segment
+    /// The sample points (docs/model.md, section 5): for a segment
     /// `start + (end - start) * j / (n - 1)`, both ends included, `n = 1` giving the centre;
     /// a polyline likewise by arc length; a rectangle on an `n x n` grid over its extent
     /// (row-major in `u`, then `v`); a disc at its centre and on `n - 1` rings of `6 k`

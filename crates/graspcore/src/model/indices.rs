@@ -1,4 +1,4 @@
-//! The five raw grasp indices of the seed's section 2 (MODEL.md section 3).
+//! The five raw grasp indices of the seed's section 2 (docs/model.md, section 4).
 //!
 //! Index order is fixed everywhere: [`INDEX_NAMES`]. This module holds the definitions in
 //! their plainest form ([`reference_raw`], SVD-based, any dimension and finger count) and the
@@ -14,6 +14,21 @@ use nalgebra::DMatrix;
 
 /// Number of raw indices.
 pub const N_INDICES: usize = 5;
+
+/// Positions of the five raw indices in a [`Raw`] and in every per-index array
+/// ([`INDEX_NAMES`] order): `raw[idx::STABILITY]`, not `raw[0]`.
+pub mod idx {
+    /// The stability index: the grasp polygon's angles' deviation from the regular polygon's.
+    pub const STABILITY: usize = 0;
+    /// The uncertainty index: the contacts' mean distance from their regions' centres.
+    pub const UNCERTAINTY: usize = 1;
+    /// The force ratio `1 / sigma_min(G)` (as [`super::force_and_task`] gives it).
+    pub const FORCE_RATIO: usize = 2;
+    /// The task isotropy `sigma_min(G) / sigma_max(G)`.
+    pub const TASK_ISOTROPY: usize = 3;
+    /// The stiffness isotropy `sigma_min(B) / sigma_max(B)`.
+    pub const STIFFNESS_ISOTROPY: usize = 4;
+}
 
 /// Names of the raw indices, in their fixed order.
 pub const INDEX_NAMES: [&str; N_INDICES] = [

@@ -1,5 +1,5 @@
-//! Grasp Jacobians `G` (seed eq. 3, MODEL.md section 2) and the stiffness mapping `B`
-//! (seed eqs. 13-14, MODEL.md section 3), built as dense matrices.
+//! Grasp Jacobians `G` (seed eq. 3, docs/model.md section 2) and the stiffness mapping `B`
+//! (seed eqs. 13-14, docs/model.md section 3), built as dense matrices.
 //!
 //! These are the reference forms: clear, allocation-happy, used by [`crate::model::indices`] for
 //! problems the specialised kernels do not cover and by the tests as the thing the fast
@@ -53,7 +53,7 @@ pub fn stiffness_rows(dim: Dim) -> usize {
     }
 }
 
-/// The stiffness mapping `B` with `K_oo = B K_ff` (MODEL.md section 3).
+/// The stiffness mapping `B` with `K_oo = B K_ff` (docs/model.md, section 3).
 ///
 /// Planar rows are `(Kxx, Kyy, Kpp, Kxp, Kyp)`; finger `i` contributes the columns
 /// `kx_i -> (1, 0, y^2, -y, 0)` and `ky_i -> (0, 1, x^2, 0, x)`. Spatial rows are the 15

@@ -1,9 +1,9 @@
-//! Exhaustive optimal-grasp search (seed section 3, ARCHITECTURE.md "How data flows").
+//! Exhaustive optimal-grasp search (seed section 3, docs/architecture.md, "From a problem to a plan").
 //!
 //! Start at [`plan`]. The problem is sampled once into a [`Sampled`] table. Pass 1 reduces
 //! the [`Bounds`] of every raw index over the flat candidate range `0..count` (finger 1
-//! slowest, MODEL.md section 4), pass 2 normalizes, scores and keeps a top-k. With
-//! [`Keep::Best`] both passes run over cells of candidates (`prune.rs`) and decide
+//! slowest, docs/model.md section 5), pass 2 normalizes, scores and keeps a top-k. With
+//! [`Keep::Best`] both passes run over cells of candidates (`pass1.rs`, `pass2.rs`) and decide
 //! whole cells, or single candidates, without exact work wherever certified bounds show it
 //! cannot change the result; otherwise (or with [`SearchOptions::prune`] off) the range is
 //! cut into fixed-size chunks that rayon spreads over the threads. Min, max and the top-k
@@ -15,6 +15,7 @@ use crate::kernel::candidates::{raw_indices, GenericKernel, Kernel, PlanarKernel
 use crate::kernel::sampled::Sampled;
 use crate::model::composite::{Bounds, Scorer};
 use crate::model::geometry::Point;
+use crate::model::indices::idx;
 use crate::model::indices::{reference_raw_model, uncertainty_term, Raw, N_INDICES};
 use crate::model::problem::MAX_FINGERS;
 use crate::model::problem::{Problem, Task};
@@ -105,7 +106,7 @@ impl SearchOptions {
     }
 
     /// Whether [`Keep::Best`] skips cells of candidates that provably cannot change the
-    /// result (`prune.rs`, the default) or evaluates every candidate. Both give the same
+    /// result (`pass1.rs`, `pass2.rs`, the default) or evaluates every candidate. Both give the same
     /// plan, bit for bit; `false` is there to measure and check that.
     #[must_use]
     pub fn prune(mut self, prune: bool) -> Self {
@@ -365,7 +366,7 @@ fn finish_plan(
     Scorer::new(bounds, task, s.fingers())
 }
 
-/// Pass 1 over `start..end`: pruned (`prune.rs`) or every candidate in parallel
+/// Pass 1 over `start..end`: pruned (`pass1.rs`) or every candidate in parallel
 /// chunks; both give the same result.
 pub(crate) fn range_bounds<K: Kernel>(
     kern: &K,
@@ -552,7 +553,7 @@ fn plan_all<K: Kernel>(
                 .zip(comp.iter_mut())
                 .enumerate()
             {
-                if rr[1].is_nan() {
+                if rr[idx::UNCERTAINTY].is_nan() {
                     continue; // excluded: the row stays NaN
                 }
                 let mut row = [0.0; N_INDICES];

@@ -1,33 +1,10 @@
-//! Exact pruning of the two search passes over *cells*: boxes of candidates, one range of
-//! sample indices per finger.
-//!
-//! For a cell, [`CellBounds::bound`] gives an interval that provably holds every raw index
-//! of every candidate in it, as the kernels compute them. Pass 1 then skips a cell whose
-//! intervals lie strictly inside the running bounds (none of its candidates can move them);
-//! pass 2 skips a cell whose best possible composite is below the running top-k threshold.
-//! Other cells are split in two, down to small leaves that the kernels evaluate candidate by
-//! candidate. The passes therefore return exactly what the exhaustive passes return, bit
-//! for bit: the same bounds, excluded count and top-k (`tests/kernel.rs` compares them on
-//! random problems of every dimension, contact model and finger count).
-//!
-//! The intervals are perturbation bounds, valid for any dimension and contact model:
-//! - Singular values (Weyl): `|sigma_k(A + E) - sigma_k(A)| <= ||E||_2 <= ||E||_F`. `G`
-//!   stacks per-finger blocks `G_f` and `B` concatenates per-finger blocks `B_f`, so over a
-//!   cell `||E||_F^2 <= sum_f max_j ||X_f(j) - X_f(m_f)||_F^2`, `m_f` the finger's middle
-//!   sample. Where the per-finger blocks are row blocks of the Gram matrix's factor, also
-//!   the relative bound of [`crate::kernel::relative_bounds`] (Ostrowski), and the tighter of the two
-//!   holds. The singular values at the middle candidate are bracketed by
-//!   [`crate::certify::spectrum`].
-//! - Vertex angles: a vector that stays within `r < |u|` of `u` turns by at most
-//!   `asin(r / |u|)`, and the angle between two vectors is a metric on the sphere.
-//! - Uncertainty: the sum of the per-finger minima (maxima), added in the kernels' order
-//!   (rounding is monotone).
-//! - Coincidence: two fingers' contacts in a cell are at least
-//!   `|c_a - c_b| - r_a - r_b` apart.
-//!
-//! Every interval is widened by a margin (about 1e-12 of the largest singular value, 1e-10
-//! in the stability index) far above the kernels' rounding, which agree with the SVD
-//! reference to ~1e-14.
+//! Certified intervals of every raw index over a cell ([`CellBounds`]), as the kernels
+//! compute them: perturbation bounds on the singular values (Weyl, and the relative bounds
+//! of [`crate::kernel::relative_bounds`]) around brackets at the cell's middle candidate
+//! ([`crate::certify::spectrum`]), vertex-angle turns, uncertainty sums and coincidence
+//! distances, each widened by a margin above the kernels' rounding. [`wanted`] and
+//! [`best_possible`] turn them into the passes' decisions. Why they hold:
+//! docs/performance.md, section 1.
 
 use crate::certify::spectrum::{
     grasp_intervals, ratio_interval, Mapping, SingularBrackets, MARGIN,
@@ -37,6 +14,7 @@ use crate::kernel::relative_bounds;
 use crate::kernel::sampled::{each_digits, Sampled, COINCIDENCE_TOLERANCE};
 use crate::model::composite::{Bounds, Scorer};
 use crate::model::geometry::distance;
+use crate::model::indices::idx;
 use crate::model::indices::{
     stability_constants, vertex_angle, Direction, Raw, DIRECTIONS, N_INDICES,
 };
@@ -236,10 +214,10 @@ impl<'a> CellBounds<'a> {
         // The cheap intervals first.
         let mut lo = [f64::NAN; N_INDICES];
         let mut hi = [f64::NAN; N_INDICES];
-        (lo[0], hi[0]) = self.stability(positions, &rp);
+        (lo[idx::STABILITY], hi[idx::STABILITY]) = self.stability(positions, &rp);
         let n = nf as f64;
-        lo[1] = (ulo / n) * (1.0 - 1e-15);
-        hi[1] = (uhi / n) * (1.0 + 1e-15);
+        lo[idx::UNCERTAINTY] = (ulo / n) * (1.0 - 1e-15);
+        hi[idx::UNCERTAINTY] = (uhi / n) * (1.0 + 1e-15);
         if let Omit::WhenBelow(scorer, threshold, brackets) = omit {
             let cheap = CellInfo {
                 lo,
@@ -272,8 +250,11 @@ impl<'a> CellBounds<'a> {
         } else {
             widened(Mapping::Stiffness, rb)
         };
-        [(lo[2], hi[2]), (lo[3], hi[3])] = grasp_intervals(g, cut_g);
-        (lo[4], hi[4]) = ratio_interval(b, cut_b);
+        [
+            (lo[idx::FORCE_RATIO], hi[idx::FORCE_RATIO]),
+            (lo[idx::TASK_ISOTROPY], hi[idx::TASK_ISOTROPY]),
+        ] = grasp_intervals(g, cut_g);
+        (lo[idx::STIFFNESS_ISOTROPY], hi[idx::STIFFNESS_ISOTROPY]) = ratio_interval(b, cut_b);
         CellInfo {
             lo,
             hi,
@@ -331,7 +312,7 @@ impl<'a> CellBounds<'a> {
 /// `bounds` (stability is never wanted for fewer than three fingers: it is undefined).
 pub(crate) fn wanted(info: &CellInfo, bounds: &Bounds, nf: usize) -> [bool; N_INDICES] {
     std::array::from_fn(|k| {
-        !((k == 0 && nf < 3) || bounds.strictly_contains(k, info.lo[k], info.hi[k]))
+        !((k == idx::STABILITY && nf < 3) || bounds.strictly_contains(k, info.lo[k], info.hi[k]))
     })
 }
 
@@ -439,9 +420,9 @@ mod tests {
                     (&cheap.lo[..2], &cheap.hi[..2]),
                     (&info.lo[..2], &info.hi[..2])
                 );
-                assert!(cheap.lo[2..]
+                assert!(cheap.lo[idx::FORCE_RATIO..]
                     .iter()
-                    .chain(&cheap.hi[2..])
+                    .chain(&cheap.hi[idx::FORCE_RATIO..])
                     .all(|v| v.is_nan()));
                 cb.each(&cell, |d| {
                     let raw = kern.raw(d).unwrap();

@@ -1,7 +1,9 @@
-//! The exhaustive two-pass search: [`plan`] and [`evaluate`] ([`driver`]), the pruned
-//! passes over cells of candidates ([`prune`]), and the passes over explicit index ranges
-//! for planning in pieces ([`shards`]). docs/architecture.md shows how the files depend on
-//! each other; docs/performance.md explains the pruned search.
+//! The exhaustive two-pass search. Start at [`plan`] and [`evaluate`] (`driver.rs`). Pass 1
+//! reduces the raw-index bounds, pass 2 scores and keeps a top-k; with `Keep::Best` both run
+//! over cells of candidates (`pass1.rs`, `pass2.rs`) and skip every cell whose certified
+//! intervals (`intervals.rs`) show it cannot change the result. [`shards`] runs the passes
+//! over explicit index ranges, for planning in pieces. The files' import order is in
+//! docs/architecture.md; how the pruning works, in docs/performance.md.
 
 mod cells;
 mod driver;

@@ -3,11 +3,12 @@
 
 use crate::kernel::candidates::Kernel;
 use crate::model::composite::Bounds;
+use crate::model::indices::idx;
 use crate::search::cells::Cell;
 use crate::search::intervals::{wanted, CellBounds};
 use crate::search::progress::Progress;
 use crate::search::shared::SharedBounds;
-use crate::search::work::{each_seed, unit_limit, units, Pending};
+use crate::search::work::{each_seed, unit_limit, units, BatchedProgress};
 use rayon::prelude::*;
 
 /// Pass 1 over the cells: the bounds and the excluded count, exactly as the exhaustive
@@ -27,13 +28,13 @@ pub(crate) fn pruned_bounds<K: Kernel>(
     });
     shared.publish(&seeded);
     // The running maximum only grows from the seeds'.
-    cb.cap_stiffness(seeded.max[4]);
+    cb.cap_stiffness(seeded.max[idx::STIFFNESS_ISOTROPY]);
     cb.keep_rows();
     let work = units(&cb, cells, unit_limit(total));
     let excluded: u64 = work
         .par_iter()
         .map(|unit| {
-            let mut pending = Pending { progress, n: 0 };
+            let mut pending = BatchedProgress { progress, n: 0 };
             let mut excluded = 0;
             let mut bounds = shared.load();
             let mut stack = vec![*unit];

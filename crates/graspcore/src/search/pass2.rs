@@ -3,13 +3,14 @@
 
 use crate::kernel::candidates::{Kernel, Scored};
 use crate::model::composite::Scorer;
+use crate::model::indices::idx;
 use crate::search::cells::{Cell, LEAF};
 use crate::search::intervals::{best_possible, CellBounds, CellInfo};
 use crate::search::policy::BracketPolicy;
 use crate::search::progress::Progress;
 use crate::search::shared::SharedF64;
 use crate::search::topk::TopK;
-use crate::search::work::{each_seed, unit_limit, units, Pending};
+use crate::search::work::{each_seed, unit_limit, units, BatchedProgress};
 use rayon::prelude::*;
 
 /// Pass 2 over the cells: the top `k` (exactly the exhaustive pass's) and the number
@@ -22,7 +23,7 @@ pub(crate) fn pruned_top<K: Kernel>(
     progress: &Progress,
 ) -> (Vec<(f64, u64)>, u64) {
     let mut cb = CellBounds::new(kern.sampled());
-    cb.cap_stiffness(scorer.bounds().max[4]);
+    cb.cap_stiffness(scorer.bounds().max[idx::STIFFNESS_ISOTROPY]);
     let nf = cb.nf;
     let total: u64 = cells.iter().map(|c| c.volume(nf)).sum();
     // The seeds' own top-k: its threshold is a lower bound of the final one. They are met
@@ -41,7 +42,7 @@ pub(crate) fn pruned_top<K: Kernel>(
     let lists: Vec<(TopK, u64)> = work
         .par_iter()
         .map(|unit| {
-            let mut pending = Pending { progress, n: 0 };
+            let mut pending = BatchedProgress { progress, n: 0 };
             let mut top = TopK::new(k);
             let mut excluded = 0;
             let mut stack: Vec<(Cell, Option<CellInfo>)> = vec![(*unit, None)];

@@ -4,16 +4,11 @@
 use crate::search::intervals::CellInfo;
 use std::sync::atomic::{AtomicU64, Ordering};
 
-/// Whether pass 2's brackets pay, across its threads, by cell size. A bracketed cell costs
-/// the brackets and relative bounds at its middle candidate (thousands of flops, the cost
-/// of a hundred or more candidates' cheap terms), and on some problems the brackets rarely
-/// prune what the cheap intervals leave: on the spatial four-finger benchmark about 2
-/// candidates per bracketed cell (the plan ran ~15 % faster without them), on the cube
-/// three-finger one about 40 (~10 % slower without them). Cells of a size (a power of
-/// two) are bracketed during the first [`BRACKET_TRIAL`] of them, then while their
+/// Whether pass 2's brackets pay, across its threads, by cell size. Cells of a size (a
+/// power of two) are bracketed during the first [`BRACKET_TRIAL`] of them, then while their
 /// brackets pruned at least [`BRACKET_COST`] candidates per bracketed cell, and one in
 /// [`BRACKET_RETRY`] after that (the threshold rises: they may pay later). The results do
-/// not depend on it.
+/// not depend on it. What a bracketed cell costs and prunes: docs/performance.md, section 6.
 pub(crate) struct BracketPolicy {
     pub(crate) asked: [AtomicU64; 64],
     pub(crate) tried: [AtomicU64; 64],

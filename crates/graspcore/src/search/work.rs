@@ -1,5 +1,5 @@
 //! How both pruned passes cut and seed their work: work units ([`units`]), the seed
-//! candidates evaluated first ([`each_seed`]) and batched progress reports ([`Pending`]).
+//! candidates evaluated first ([`each_seed`]) and batched progress reports ([`BatchedProgress`]).
 
 use crate::model::problem::MAX_FINGERS;
 use crate::search::cells::Cell;
@@ -33,12 +33,12 @@ pub(crate) fn unit_limit(total: u64) -> u64 {
 }
 
 /// Local progress, flushed every [`REPORT`] candidates.
-pub(crate) struct Pending<'p, 'o> {
+pub(crate) struct BatchedProgress<'p, 'o> {
     pub(crate) progress: &'p Progress<'o>,
     pub(crate) n: u64,
 }
 
-impl Pending<'_, '_> {
+impl BatchedProgress<'_, '_> {
     /// Counts `n` decided candidates; `false` once the search is stopped.
     pub(crate) fn add(&mut self, n: u64) -> bool {
         self.n += n;
@@ -50,7 +50,7 @@ impl Pending<'_, '_> {
     }
 }
 
-impl Drop for Pending<'_, '_> {
+impl Drop for BatchedProgress<'_, '_> {
     fn drop(&mut self) {
         if self.n > 0 {
             self.progress.finish(self.n);
