@@ -602,3 +602,50 @@ fn the_checker_sees_references() {
         ]
     );
 }
+
+#[test]
+fn a_planted_upward_import_fails() {
+    // A miniature tree with one upward import across layers and one inside a folder: the
+    // checker must name both and the cycles they close.
+    let root = std::env::temp_dir().join(format!("graspcore-layers-{}", std::process::id()));
+    let files = [
+        ("lib.rs", "pub mod model;\npub mod search;\n"),
+        ("model/mod.rs", "pub mod geometry;\n"),
+        ("model/geometry.rs", "use crate::search::Plan;\n"),
+        (
+            "search/mod.rs",
+            "mod cells;\nmod pass2;\npub use pass2::Plan;\n",
+        ),
+        (
+            "search/cells.rs",
+            "use crate::model::geometry::Point;\nuse super::pass2::Plan;\n",
+        ),
+        ("search/pass2.rs", "use crate::search::cells::Cell;\n"),
+    ];
+    for (path, text) in files {
+        let file = root.join(path);
+        if let Some(dir) = file.parent() {
+            std::fs::create_dir_all(dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
+        }
+        std::fs::write(&file, text).unwrap_or_else(|e| panic!("{}: {e}", file.display()));
+    }
+    let problems = violations(&root);
+    let _ = std::fs::remove_dir_all(&root);
+    let all = problems.join("\n");
+    assert!(
+        all.contains("upward import: `model` (layer 1) uses `crate::search::Plan`"),
+        "{all}"
+    );
+    assert!(
+        all.contains("upward import inside `search/`: `cells` uses `search::pass2::Plan`"),
+        "{all}"
+    );
+    assert!(
+        all.contains("import cycle between layers: model -> search -> model"),
+        "{all}"
+    );
+    assert!(
+        all.contains("import cycle inside `search/`: cells -> pass2 -> cells"),
+        "{all}"
+    );
+}
