@@ -2,8 +2,8 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop)]
 
-use graspcore::candidates::raw_indices;
-use graspcore::indices::reference_raw;
+use graspcore::kernel::candidates::raw_indices;
+use graspcore::model::indices::reference_raw;
 use graspcore::{plan, Dim, Keep, Point, Problem, SearchOptions, Silent, Task};
 
 mod common;
@@ -75,7 +75,7 @@ fn results_do_not_depend_on_thread_count() {
 
 #[test]
 fn ranges_cut_anywhere_reassemble_the_local_plan() {
-    use graspcore::ranges::{assemble, bounds_in_range, top_in_range};
+    use graspcore::search::shards::{assemble, bounds_in_range, top_in_range};
     // Two regions share an end point, so some candidates are excluded.
     let problem = Problem::new(
         Dim::Planar,
@@ -123,7 +123,7 @@ fn secular_bounds_bracket_the_solution() {
         let scale = 10f64.powf(rng.uniform(-2.5, 0.5));
         let x: Vec<f64> = (0..nf).map(|_| rng.uniform(-0.1, 0.1) * scale).collect();
         let y: Vec<f64> = (0..nf).map(|_| rng.uniform(-0.1, 0.1) * scale).collect();
-        if let Some(sec) = graspcore::planar::stiffness_secular(&x, &y) {
+        if let Some(sec) = graspcore::kernel::planar::stiffness_secular(&x, &y) {
             let (lo, hi) = sec.bounds();
             let v = sec.solve();
             assert!(lo <= v && v <= hi, "{lo} <= {v} <= {hi} for {x:?} {y:?}");
@@ -135,7 +135,7 @@ fn secular_bounds_bracket_the_solution() {
 
 #[test]
 fn approximate_atan2_stays_within_its_stated_error() {
-    use graspcore::candidates::{approx_atan2_for_tests, APPROX_ATAN2_ERROR};
+    use graspcore::kernel::candidates::{approx_atan2_for_tests, APPROX_ATAN2_ERROR};
     let mut worst = 0.0f64;
     let n = 2_000_000;
     for i in 0..=n {

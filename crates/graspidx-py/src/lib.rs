@@ -9,8 +9,8 @@ mod convert;
 mod error;
 mod measures;
 mod problem;
-mod ranges;
 mod search;
+mod shards;
 mod simulate;
 
 use pyo3::prelude::*;
@@ -27,15 +27,15 @@ mod _core {
     #[pymodule_export]
     use crate::problem::NativeProblem;
     #[pymodule_export]
-    use crate::ranges::assemble;
-    #[pymodule_export]
-    use crate::ranges::bounds_range;
-    #[pymodule_export]
-    use crate::ranges::top_range;
-    #[pymodule_export]
     use crate::search::evaluate;
     #[pymodule_export]
     use crate::search::plan;
+    #[pymodule_export]
+    use crate::shards::assemble;
+    #[pymodule_export]
+    use crate::shards::bounds_range;
+    #[pymodule_export]
+    use crate::shards::top_range;
     #[pymodule_export]
     use crate::simulate::check_hand;
     #[pymodule_export]
@@ -49,8 +49,8 @@ mod _core {
 
     #[pymodule_init]
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
-        use graspcore::indices::Direction;
         use graspcore::measures::{MEASURES, MEASURE_NAMES};
+        use graspcore::Direction;
         let direction = |d: Direction| match d {
             Direction::Minimize => "minimize",
             Direction::Maximize => "maximize",
@@ -73,15 +73,15 @@ mod _core {
                 .map(|x| x.name())
                 .collect::<Vec<_>>(),
         )?;
-        m.add("MAX_FINGERS", graspcore::planar::MAX_FINGERS)?;
+        m.add("MAX_FINGERS", graspcore::MAX_FINGERS)?;
         m.add(
             "COINCIDENCE_TOLERANCE",
             graspcore::search::COINCIDENCE_TOLERANCE,
         )?;
-        m.add("CONSTANT_RTOL", graspcore::composite::CONSTANT_RTOL)?;
+        m.add("CONSTANT_RTOL", graspcore::model::composite::CONSTANT_RTOL)?;
         m.add(
             "SEED_STIFFNESS",
-            graspcore::control::SEED_STIFFNESS
+            graspcore::emulator::SEED_STIFFNESS
                 .map(|r| r.to_vec())
                 .to_vec(),
         )?;

@@ -16,10 +16,10 @@ pub mod minkowski;
 pub mod wrench;
 
 use crate::error::{problem_err, GraspError, Result};
-use crate::geometry::{cross, dot, norm, Dim, PatchShape, Point, Region};
-use crate::indices::Direction;
-use crate::jacobian::grasp_matrix_model;
-use crate::problem::{ContactModel, Problem};
+use crate::model::geometry::{cross, dot, norm, Dim, PatchShape, Point, Region};
+use crate::model::indices::Direction;
+use crate::model::jacobian::grasp_matrix_model;
+use crate::model::problem::{ContactModel, Problem};
 use hull::{convex_hull, Hull, TOLERANCE_REL};
 use rayon::prelude::*;
 
@@ -37,7 +37,7 @@ pub enum Measure {
     EpsilonLinf,
     /// Volume of the L1 grasp wrench space (3-volume planar, 6-volume spatial); 0 when flat.
     GwsVolume,
-    /// The smallest singular value of the grasp Jacobian `G` (MODEL.md section 2, the
+    /// The smallest singular value of the grasp Jacobian `G` (docs/model.md section 2, the
     /// problem's contact model, no torque scale): `1 / force_ratio`.
     MinSingular,
     /// Product of the singular values of `G` (3 planar, 6 spatial): the volume of the
@@ -365,7 +365,7 @@ fn one(
 
 /// The `min(rows, cols)` singular values of `G` under a contact model; values at or below
 /// `max(rows, cols) * eps * largest` are rounding noise of a rank-deficient `G` and are 0
-/// (the rule of [`crate::indices::singular_extremes`]).
+/// (the rule of [`crate::model::indices::singular_extremes`]).
 pub fn singular_values(
     pts: &[Point],
     normals: Option<&[Point]>,

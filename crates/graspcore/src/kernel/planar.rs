@@ -1,24 +1,12 @@
 //! The exact fast kernel for planar point contacts with friction: force ratio, task isotropy
 //! and stiffness isotropy without forming or decomposing `G` or `B`.
 //!
-//! Start at [`jacobian_indices`]. Two facts make it fast and, unlike the Gram-matrix shortcut,
-//! accurate:
-//!
-//! * `G^T G = [[n, 0, -Sy], [0, n, Sx], [-Sy, Sx, Sr2]]` has the eigenvalue `n` (eigenvector
-//!   `(Sx, Sy, 0)`) and two more from a 2x2 whose determinant is `n * sum |p_i - p_mean|^2`;
-//!   computing the small one as `det / large` from the centred spread keeps full accuracy.
-//! * `B^T = Q R` is known in closed form: the `kx` columns span `1, -y, y^2`, the `ky` columns
-//!   `1, x, x^2`, and centring (`u = y - mean y`) orthogonalizes `1` against `u` exactly. `R` is
-//!   upper triangular, two 2x2 blocks coupled through the last column, whose last diagonal
-//!   `rho` is the residual of fitting `y^2` and `x^2` by lines (a Vandermonde product for three
-//!   fingers). The extreme eigenvalues of `R^T R = B B^T` then solve secular equations whose
-//!   terms are all positive, so the smallest singular value keeps its relative accuracy where
-//!   `eig(B B^T)` loses about `kappa(B)^2 * eps` (1e-7 on the seed's problem).
-//!
-//! Measured against 40-digit SVDs on random 3- to 6-finger grasps the kernel is within a few
-//! ulps (under 1e-14 relative), while LAPACK's SVD of `B` itself is off by up to 3e-11.
-//! Degenerate configurations (all contacts on one horizontal or vertical line, or `rho = 0`,
-//! always the case for two fingers) return `None`, and callers fall back to the SVD reference.
+//! Start at [`jacobian_indices`]. Degenerate configurations (all contacts on one horizontal or
+//! vertical line, or `rho = 0`, always the case for two fingers) return `None`, and callers
+//! fall back to the SVD reference. The closed forms and their accuracy: docs/performance.md,
+//! section 5.
+
+use crate::model::problem::MAX_FINGERS;
 
 /// `(force_ratio, task_isotropy)` of planar point contacts, from the closed form of `G^T G`.
 #[inline]
@@ -36,7 +24,7 @@ pub fn grasp_indices(x: &[f64], y: &[f64]) -> (f64, f64) {
     let half = 0.5 * (n - c);
     let mu_plus = 0.5 * (n + c) + (half * half + sx * sx + sy * sy).sqrt();
     let mu_minus = n * spread / mu_plus;
-    crate::indices::force_and_task(mu_minus.sqrt(), mu_plus.sqrt())
+    crate::model::indices::force_and_task(mu_minus.sqrt(), mu_plus.sqrt())
 }
 
 /// Eigen-pairs of `T T^T` for `T = [[a, b], [0, d]]`, `a, d > 0`, with `w_k = (u_k . c)^2`:
@@ -159,9 +147,6 @@ fn centred(t: &[f64], u: &mut [f64]) -> (f64, f64, f64) {
     }
     (mean, s2, s3)
 }
-
-/// Largest number of fingers the kernel's stack buffers hold.
-pub const MAX_FINGERS: usize = 16;
 
 /// The secular equations of one grasp's stiffness mapping, set up and bracketed: what
 /// [`stiffness_isotropy`] solves. [`Secular::bounds`] brackets the answer from the set-up

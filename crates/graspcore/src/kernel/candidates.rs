@@ -3,150 +3,30 @@
 //!
 //! [`Sampled`] holds what every sample contributes (position, uncertainty term). A
 //! [`Kernel`] evaluates candidates from it: [`PlanarKernel`] is monomorphized on the finger
-//! count and runs the exact closed forms of [`crate::planar`]; [`GenericKernel`] covers every
+//! count and runs the exact closed forms of [`crate::kernel::planar`]; [`GenericKernel`] covers every
 //! other case through the SVD reference. [`Kernel::score_above`] computes the cheap indices
 //! first and stops as soon as the composite provably cannot beat a threshold, which is what
 //! makes the scoring pass cheap; the score it does return is the same number
 //! [`Scorer::score`] gives for the candidate's raw indices.
 
-use crate::blocks::Blocks;
-use crate::bordered;
-use crate::composite::{Bounds, Scorer};
-use crate::error::Result;
-use crate::geometry::{distance, Dim, Point};
-use crate::indices::{
-    force_and_task, ratio, reference_raw, singular_extremes, stability, stability_constants,
-    uncertainty_term, vertex_terms, Raw, N_INDICES,
+use crate::certify::spectrum::{
+    grasp_intervals, ratio_interval, Decision, Mapping, SingularLimits, MARGIN,
 };
-use crate::jacobian::{grasp_matrix_model, stiffness_matrix, stiffness_matrix_model};
-use crate::planar::{self, MAX_FINGERS};
-use crate::problem::{ContactModel, Problem};
-use crate::prune::each_digits;
-use crate::spectrum::{grasp_intervals, ratio_interval, Decision, Inside, Kind, MARGIN};
-
-/// Two contacts closer than this (metres) coincide: the candidate is excluded.
-pub const COINCIDENCE_TOLERANCE: f64 = 1e-12;
-
-/// The problem sampled once: what each sample contributes to every candidate.
-#[derive(Debug, Clone)]
-pub struct Sampled {
-    pub(crate) dim: Dim,
-    pub(crate) contact: ContactModel,
-    pub(crate) counts: Vec<usize>,
-    pub(crate) points: Vec<Vec<Point>>,
-    pub(crate) normals: Option<Vec<Vec<Point>>>,
-    pub(crate) uncertainty: Vec<Vec<f64>>,
-    pub(crate) close_pairs: Vec<(usize, usize)>,
-    /// The per-sample blocks of `G` and `B`, built once when first needed (the kernel and
-    /// both passes' cell bounds share them).
-    pub(crate) blocks: std::sync::OnceLock<Blocks>,
-}
-
-fn boxes_near(a: &(Point, Point), b: &(Point, Point), tol: f64) -> bool {
-    (0..3).all(|k| a.0[k] <= b.1[k] + tol && b.0[k] <= a.1[k] + tol)
-}
-
-impl Sampled {
-    /// Samples every region and precomputes the per-sample uncertainty terms.
-    ///
-    /// # Errors
-    /// As [`crate::geometry::Region::sample`].
-    pub fn new(problem: &Problem) -> Result<Self> {
-        let mut points = Vec::with_capacity(problem.fingers());
-        let mut uncertainty = Vec::with_capacity(problem.fingers());
-        let planar = problem.dim() == Dim::Planar;
-        let mut normals = Vec::new();
-        for (i, (region, &n)) in problem.regions().iter().zip(problem.samples()).enumerate() {
-            let pts = region.sample(n)?;
-            if problem.contact().needs_normals() {
-                normals.push(region.normals(n, planar)?.ok_or_else(|| {
-                    crate::error::problem_err!("region {i} has no contact normals")
-                })?);
-            }
-            let (c, h) = (region.centre(), region.half_extent());
-            uncertainty.push(
-                pts.iter()
-                    .map(|p| uncertainty_term(p, &c, h, problem.uncertainty()))
-                    .collect(),
-            );
-            points.push(pts);
-        }
-        // Only regions whose bounding boxes touch can produce coinciding contacts.
-        let boxes: Vec<_> = problem.regions().iter().map(|r| r.bounding_box()).collect();
-        let mut close_pairs = Vec::new();
-        for a in 0..boxes.len() {
-            for b in a + 1..boxes.len() {
-                if boxes_near(&boxes[a], &boxes[b], COINCIDENCE_TOLERANCE) {
-                    close_pairs.push((a, b));
-                }
-            }
-        }
-        Ok(Sampled {
-            dim: problem.dim(),
-            contact: problem.contact(),
-            counts: problem.sample_counts(),
-            points,
-            normals: problem.contact().needs_normals().then_some(normals),
-            uncertainty,
-            close_pairs,
-            blocks: std::sync::OnceLock::new(),
-        })
-    }
-
-    /// The per-sample blocks of `G` and `B` ([`Blocks`]), built on the first call.
-    pub(crate) fn blocks(&self) -> &Blocks {
-        self.blocks.get_or_init(|| Blocks::new(self))
-    }
-
-    /// Number of fingers.
-    pub fn fingers(&self) -> usize {
-        self.counts.len()
-    }
-
-    /// Planar or spatial.
-    pub fn dim(&self) -> Dim {
-        self.dim
-    }
-
-    /// Writes the per-finger sample indices of flat candidate `index` into `digits`
-    /// (finger 1 slowest).
-    #[inline]
-    pub fn decode(&self, mut index: u64, digits: &mut [usize]) {
-        for f in (0..self.counts.len()).rev() {
-            let n = self.counts[f] as u64;
-            digits[f] = (index % n) as usize;
-            index /= n;
-        }
-    }
-
-    /// Steps `digits` to the next candidate.
-    #[inline]
-    pub fn advance(&self, digits: &mut [usize]) {
-        for f in (0..self.counts.len()).rev() {
-            digits[f] += 1;
-            if digits[f] < self.counts[f] {
-                return;
-            }
-            digits[f] = 0;
-        }
-    }
-
-    /// Contact positions of the candidate with these sample indices.
-    pub fn positions(&self, digits: &[usize]) -> Vec<Point> {
-        digits
-            .iter()
-            .enumerate()
-            .map(|(f, &d)| self.points[f][d])
-            .collect()
-    }
-
-    #[inline]
-    fn coincide(&self, p: &[Point]) -> bool {
-        self.close_pairs
-            .iter()
-            .any(|&(a, b)| distance(&p[a], &p[b]) < COINCIDENCE_TOLERANCE)
-    }
-}
+use crate::kernel::blocks::Blocks;
+use crate::kernel::planar;
+use crate::kernel::rows;
+use crate::kernel::sampled::each_digits;
+pub use crate::kernel::sampled::{Sampled, COINCIDENCE_TOLERANCE};
+use crate::model::composite::{Bounds, Scorer};
+use crate::model::contact::ContactModel;
+use crate::model::geometry::{Dim, Point};
+use crate::model::indices::idx;
+use crate::model::indices::{
+    force_and_task, ratio, reference_raw, singular_extremes, stability, stability_constants,
+    vertex_terms, Raw, N_INDICES,
+};
+use crate::model::jacobian::{grasp_matrix_model, stiffness_matrix, stiffness_matrix_model};
+use crate::model::problem::MAX_FINGERS;
 
 /// The outcome of [`Kernel::score_above`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -282,7 +162,7 @@ pub fn planar_stiffness(x: &[f64], y: &[f64]) -> f64 {
 }
 
 /// The stability index of a planar polygon: the same definition as
-/// [`crate::indices::stability`] (`atan2(|a x b|, a . b)` at each vertex) without the
+/// [`crate::model::indices::stability`] (`atan2(|a x b|, a . b)` at each vertex) without the
 /// spatial cross product's square root.
 #[inline]
 pub fn planar_stability(x: &[f64], y: &[f64]) -> f64 {
@@ -363,7 +243,7 @@ fn approx_triangle_stability(x: &[f64], y: &[f64]) -> (f64, f64) {
     (value, 4.0 * APPROX_ATAN2_ERROR.to_degrees() / 240.0 + 1e-12)
 }
 
-/// The stability index of `p` (three contacts or more, [`crate::indices::stability`]) within
+/// The stability index of `p` (three contacts or more, [`crate::model::indices::stability`]) within
 /// the returned error: the angles by [`approx_atan2`] from the same terms. `None` where an
 /// angle is undefined (the exact index is then NaN).
 #[inline]
@@ -508,15 +388,15 @@ impl<'a> GenericKernel<'a> {
     #[inline]
     fn grasp_inside(&self, digits: &[usize], bounds: &Bounds) -> bool {
         // force = 1 / sigma_min in (min, max); task = sigma_min / sigma_max in (min, max).
-        let need = Inside {
-            lo_abs: (1.0 / bounds.max[2]) * (1.0 + 1e-15),
-            hi_abs: (1.0 / bounds.min[2]) * (1.0 - 1e-15),
-            lo_rel: bounds.min[3],
-            hi_rel: bounds.max[3],
+        let need = SingularLimits {
+            lo_abs: (1.0 / bounds.max[idx::FORCE_RATIO]) * (1.0 + 1e-15),
+            hi_abs: (1.0 / bounds.min[idx::FORCE_RATIO]) * (1.0 - 1e-15),
+            lo_rel: bounds.min[idx::TASK_ISOTROPY],
+            hi_rel: bounds.max[idx::TASK_ISOTROPY],
             any: false,
         };
         let need = need.lo_abs.is_finite().then_some(need);
-        match self.blocks.decide(Kind::Grasp, digits, need) {
+        match self.blocks.decide(Mapping::Grasp, digits, need) {
             Some((Decision::Certain, _)) => true,
             Some((Decision::Brackets(g), cut)) => {
                 let [force, task] = grasp_intervals(g, cut);
@@ -530,12 +410,12 @@ impl<'a> GenericKernel<'a> {
     /// What the stiffness mapping's singular values must satisfy for `stiffness_isotropy`
     /// to lie strictly inside `bounds`.
     #[inline]
-    fn stiffness_need(bounds: &Bounds) -> Inside {
-        Inside {
+    fn stiffness_need(bounds: &Bounds) -> SingularLimits {
+        SingularLimits {
             lo_abs: 0.0,
             hi_abs: f64::INFINITY,
-            lo_rel: bounds.min[4],
-            hi_rel: bounds.max[4],
+            lo_rel: bounds.min[idx::STIFFNESS_ISOTROPY],
+            hi_rel: bounds.max[idx::STIFFNESS_ISOTROPY],
             any: false,
         }
     }
@@ -545,7 +425,7 @@ impl<'a> GenericKernel<'a> {
     #[inline]
     fn stiffness_inside(&self, digits: &[usize], bounds: &Bounds) -> bool {
         let need = Self::stiffness_need(bounds);
-        match self.blocks.decide(Kind::Stiffness, digits, Some(need)) {
+        match self.blocks.decide(Mapping::Stiffness, digits, Some(need)) {
             Some((Decision::Certain, _)) => true,
             Some((Decision::Brackets(b), cut)) => {
                 let si = ratio_interval(b, cut);
@@ -562,13 +442,13 @@ impl<'a> GenericKernel<'a> {
     #[inline]
     fn term_bound(
         &self,
-        kind: Kind,
+        kind: Mapping,
         digits: &[usize],
         scorer: &Scorer,
         sigma: f64,
         ratio: f64,
     ) -> Option<f64> {
-        let need = (sigma > 0.0 || ratio > 0.0).then_some(Inside {
+        let need = (sigma > 0.0 || ratio > 0.0).then_some(SingularLimits {
             lo_abs: 0.0,
             lo_rel: 0.0,
             hi_abs: sigma,
@@ -585,11 +465,11 @@ impl<'a> GenericKernel<'a> {
         match self.blocks.decide(kind, digits, need)? {
             (Decision::Certain, _) => Some(0.0),
             (Decision::Brackets(m), cut) => Some(match kind {
-                Kind::Grasp => {
+                Mapping::Grasp => {
                     let [force, task] = grasp_intervals(m, cut);
                     upper(2, force.0).min(upper(3, task.1))
                 }
-                Kind::Stiffness => upper(4, ratio_interval(m, cut).1),
+                Mapping::Stiffness => upper(4, ratio_interval(m, cut).1),
             }),
         }
     }
@@ -610,7 +490,7 @@ impl<'a> GenericKernel<'a> {
             return false;
         };
         let nf = self.s.fingers();
-        if wanted[0] {
+        if wanted[idx::STABILITY] {
             // The exact angles only when the bracket could move the bounds.
             let (v, err) = self.stability_bracket(&p[..nf]);
             if err == 0.0 {
@@ -624,19 +504,21 @@ impl<'a> GenericKernel<'a> {
         // the bounds.
         let normals = self.normals(digits);
         let (p, n) = (&p[..nf], normals.as_ref().map(|n| &n[..nf]));
-        if (wanted[2] || wanted[3]) && !self.grasp_inside(digits, bounds) {
+        if (wanted[idx::FORCE_RATIO] || wanted[idx::TASK_ISOTROPY])
+            && !self.grasp_inside(digits, bounds)
+        {
             let (force, task) = self.exact_grasp(p, n);
             bounds.include_one(2, force);
             bounds.include_one(3, task);
         }
-        if wanted[4] && !stiffness_settled(bounds) {
+        if wanted[idx::STIFFNESS_ISOTROPY] && !stiffness_settled(bounds) {
             bounds.include_one(4, self.exact_stiffness(p, n));
         }
         true
     }
 
     /// [`Kernel::include_cell`] along rows of the cell (the last finger's samples), with the
-    /// stiffness test of [`bordered`] for the stiffness mapping's column-layout Gram
+    /// stiffness test of [`rows`] for the stiffness mapping's column-layout Gram
     /// matrices with `M` rows per contact.
     fn include_rows<const P: usize, const M: usize>(
         &self,
@@ -647,21 +529,21 @@ impl<'a> GenericKernel<'a> {
     ) -> u64 {
         let nf = lo.len();
         let last = nf - 1;
-        let mut row = bordered::Row::<P, M>::new(self.blocks, Kind::Stiffness, nf);
+        let mut row = rows::Row::<P, M>::new(self.blocks, Mapping::Stiffness, nf);
         let mut excluded = 0;
         each_digits(&lo[..last], &hi[..last], |prefix| {
             let mut digits = [0usize; MAX_FINGERS];
             digits[..last].copy_from_slice(prefix);
-            let mut state = bordered::Start::Untried;
+            let mut state = rows::RowStart::Untried;
             for j in lo[last]..hi[last] {
                 digits[last] = j;
                 let d = &digits[..nf];
                 let included = self.include_with(d, bounds, wanted, |b| {
-                    if state == bordered::Start::Untried {
+                    if state == rows::RowStart::Untried {
                         let need = Self::stiffness_need(b);
                         state = row.start(self.blocks, prefix, lo[last]..hi[last], need);
                     }
-                    (state == bordered::Start::Ready && row.settles(self.blocks, j))
+                    (state == rows::RowStart::Ready && row.settles(self.blocks, j))
                         || self.stiffness_inside(d, b)
                 });
                 if !included {
@@ -696,14 +578,14 @@ impl Kernel for GenericKernel<'_> {
     ) -> u64 {
         let nf = lo.len();
         // Rows of one candidate share nothing.
-        let rows = wanted[4]
+        let rows = wanted[idx::STIFFNESS_ISOTROPY]
             && hi[nf - 1] - lo[nf - 1] >= 2
-            && bordered::applies(self.blocks, Kind::Stiffness, nf);
+            && rows::applies(self.blocks, Mapping::Stiffness, nf);
         if !rows {
             return include_each(self, lo, hi, bounds, wanted);
         }
         let lead = self.blocks.m * (nf - 1);
-        bordered::with_row_sizes!(
+        rows::with_row_sizes!(
             self.blocks.m,
             lead,
             |P, M| self.include_rows::<P, M>(lo, hi, bounds, wanted),
@@ -758,7 +640,7 @@ impl Kernel for GenericKernel<'_> {
             let force_t = scorer.cutoff(2, threshold);
             let sigma = force_t.map_or(0.0, |f| (1.0 / f) * (1.0 - 1e-15));
             let ratio = scorer.cutoff(3, threshold).unwrap_or(0.0);
-            if let Some(ub) = self.term_bound(Kind::Grasp, digits, scorer, sigma, ratio) {
+            if let Some(ub) = self.term_bound(Mapping::Grasp, digits, scorer, sigma, ratio) {
                 best = best.min(ub);
                 if best <= threshold {
                     return Scored::Below;
@@ -767,7 +649,7 @@ impl Kernel for GenericKernel<'_> {
         }
         if scorer.used(4) {
             let ratio = scorer.cutoff(4, threshold).unwrap_or(0.0);
-            if let Some(ub) = self.term_bound(Kind::Stiffness, digits, scorer, 0.0, ratio) {
+            if let Some(ub) = self.term_bound(Mapping::Stiffness, digits, scorer, 0.0, ratio) {
                 best = best.min(ub);
                 if best <= threshold {
                     return Scored::Below;
@@ -858,13 +740,13 @@ impl<const NF: usize> Kernel for PlanarKernel<'_, NF> {
         let Some((x, y, unc)) = self.gather(digits) else {
             return false;
         };
-        if wanted[2] || wanted[3] {
+        if wanted[idx::FORCE_RATIO] || wanted[idx::TASK_ISOTROPY] {
             let (force, task) = planar::grasp_indices(&x, &y);
             bounds.include_one(2, force);
             bounds.include_one(3, task);
         }
         // Stability: skip the exact angles when a cheap bracket cannot move the bounds.
-        let skip = !wanted[0]
+        let skip = !wanted[idx::STABILITY]
             || (NF == 3 && {
                 let (v, err) = approx_triangle_stability(&x, &y);
                 bounds.strictly_contains(0, v - err, v + err)
@@ -873,7 +755,7 @@ impl<const NF: usize> Kernel for PlanarKernel<'_, NF> {
             bounds.include_one(0, planar_stability(&x, &y));
         }
         bounds.include_one(1, unc);
-        if wanted[4] {
+        if wanted[idx::STIFFNESS_ISOTROPY] {
             match planar::stiffness_secular(&x, &y) {
                 Some(sec) => {
                     let (lo, hi) = sec.bounds();

@@ -1,11 +1,14 @@
 //! What each sample contributes to the grasp Jacobian `G` and the stiffness mapping `B`:
 //! `G` stacks one block of rows per finger, `B` concatenates one block of columns per
-//! finger (MODEL.md sections 2 and 3), so a candidate's matrices are assembled from
+//! finger (docs/model.md, sections 2 and 3), so a candidate's matrices are assembled from
 //! per-sample blocks computed once, for any dimension and contact model.
 
-use crate::candidates::Sampled;
-use crate::jacobian::{grasp_matrix_model, stiffness_matrix_model};
-use crate::spectrum::{cut_off, decide, Decision, Inside, Kind, SingularBrackets};
+use crate::certify::spectrum::{
+    cut_off, decide, Decision, Mapping, SingularBrackets, SingularLimits,
+};
+use crate::model::contact::ContactModel;
+use crate::model::geometry::{Dim, Point};
+use crate::model::jacobian::{grasp_matrix_model, stiffness_matrix_model};
 
 /// Per finger, per sample: the blocks of `G` and `B`, row-major, and the tables their Gram
 /// matrices are assembled from.
@@ -13,7 +16,7 @@ use crate::spectrum::{cut_off, decide, Decision, Inside, Kind, SingularBrackets}
 pub(crate) struct Blocks {
     g: Vec<Vec<f64>>,
     b: Vec<Vec<f64>>,
-    /// One per [`Kind`].
+    /// One per [`Mapping`].
     grams: [GramTable; 2],
     /// Rows of `G` (columns of `B`) per contact.
     pub(crate) m: usize,
@@ -34,16 +37,22 @@ impl std::fmt::Debug for Blocks {
 }
 
 impl Blocks {
-    pub(crate) fn new(s: &Sampled) -> Self {
+    pub(crate) fn new(
+        dim: Dim,
+        contact: ContactModel,
+        counts: &[usize],
+        points: &[Vec<Point>],
+        normals: Option<&[Vec<Point>]>,
+    ) -> Self {
         let (mut g, mut b) = (Vec::new(), Vec::new());
         let (mut m, mut t, mut rows) = (0, 0, 0);
-        for f in 0..s.fingers() {
+        for f in 0..counts.len() {
             let (mut gf, mut bf) = (Vec::new(), Vec::new());
-            for (j, p) in s.points[f].iter().enumerate() {
-                let n = s.normals.as_ref().map(|all| all[f][j]);
+            for (j, p) in points[f].iter().enumerate() {
+                let n = normals.map(|all| all[f][j]);
                 let n = n.as_ref().map(std::slice::from_ref);
-                let gm = grasp_matrix_model(std::slice::from_ref(p), n, s.dim, s.contact);
-                let bm = stiffness_matrix_model(std::slice::from_ref(p), n, s.dim, s.contact);
+                let gm = grasp_matrix_model(std::slice::from_ref(p), n, dim, contact);
+                let bm = stiffness_matrix_model(std::slice::from_ref(p), n, dim, contact);
                 (m, t, rows) = (gm.nrows(), gm.ncols(), bm.nrows());
                 // nalgebra is column-major: the transpose's storage is the row-major block.
                 gf.extend(gm.transpose().iter());
@@ -61,8 +70,8 @@ impl Blocks {
             rows,
         };
         blocks.grams = [
-            GramTable::new(&blocks, Kind::Grasp, &s.counts, MAX_PAIR_ENTRIES),
-            GramTable::new(&blocks, Kind::Stiffness, &s.counts, MAX_PAIR_ENTRIES),
+            GramTable::new(&blocks, Mapping::Grasp, counts, MAX_PAIR_ENTRIES),
+            GramTable::new(&blocks, Mapping::Stiffness, counts, MAX_PAIR_ENTRIES),
         ];
         blocks
     }
@@ -84,17 +93,17 @@ impl Blocks {
     /// Element `(a, c)` of finger `f`'s block at sample `j` as rows, `N_f` (`m x q0`): the
     /// block of `G` itself, the transposed block of `B`.
     #[inline]
-    pub(crate) fn n_at(&self, kind: Kind, f: usize, j: usize, a: usize, c: usize) -> f64 {
+    pub(crate) fn n_at(&self, kind: Mapping, f: usize, j: usize, a: usize, c: usize) -> f64 {
         match kind {
-            Kind::Grasp => self.g(f, j)[a * self.t + c],
-            Kind::Stiffness => self.b(f, j)[c * self.m + a],
+            Mapping::Grasp => self.g(f, j)[a * self.t + c],
+            Mapping::Stiffness => self.b(f, j)[c * self.m + a],
         }
     }
 
     /// The dot product of two block rows `(finger, sample, row)` of `N` ([`Blocks::n_at`]):
     /// an entry of `N N^T`, in the one summation order the Gram tables use.
     #[inline]
-    fn row_dot(&self, kind: Kind, x: (usize, usize, usize), y: (usize, usize, usize)) -> f64 {
+    fn row_dot(&self, kind: Mapping, x: (usize, usize, usize), y: (usize, usize, usize)) -> f64 {
         (0..self.q0(kind))
             .map(|c| self.n_at(kind, x.0, x.1, x.2, c) * self.n_at(kind, y.0, y.1, y.2, c))
             .sum()
@@ -102,10 +111,10 @@ impl Blocks {
 
     /// Row `a` of `N_f` (see [`Blocks::n_at`]) at sample `j`, into `out[..q0]`.
     #[inline]
-    pub(crate) fn n_row(&self, kind: Kind, f: usize, j: usize, a: usize, out: &mut [f64]) {
+    pub(crate) fn n_row(&self, kind: Mapping, f: usize, j: usize, a: usize, out: &mut [f64]) {
         match kind {
-            Kind::Grasp => out[..self.t].copy_from_slice(&self.g(f, j)[a * self.t..][..self.t]),
-            Kind::Stiffness => {
+            Mapping::Grasp => out[..self.t].copy_from_slice(&self.g(f, j)[a * self.t..][..self.t]),
+            Mapping::Stiffness => {
                 let b = self.b(f, j);
                 for (c, v) in out[..self.rows].iter_mut().enumerate() {
                     *v = b[c * self.m + a];
@@ -117,7 +126,7 @@ impl Blocks {
     /// The candidate's Gram matrix of this kind (of the smaller dimension, as [`decide`]
     /// forms it) into `out`, zero on entry, entry `(i, k)` at `out[i * stride + k]`.
     #[inline]
-    pub(crate) fn gram(&self, kind: Kind, digits: &[usize], out: &mut [f64], stride: usize) {
+    pub(crate) fn gram(&self, kind: Mapping, digits: &[usize], out: &mut [f64], stride: usize) {
         self.grams[kind as usize].fill(self, kind, digits, out, stride);
     }
 
@@ -125,7 +134,7 @@ impl Blocks {
     /// of fingers, [`GramTable`]'s column layout): then a change of one finger changes one
     /// block row and column only.
     #[inline]
-    pub(crate) fn column_layout(&self, kind: Kind) -> bool {
+    pub(crate) fn column_layout(&self, kind: Mapping) -> bool {
         !self.grams[kind as usize].rows_layout
     }
 
@@ -135,7 +144,7 @@ impl Blocks {
     #[inline(always)]
     pub(crate) fn gram_block<const M: usize>(
         &self,
-        kind: Kind,
+        kind: Mapping,
         (f, j): (usize, usize),
         (g, k): (usize, usize),
     ) -> [[f64; M]; M] {
@@ -150,17 +159,17 @@ impl Blocks {
 
     /// `q0`, the columns of the blocks as rows (see [`Blocks::n_at`]).
     #[inline]
-    pub(crate) fn q0(&self, kind: Kind) -> usize {
+    pub(crate) fn q0(&self, kind: Mapping) -> usize {
         match kind {
-            Kind::Grasp => self.t,
-            Kind::Stiffness => self.rows,
+            Mapping::Grasp => self.t,
+            Mapping::Stiffness => self.rows,
         }
     }
 
     /// `(n, inner)` of the candidate's matrix of this kind for `nf` fingers: its smaller and
     /// larger dimension.
     #[inline]
-    pub(crate) fn dims(&self, kind: Kind, nf: usize) -> (usize, usize) {
+    pub(crate) fn dims(&self, kind: Mapping, nf: usize) -> (usize, usize) {
         let (a, b) = (self.m * nf, self.q0(kind));
         (a.min(b), a.max(b))
     }
@@ -170,9 +179,9 @@ impl Blocks {
     #[inline]
     pub(crate) fn decide(
         &self,
-        kind: Kind,
+        kind: Mapping,
         digits: &[usize],
-        need: Option<Inside>,
+        need: Option<SingularLimits>,
     ) -> Option<(Decision, f64)> {
         let (n, inner) = self.dims(kind, digits.len());
         let d = decide(
@@ -188,7 +197,11 @@ impl Blocks {
     /// Certified brackets of the extreme singular values of the candidate's matrix of this
     /// kind, with the rank cut-off factor.
     #[inline]
-    pub(crate) fn brackets(&self, kind: Kind, digits: &[usize]) -> Option<(SingularBrackets, f64)> {
+    pub(crate) fn brackets(
+        &self,
+        kind: Mapping,
+        digits: &[usize],
+    ) -> Option<(SingularBrackets, f64)> {
         match self.decide(kind, digits, None)? {
             (Decision::Brackets(b), cut) => Some((b, cut)),
             (Decision::Certain, _) => None, // not reached: nothing was asked
@@ -207,7 +220,7 @@ const MAX_PAIR_ENTRIES: usize = 1 << 23;
 ///   sample (`f = g`) and per pair of samples (`f < g`).
 ///
 /// Every entry is a sum of at most `inner` products in some order, so the rounding bound
-/// of [`crate::spectrum`] (`gamma_inner |N|^T |N|`) holds as for a Gram matrix formed
+/// of [`crate::certify::spectrum`] (`gamma_inner |N|^T |N|`) holds as for a Gram matrix formed
 /// directly.
 #[derive(Clone)]
 struct GramTable {
@@ -229,7 +242,7 @@ impl GramTable {
     };
 
     /// The tables of this kind, pair blocks only up to `max_pairs` entries in all.
-    fn new(blocks: &Blocks, kind: Kind, counts: &[usize], max_pairs: usize) -> Self {
+    fn new(blocks: &Blocks, kind: Mapping, counts: &[usize], max_pairs: usize) -> Self {
         let (m, q0, nf) = (blocks.m, blocks.q0(kind), counts.len());
         let rows_layout = m * nf >= q0;
         let dot = |f, j, a, g, k, b| blocks.row_dot(kind, (f, j, a), (g, k, b));
@@ -299,7 +312,14 @@ impl GramTable {
     /// The candidate's Gram matrix into `out` (zero on entry), entry `(i, k)` at
     /// `out[i * stride + k]`.
     #[inline]
-    fn fill(&self, blocks: &Blocks, kind: Kind, digits: &[usize], out: &mut [f64], stride: usize) {
+    fn fill(
+        &self,
+        blocks: &Blocks,
+        kind: Mapping,
+        digits: &[usize],
+        out: &mut [f64],
+        stride: usize,
+    ) {
         let m = blocks.m;
         if self.rows_layout {
             // `out` is zero on entry ([`decide`]). The common sizes with compile-time
@@ -352,7 +372,7 @@ impl GramTable {
     fn pair<const M: usize>(
         &self,
         blocks: &Blocks,
-        kind: Kind,
+        kind: Mapping,
         (f, j): (usize, usize),
         (g, k): (usize, usize),
     ) -> [[f64; M]; M] {
@@ -389,7 +409,7 @@ impl GramTable {
     fn fill_columns<const M: usize>(
         &self,
         blocks: &Blocks,
-        kind: Kind,
+        kind: Mapping,
         digits: &[usize],
         out: &mut [f64],
         stride: usize,
@@ -422,8 +442,9 @@ impl GramTable {
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
-    use crate::geometry::{Dim, Region, Segment};
-    use crate::problem::Problem;
+    use crate::kernel::sampled::Sampled;
+    use crate::model::geometry::{Dim, Region, Segment};
+    use crate::model::problem::Problem;
 
     /// Without pair tables (beyond the cap) the Gram matrices are the tabled ones to the
     /// bit: the same products summed in the same order.
@@ -442,16 +463,16 @@ mod tests {
         )
         .unwrap();
         let s = Sampled::new(&problem).unwrap();
-        let blocks = Blocks::new(&s);
+        let blocks = s.blocks().clone();
         // Spatial point contacts, four fingers: B's blocks are columns (pair tables).
-        let capped = GramTable::new(&blocks, Kind::Stiffness, &s.counts, 0);
+        let capped = GramTable::new(&blocks, Mapping::Stiffness, &s.counts, 0);
         assert!(capped.pairs.iter().all(Vec::is_empty));
         assert!(blocks.grams[1].pairs.iter().any(|t| !t.is_empty()));
         let n = blocks.m * 4;
         for digits in [[0, 1, 2, 3], [4, 4, 0, 2], [2, 0, 3, 1]] {
             let (mut a, mut b) = (vec![0.0; n * n], vec![0.0; n * n]);
-            blocks.gram(Kind::Stiffness, &digits, &mut a, n);
-            capped.fill(&blocks, Kind::Stiffness, &digits, &mut b, n);
+            blocks.gram(Mapping::Stiffness, &digits, &mut a, n);
+            capped.fill(&blocks, Mapping::Stiffness, &digits, &mut b, n);
             assert_eq!(a, b, "{digits:?}");
             assert!(a.iter().all(|v| v.is_finite()) && a.iter().any(|&v| v != 0.0));
         }

@@ -1,5 +1,5 @@
 //! The hand emulator: a three-fingered planar hand with DC motors, gearheads and encoders
-//! executing the seed's hybrid position/force task (Section 5, MODEL.md section 8) under
+//! executing the seed's hybrid position/force task (Section 5; docs/model.md, section 7) under
 //! compliance control, so that a planned grasp can be judged on the task it was planned for.
 //!
 //! Where to start reading:
@@ -22,7 +22,7 @@
 //! (no gravity).
 //!
 //! ```no_run
-//! use graspcore::control::{simulate, Hand, HybridTask};
+//! use graspcore::emulator::{simulate, Hand, HybridTask};
 //! let grasp = [[-0.02, -0.01, 0.0], [0.02, -0.01, 0.0], [0.0, -0.24, 0.0]];
 //! let trace = simulate(&grasp, &HybridTask::default(), &Hand::default())?;
 //! println!("mean wall force {:.3} N", trace.metrics.wall_force_mean);

@@ -3,8 +3,8 @@
 //! rebuild of `G^T K_f G`, determinism, step convergence, and every bad input.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use graspcore::control::*;
-use graspcore::jacobian::stiffness_matrix;
+use graspcore::emulator::*;
+use graspcore::model::jacobian::stiffness_matrix;
 use graspcore::{Dim, GraspError};
 use nalgebra::{DMatrix, Matrix2, Vector2};
 use std::sync::OnceLock;

@@ -1,36 +1,10 @@
-//! Relative perturbation bounds on the singular values of `G` and `B` over a cell.
-//!
-//! Weyl's bound `|sigma_k(A + E) - sigma_k(A)| <= ||E||` is absolute: it is useless for a
-//! smallest singular value far below the largest, as in the stiffness mapping `B`, whose rows
-//! carry 1, metres and square metres (`sigma_min / sigma_max ~ 1e-4` on the seed's problem),
-//! although that singular value moves by well under 1 % from one sample to the next.
-//! The bounds here are relative. Orient the candidate's matrix tall, `X` (`p x q`, `p >= q`,
-//! full column rank at the cell's middle candidate), whose per-finger blocks are then either
-//! blocks of rows or blocks of columns:
-//!
-//! * **Row blocks** (`G`; `B^T` when `m nf >= rows`): `M = X^T X = sum_f X_f^T X_f`. With
-//!   `M = C C^T` and `M' = M + sum_f E_f` the Gram matrix of another candidate of the cell,
-//!   `M' = C (I + K) C^T`, `K = sum_f C^-1 E_f C^-T`, and by Ostrowski's theorem
-//!   `lambda_i(M') = theta_i lambda_i(M)` with `theta_i` in `[1 - ||K||, 1 + ||K||]`.
-//!   `C^-1 E_f C^-T = W_j W_j^T - W_m W_m^T`, `W = C^-1 X_f^T`: computed per sample, never
-//!   forming the (cancelling) `E_f`.
-//! * **Column blocks** (`B` when `m nf < rows`: spatial point contacts with four fingers or
-//!   fewer): no relative bound. `M' - M` then couples every pair of fingers
-//!   (`X^T Delta_f + Delta_f^T X + Delta^T Delta`); a bound through `Q^T Delta_f` and the rows
-//!   of `C^-T` is valid but costs a dense `q x q0` product per sample, and measured on the
-//!   spatial four-finger benchmark it cost more than it saved (the stiffness isotropy moves
-//!   by 5-30 % per sample there, so few cells settle). (The tempting `X' = X (I + X^+ Delta)`
-//!   is wrong for a tall `X`: it drops the part of `Delta` outside the range of `X`.)
-//!
-//! Rounding: the Gram matrix and its Cholesky factor carry a backward error
-//! `||Gamma + Phi|| <= (gamma_p + gamma_{q+1}) tr(M)` (Higham, Thm. 10.3), the triangular
-//! solves one of `gamma_{q+1} |C|` (by rounded reciprocals of the diagonal); with
-//! `kappa = tr(M) / lambda_min(M)` these give relative errors of at most a few
-//! `gamma kappa` in the computed norms, which are added, four times over, to every term
-//! (and the bound is refused when they reach 1e-3).
+//! Relative (Ostrowski) bounds on the singular values of `G` and `B` over a cell
+//! ([`factors`]), where the per-finger blocks are row blocks of the Gram matrix's factor
+//! ([`applies`]). Why relative bounds, why none for column blocks, and the rounding
+//! allowance: docs/performance.md, section 4.
 
-use crate::blocks::Blocks;
-use crate::spectrum::Kind;
+use crate::certify::spectrum::Mapping;
+use crate::kernel::blocks::Blocks;
 
 /// Largest `q` (Gram dimension) handled: 15, the rows of the spatial `B`.
 const MAX_Q: usize = 15;
@@ -92,7 +66,7 @@ fn forward(
 }
 
 /// Whether [`factors`] can bound the matrix of this kind for `nf` fingers (row blocks).
-pub(crate) fn applies(blocks: &Blocks, kind: Kind, nf: usize) -> bool {
+pub(crate) fn applies(blocks: &Blocks, kind: Mapping, nf: usize) -> bool {
     let q0 = blocks.q0(kind);
     blocks.m * nf >= q0 && q0 <= MAX_Q
 }
@@ -104,7 +78,7 @@ pub(crate) fn applies(blocks: &Blocks, kind: Kind, nf: usize) -> bool {
 /// value. `None` when no bound applies (rank deficiency at the middle, rounding too large).
 pub(crate) fn factors(
     blocks: &Blocks,
-    kind: Kind,
+    kind: Mapping,
     lo: &[usize],
     hi: &[usize],
     mid: &[usize],
@@ -142,7 +116,7 @@ fn rounding(trace: f64, lambda_lo: f64, p: usize, q: usize) -> Option<(f64, f64)
 
 fn row_blocks(
     blocks: &Blocks,
-    kind: Kind,
+    kind: Mapping,
     lo: &[usize],
     hi: &[usize],
     mid: &[usize],
@@ -223,20 +197,20 @@ fn eigen_factors(eta: f64, xi: f64, nf: usize) -> (f64, f64) {
 #[allow(clippy::unwrap_used, clippy::needless_range_loop)]
 mod tests {
     use super::*;
-    use crate::candidates::Sampled;
-    use crate::geometry::{Dim, Region, Segment};
-    use crate::problem::{ContactModel, Problem};
+    use crate::kernel::sampled::Sampled;
+    use crate::model::geometry::{Dim, Region, Segment};
+    use crate::model::problem::{ContactModel, Problem};
     use nalgebra::DMatrix;
 
     /// Singular values of a candidate's matrix of this kind (the SVD reference).
-    fn singular(blocks: &Blocks, kind: Kind, digits: &[usize]) -> Vec<f64> {
+    fn singular(blocks: &Blocks, kind: Mapping, digits: &[usize]) -> Vec<f64> {
         let nf = digits.len();
         let (m, t, rows) = (blocks.m, blocks.t, blocks.rows);
         let a = match kind {
-            Kind::Grasp => DMatrix::from_fn(m * nf, t, |r, c| {
+            Mapping::Grasp => DMatrix::from_fn(m * nf, t, |r, c| {
                 blocks.g(r / m, digits[r / m])[(r % m) * t + c]
             }),
-            Kind::Stiffness => DMatrix::from_fn(rows, m * nf, |r, c| {
+            Mapping::Stiffness => DMatrix::from_fn(rows, m * nf, |r, c| {
                 blocks.b(c / m, digits[c / m])[r * m + c % m]
             }),
         };
@@ -320,8 +294,8 @@ mod tests {
         for (case, &(dim, contact, nf)) in cases.iter().cycle().take(3 * cases.len()).enumerate() {
             let p = problem(dim, contact, nf, case as u64 + 1);
             let s = Sampled::new(&p).unwrap();
-            let blocks = Blocks::new(&s);
-            for kind in [Kind::Grasp, Kind::Stiffness] {
+            let blocks = s.blocks().clone();
+            for kind in [Mapping::Grasp, Mapping::Stiffness] {
                 for (half, at) in [(1usize, 4usize), (2, 4), (4, 4), (1, 1), (2, 6), (1, 7)] {
                     let mid: Vec<usize> = (0..nf).map(|f| (at + 3 * f) % 9).collect();
                     let lo: Vec<usize> = mid.iter().map(|&c| c - half.min(c)).collect();
@@ -340,7 +314,7 @@ mod tests {
                     if a > 0.0 {
                         useful += 1;
                     }
-                    crate::prune::each_digits(&lo, &hi, |d| {
+                    crate::kernel::sampled::each_digits(&lo, &hi, |d| {
                         let sv = singular(&blocks, kind, d);
                         for (i, (&v, &w)) in sv.iter().zip(&sm).enumerate() {
                             assert!(
