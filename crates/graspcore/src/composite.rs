@@ -15,6 +15,33 @@ use crate::problem::Task;
 /// rounding.
 pub const CONSTANT_RTOL: f64 = 1e-12;
 
+/// `hi - lo`, or 0 when the spread is at most [`CONSTANT_RTOL`] of the magnitude (constant).
+#[inline]
+pub(crate) fn span_of(lo: f64, hi: f64) -> f64 {
+    if hi - lo > CONSTANT_RTOL * hi.abs().max(lo.abs()) {
+        hi - lo
+    } else {
+        0.0
+    }
+}
+
+/// MODEL.md section 5 against `lo`, `hi` and their [`span_of`]: 0 for a non-finite value, 1
+/// for a constant index, else the value's place in `[lo, hi]` in its direction. A division,
+/// not a multiplication by 1 / span: the extremes normalize to exactly 0 and 1.
+#[inline]
+pub(crate) fn normalize_against(v: f64, lo: f64, hi: f64, span: f64, dir: Direction) -> f64 {
+    if !v.is_finite() {
+        return 0.0;
+    }
+    if span == 0.0 {
+        return 1.0;
+    }
+    match dir {
+        Direction::Minimize => (hi - v) / span,
+        Direction::Maximize => (v - lo) / span,
+    }
+}
+
 /// Minima and maxima of the finite raw values of each index over a set of candidates.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Bounds {
@@ -106,10 +133,7 @@ impl Scorer {
         }
         let mut span = [0.0; N_INDICES];
         for (k, sp) in span.iter_mut().enumerate() {
-            let (lo, hi) = (bounds.min[k], bounds.max[k]);
-            if hi - lo > CONSTANT_RTOL * hi.abs().max(lo.abs()) {
-                *sp = hi - lo;
-            }
+            *sp = span_of(bounds.min[k], bounds.max[k]);
         }
         let mut order = [0; N_INDICES];
         let mut n_used = 0;
@@ -151,19 +175,8 @@ impl Scorer {
     /// constant over the set (see [`CONSTANT_RTOL`]), 0 for a non-finite raw value.
     #[inline]
     pub fn normalize_one(&self, k: usize, v: f64) -> f64 {
-        if !v.is_finite() {
-            return 0.0;
-        }
-        let span = self.span[k];
-        if span == 0.0 {
-            return 1.0;
-        }
-        // A division, not a multiplication by 1 / span: the extremes normalize to exactly
-        // 0 and 1.
-        match DIRECTIONS[k] {
-            Direction::Minimize => (self.bounds.max[k] - v) / span,
-            Direction::Maximize => (v - self.bounds.min[k]) / span,
-        }
+        let (lo, hi) = (self.bounds.min[k], self.bounds.max[k]);
+        normalize_against(v, lo, hi, self.span[k], DIRECTIONS[k])
     }
 
     /// All five normalized values.

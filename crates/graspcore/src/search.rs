@@ -59,11 +59,11 @@ pub enum Keep {
 /// Knobs of a search. Build with [`SearchOptions::default`] and the setters.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SearchOptions {
-    keep: Keep,
-    top: usize,
-    threads: Option<usize>,
-    max_all_bytes: Option<u64>,
-    prune: bool,
+    pub(crate) keep: Keep,
+    pub(crate) top: usize,
+    pub(crate) threads: Option<usize>,
+    pub(crate) max_all_bytes: Option<u64>,
+    pub(crate) prune: bool,
 }
 
 impl Default for SearchOptions {
@@ -436,7 +436,7 @@ pub fn plan(
     )?)
 }
 
-fn check_all_size(count: u64, options: &SearchOptions) -> Result<()> {
+pub(crate) fn check_all_size(count: u64, options: &SearchOptions) -> Result<()> {
     let bytes = (count as u128) * (2 * N_INDICES as u128 + 1) * 8;
     let limit = options
         .max_all_bytes

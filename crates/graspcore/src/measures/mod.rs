@@ -13,7 +13,10 @@
 
 pub mod hull;
 pub mod minkowski;
+pub mod plan;
 pub mod wrench;
+
+pub use plan::{measures_need_normals, plan_measured, MeasuredTask};
 
 use crate::error::{problem_err, GraspError, Result};
 use crate::geometry::{cross, dot, norm, Dim, PatchShape, Point, Region};
@@ -478,7 +481,6 @@ pub fn evaluate(
             i % fingers
         ));
     }
-    let wants_normals = which.iter().any(|m| m.needs_normals());
     let normals = match normals {
         Some(n) => {
             if n.len() != positions.len() {
@@ -507,12 +509,12 @@ pub fn evaluate(
             }
             Some(n)
         }
-        None if wants_normals || params.contact.needs_normals() => {
+        None if measures_need_normals(which, params.contact) => {
             return Err(problem_err!(
                 "the measures {} need a contact normal for every contact",
                 which
                     .iter()
-                    .filter(|m| m.needs_normals())
+                    .filter(|&&m| plan::measure_needs_normals(m, params.contact))
                     .map(|m| m.name())
                     .collect::<Vec<_>>()
                     .join(", ")
