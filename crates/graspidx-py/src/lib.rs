@@ -7,6 +7,7 @@
 
 mod convert;
 mod error;
+mod measured;
 mod measures;
 mod ranges;
 mod search;
@@ -19,6 +20,16 @@ use pyo3::prelude::*;
 mod _core {
     #[pymodule_export]
     use crate::convert::sample_region;
+    #[pymodule_export]
+    use crate::measured::measured_assemble_range;
+    #[pymodule_export]
+    use crate::measured::measured_bounds_range;
+    #[pymodule_export]
+    use crate::measured::measured_top_range;
+    #[pymodule_export]
+    use crate::measured::measures_need_normals;
+    #[pymodule_export]
+    use crate::measured::plan_measured;
     #[pymodule_export]
     use crate::measures::evaluate_measures;
     #[pymodule_export]

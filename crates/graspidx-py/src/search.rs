@@ -19,7 +19,7 @@ struct Shared {
     cancel: AtomicBool,
 }
 
-struct Relay(Arc<Shared>);
+pub(crate) struct Relay(Arc<Shared>);
 
 impl Observer for Relay {
     fn progress(&self, done: u64, total: u64) -> bool {
@@ -29,7 +29,11 @@ impl Observer for Relay {
     }
 }
 
-fn array2<'py>(py: Python<'py>, data: Vec<f64>, cols: usize) -> PyResult<Bound<'py, PyAny>> {
+pub(crate) fn array2<'py>(
+    py: Python<'py>,
+    data: Vec<f64>,
+    cols: usize,
+) -> PyResult<Bound<'py, PyAny>> {
     let rows = data.len() / cols.max(1);
     Ok(data.into_pyarray(py).reshape([rows, cols])?.into_any())
 }
@@ -75,7 +79,7 @@ pub fn plan_dict<'py>(py: Python<'py>, plan: Plan, dim: usize) -> PyResult<Bound
 
 /// Runs `work` on a worker thread; meanwhile polls for Ctrl-C and calls `progress(done,
 /// total)` on this thread about every `poll` seconds.
-fn run_interruptible<T: Send + 'static>(
+pub(crate) fn run_interruptible<T: Send + 'static>(
     py: Python<'_>,
     progress: Option<&Bound<'_, PyAny>>,
     poll: f64,
