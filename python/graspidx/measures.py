@@ -95,11 +95,10 @@ CONSTANT_RTOL = 1e-12
 
 
 def _needs_normals(problem: "Problem", names: Sequence[str]) -> bool:
-    if any(n in WRENCH_MEASURES for n in names):
-        return True
-    return problem.contact != "point_friction" and any(
-        n in ("min_singular", "ellipsoid_volume") for n in names
-    )
+    from . import _core
+
+    # The core's one rule (graspcore::measures::measures_need_normals).
+    return _core.measures_need_normals(list(names), problem.contact)
 
 
 def _check_names(names: Sequence[str]) -> list[str]:
@@ -273,106 +272,73 @@ def plan_with_measures(problem: "Problem", task: "Task", *, keep: str, top: int,
                        threads: int | None, progress, max_all_bytes: int | None) -> "Result":
     """``graspidx.plan`` for a task with measures (or ``require_force_closure``).
 
-    The five indices come from one ``keep="all"`` search (so memory grows with the
-    candidate count and ``ResultTooLargeError`` guards it); the measures are evaluated for
-    every scored candidate at its region samples' normals; every weighted index and measure
-    is normalized over the candidates that remain (MODEL.md section 5) and the composite is
-    the minimum of ``norm ** w``. With ``require_force_closure`` the candidates that are not
-    force closure are left out of the set (``Result.not_force_closure`` counts them)."""
-    from . import plan as _plan
-    from .results import Grasp, Result
-    from .tasks import INDEX_NAMES, Task
+    The core's streaming two-pass search (``graspcore::measures::plan``): pass 1 evaluates
+    every candidate's five indices and the task's measures (at its region samples' normals)
+    and reduces their bounds over the candidates that remain; pass 2 evaluates again,
+    normalizes (MODEL.md section 5) and keeps the top ``top`` by the minimum of
+    ``norm ** w``. ``keep="best"`` needs memory independent of the candidate count;
+    ``keep="all"`` materializes every candidate's values (``ResultTooLargeError`` guards it).
+    With ``require_force_closure`` the candidates that are not force closure are left out
+    of the set (``Result.not_force_closure`` counts them)."""
+    from . import _core
 
     t0 = time.perf_counter()
-    base = _plan(problem, Task.preset("equal"), keep="all", top=1, threads=threads,
-                 progress=progress, max_all_bytes=max_all_bytes)
-    raw = np.asarray(base.raw)
-    scored = np.isfinite(np.asarray(base.composite))
-    weights = task.measure_weights
-    names = [n for n in MEASURE_NAMES if n in weights]
-    wanted = list(names)
-    if task.require_force_closure and "force_closure" not in wanted:
-        wanted.insert(0, "force_closure")
-    idx = np.flatnonzero(scored)
-    values = {n: np.full(problem.count, np.nan) for n in wanted}
-    if wanted and idx.size:
-        pos = candidate_positions(problem, idx)
-        nrm = candidate_normals(problem, idx, wanted) if _needs_normals(problem, wanted) else None
-        got = _evaluate_arrays(problem, pos, wanted, normals=nrm, friction=task.friction,
-                               cone_edges=task.cone_edges, torque_scale=task.torque_scale,
-                               centre=None, threads=threads)
-        for n in wanted:
-            values[n][idx] = got[n]
-    kept = scored.copy()
-    not_fc = 0
-    if task.require_force_closure:
-        fc = values["force_closure"] == 1.0
-        not_fc = int(np.count_nonzero(scored & ~fc))
-        kept &= fc
-    if not kept.any():
-        raise InvalidTaskError(
-            f"no candidate is left to rank: {not_fc} of {int(scored.sum())} scored candidates "
-            f"are not force closure (friction {task.friction}); lower the requirement or raise "
-            "the friction"
+    dim, regions, samples, uncertainty = problem._native()
+    out = _core.plan_measured(
+        dim, regions, samples, list(task.weights), _measure_spec(task),
+        **_task_options(task), uncertainty=uncertainty, **problem._options(), keep=keep,
+        top=top, threads=threads, progress=progress, max_all_bytes=max_all_bytes,
+    )
+    return _measured_result(problem, task, out, keep, time.perf_counter() - t0)
+
+
+def _measure_spec(task: "Task") -> list[tuple[str, float]]:
+    """The task's measures as the native calls take them: ``(name, weight)`` pairs."""
+    return [(str(n), float(w)) for n, w in task.measures]
+
+
+def _task_options(task: "Task") -> dict:
+    """The task's cone parameters as keyword arguments of the native calls."""
+    return {"friction": task.friction, "cone_edges": task.cone_edges,
+            "torque_scale": task.torque_scale,
+            "require_force_closure": task.require_force_closure}
+
+
+def _measured_result(problem: "Problem", task: "Task", out: dict, keep: str,
+                     elapsed: float) -> "Result":
+    """The :class:`Result` of a native measured plan's dict (local or assembled)."""
+    from .results import Grasp, Result
+
+    grasps = [
+        Grasp(
+            index=int(d["index"]),
+            samples=tuple(int(v) for v in d["samples"]),
+            positions=np.asarray(d["positions"]),
+            raw=np.asarray(d["raw"]),
+            normalized=np.asarray(d["normalized"]),
+            composite=float(d["composite"]),
+            measures={n: float(v) for n, v in d["measures"].items()},
+            measures_normalized={n: float(v) for n, v in d["measures_normalized"].items()},
         )
-    normalized = np.column_stack([
-        normalize(raw[:, k], DIRECTIONS[name], kept) for k, name in enumerate(INDEX_NAMES)
-    ])
-    m_norm = {n: normalize(values[n], DIRECTIONS[n], kept) for n in wanted}
-    terms = []
-    for k, w in enumerate(task.weights):
-        if w > 0 and not (k == 0 and problem.fingers < 3):
-            terms.append((normalized[:, k], w))
-    for n in names:
-        if weights[n] > 0:
-            terms.append((m_norm[n], weights[n]))
-    if not terms:
-        raise InvalidTaskError(
-            "no index or measure with a positive weight is defined for this problem "
-            "(stability is undefined for two fingers)"
-        )
-    composite = np.full(problem.count, np.inf)
-    with np.errstate(invalid="ignore"):
-        for v, w in terms:
-            composite = np.minimum(composite, v if w == 1.0 else v ** w)
-    composite[~kept] = np.nan
-    order = np.flatnonzero(kept)
-    order = order[np.lexsort((order, -composite[order]))][:top]
-    counts = problem.sample_counts
-    pts = problem.sample_points()
-    grasps = []
-    for i in order:
-        digits = tuple(int(d) for d in np.unravel_index(int(i), counts))
-        grasps.append(Grasp(
-            index=int(i),
-            samples=digits,
-            positions=np.array([pts[f][d] for f, d in enumerate(digits)]),
-            raw=raw[i].copy(),
-            normalized=normalized[i].copy(),
-            composite=float(composite[i]),
-            measures={n: float(values[n][i]) for n in wanted},
-            measures_normalized={n: float(m_norm[n][i]) for n in wanted},
-        ))
-    bounds = np.full((2, len(INDEX_NAMES)), np.nan)
-    for k in range(len(INDEX_NAMES)):
-        col = raw[kept, k]
-        col = col[np.isfinite(col)]
-        if col.size:
-            bounds[:, k] = (col.min(), col.max())
+        for d in out["top"]
+    ]
+    bounds = np.array(out["bounds"])
+    # An index with no finite value over the kept candidates has no bounds.
+    bounds[:, bounds[0] > bounds[1]] = np.nan
     everything = None
     if keep == "all":
-        everything = {"raw": raw, "normalized": normalized, "composite": composite,
-                      "measures": values, "measures_normalized": m_norm}
+        everything = {k: out[k] for k in ("raw", "normalized", "composite", "measures",
+                                          "measures_normalized")}
     return Result(
         problem=problem,
         task=task,
-        count=base.count,
-        excluded=base.excluded,
+        count=int(out["count"]),
+        excluded=int(out["excluded"]),
         bounds=bounds,
-        elapsed=time.perf_counter() - t0,
+        elapsed=elapsed,
         keep=keep,
         _top=grasps,
         _all=everything,
-        not_force_closure=not_fc,
-        measure_names=tuple(wanted),
+        not_force_closure=int(out["not_force_closure"]),
+        measure_names=tuple(out["measure_names"]),
     )
