@@ -383,10 +383,12 @@ def test_composite_with_epsilon_matches_an_independent_recomputation(case):
     assert res.to_dict()["best"]["measures"]["epsilon_l1"] == res.best.measures["epsilon_l1"]
 
 
-def test_composite_refuses_a_cluster_and_an_empty_set():
+def test_composite_refuses_a_non_client_and_an_empty_set():
     problem, _ = gi.scenarios.peg_in_hole("a")
     task = gi.Task((1, 1, 1, 1, 1), measures={"epsilon_l1": 1.0})
-    with pytest.raises(InvalidArgumentError, match="Dask"):
+    # Tasks with measures run on Dask since issue 14 (tests/test_measures_streaming.py).
+    pytest.importorskip("dask.distributed")
+    with pytest.raises(InvalidArgumentError, match="dask.distributed.Client"):
         gi.plan(problem, task, client=object())
     nothing = gi.Task((1, 1, 1, 1, 1), friction=0.0, require_force_closure=True)
     with pytest.raises(InvalidTaskError, match="force closure"):

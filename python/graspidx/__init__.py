@@ -148,14 +148,9 @@ def plan(
     if not isinstance(prune, bool):
         raise InvalidArgumentError(f"prune must be True or False, got {prune!r}")
     progress = as_progress(progress)
-    if task.uses_measures:
-        # Classical measures in the composite: a materialized keep="all" search, then the
-        # measures of every candidate (graspidx.measures.plan_with_measures).
-        if client is not None:
-            raise InvalidArgumentError(
-                "a task with classical measures (or require_force_closure) cannot run on a "
-                "Dask cluster; plan it locally"
-            )
+    if task.uses_measures and client is None:
+        # Classical measures in the composite: the core's streaming search with measures
+        # (graspidx.measures.plan_with_measures); on Dask, plan_distributed's measured passes.
         from .measures import plan_with_measures
 
         return plan_with_measures(problem, task, keep=keep, top=top, threads=threads,

@@ -12,6 +12,11 @@ the cluster as Dask tasks:
 3. :func:`graspidx._core.assemble` merges the lists (score, then lowest index) and builds the
    plan. However the range is cut, the answer is bit-identical to the local :func:`plan`.
 
+A task with classical measures (or ``require_force_closure``) runs the core's measured
+passes the same way (:func:`graspidx._core.measured_bounds_range`, which also reduces the
+measures' bounds and the not-force-closure count; :func:`graspidx._core.measured_top_range`;
+:func:`graspidx._core.measured_assemble`), bit-identical to the local plan too.
+
 Every chunk is a pure function of (problem, task, range) with a result of a few hundred
 bytes. A chunk whose worker dies is rescheduled by Dask (and retried ``retries`` times on
 other failures); none is ever dropped: the chunks' scored and excluded counts must add up to
@@ -55,6 +60,7 @@ __all__ = [
     "BatchItem",
     "CHUNKS_PER_THREAD",
     "MIN_CHUNK",
+    "MIN_MEASURED_CHUNK",
     "chunk_size",
     "plan_distributed",
     "plan_many",
@@ -68,6 +74,9 @@ CHUNKS_PER_THREAD = 8
 #: then about 2.5% of the ~0.33 s a single thread spends on 4e6 planar candidates (under 5%
 #: from about 1.8e6 candidates per chunk).
 MIN_CHUNK = 4_000_000
+#: The same floor for a task with classical measures, whose candidates cost hundreds of times
+#: more (a chunk of this many takes about a second on one thread).
+MIN_MEASURED_CHUNK = 200_000
 #: Refuse to submit more tasks per pass than this (a chunk size far too small).
 MAX_CHUNKS = 1_000_000
 
@@ -104,12 +113,12 @@ def _cluster_threads(client: Any) -> int:
         return 1
 
 
-def chunk_size(count: int, threads: int) -> int:
+def chunk_size(count: int, threads: int, minimum: int = MIN_CHUNK) -> int:
     """The default chunk for ``count`` candidates on a cluster of ``threads`` worker
-    threads: ``ceil(count / (CHUNKS_PER_THREAD * threads))``, at least :data:`MIN_CHUNK`
-    (or the whole range when it is smaller)."""
+    threads: ``ceil(count / (CHUNKS_PER_THREAD * threads))``, at least ``minimum``
+    (:data:`MIN_CHUNK`; or the whole range when it is smaller)."""
     per = math.ceil(count / (CHUNKS_PER_THREAD * max(1, threads)))
-    return max(1, min(count, max(per, MIN_CHUNK)))
+    return max(1, min(count, max(per, minimum)))
 
 
 def _ranges(count: int, chunk: int) -> list[tuple[int, int]]:
@@ -156,6 +165,60 @@ def _top_chunk(
     try:
         out = _core.top_range(
             dim, regions, samples, weights, bounds, start, end, top,
+            uncertainty=uncertainty, threads=threads, **options,
+        )
+    except GraspError as exc:
+        return {"start": start, "end": end, "error": exc}
+    return {
+        "start": start,
+        "end": end,
+        "scores": np.asarray(out["scores"], dtype=float),
+        "indices": np.asarray(out["indices"], dtype=np.uint64),
+        "scored": int(out["scored"]),
+    }
+
+
+def _measured_bounds_chunk(
+    native: tuple, options: dict, task: tuple, start: int, end: int, threads: int | None
+) -> dict:
+    """Pass 1 of a task with measures over ``start..end`` on a worker (``task``: the index
+    weights, the ``(name, weight)`` pairs and the cone keyword arguments)."""
+    dim, regions, samples, uncertainty = native
+    weights, measures, cone = task
+    try:
+        out = _core.measured_bounds_range(
+            dim, regions, samples, weights, measures, start, end, **cone,
+            uncertainty=uncertainty, threads=threads, **options,
+        )
+    except GraspError as exc:
+        return {"start": start, "end": end, "error": exc}
+    return {
+        "start": start,
+        "end": end,
+        "bounds": np.asarray(out["bounds"], dtype=float),
+        "measure_bounds": np.asarray(out["measure_bounds"], dtype=float),
+        "excluded": int(out["excluded"]),
+        "not_force_closure": int(out["not_force_closure"]),
+    }
+
+
+def _measured_top_chunk(
+    native: tuple,
+    options: dict,
+    task: tuple,
+    summary: tuple,
+    start: int,
+    end: int,
+    top: int,
+    threads: int | None,
+) -> dict:
+    """Pass 2 of a task with measures over ``start..end`` under the merged pass-1
+    ``summary`` ``(bounds, measure_bounds, excluded, not_force_closure)``."""
+    dim, regions, samples, uncertainty = native
+    weights, measures, cone = task
+    try:
+        out = _core.measured_top_range(
+            dim, regions, samples, weights, measures, *summary, start, end, top, **cone,
             uncertainty=uncertainty, threads=threads, **options,
         )
     except GraspError as exc:
@@ -255,7 +318,8 @@ def plan_distributed(
 
     count = problem.count
     if chunk is None:
-        chunk = chunk_size(count, _cluster_threads(client))
+        chunk = chunk_size(count, _cluster_threads(client),
+                           MIN_MEASURED_CHUNK if task.uses_measures else MIN_CHUNK)
     else:
         chunk = _check_int("chunk", chunk, 1)
     n_chunks = math.ceil(count / chunk)
@@ -278,6 +342,10 @@ def plan_distributed(
         done += int(res["end"]) - int(res["start"])
         if progress is not None:
             progress(done, total)
+
+    if task.uses_measures:
+        return _plan_measured(client, dd, problem, task, ranges, top, retries,
+                              threads_per_task, tick, t0)
 
     # Pass 1: bounds and excluded counts of every chunk, reduced exactly.
     pass1 = _run_pass(
@@ -331,6 +399,59 @@ def plan_distributed(
     if result.scored != scored:  # count - excluded, as the chunks reported it
         raise DistributedError(f"result.scored {result.scored} != chunks' scored {scored}")
     return result
+
+
+def _plan_measured(client: Any, dd: Any, problem: Problem, task: Task,
+                   ranges: list[tuple[int, int]], top: int, retries: int,
+                   threads: int | None, tick: Callable[[dict], None], t0: float) -> Result:
+    """:func:`plan_distributed` for a task with measures (or ``require_force_closure``):
+    the core's measured passes per chunk, reduced exactly, then assembled in the core."""
+    from .measures import _measure_spec, _measured_result, _task_options
+
+    count = problem.count
+    native = problem._native()
+    options = problem._options()
+    dim, regions, samples, uncertainty = native
+    spec = (list(task.weights), _measure_spec(task), _task_options(task))
+    pass1 = _run_pass(
+        client, dd, _measured_bounds_chunk,
+        [(native, options, spec, s, e, threads) for s, e in ranges],
+        retries, tick, ranges, "pass 1 (bounds)",
+    )
+    lo = np.minimum.reduce([r["bounds"][0] for r in pass1])
+    hi = np.maximum.reduce([r["bounds"][1] for r in pass1])
+    mlo = np.minimum.reduce([r["measure_bounds"][0] for r in pass1])
+    mhi = np.maximum.reduce([r["measure_bounds"][1] for r in pass1])
+    bounds = np.ascontiguousarray(np.stack([lo, hi]))
+    measure_bounds = np.ascontiguousarray(np.stack([mlo, mhi]))
+    excluded = sum(r["excluded"] for r in pass1)
+    not_fc = sum(r["not_force_closure"] for r in pass1)
+    if excluded >= count:
+        raise InvalidProblemError(
+            f"every one of the {count} candidates has coinciding contacts; no grasp to score"
+        )
+    summary = (bounds, measure_bounds, excluded, not_fc)
+    # A task that ranks nothing fails in every chunk of pass 2 alike, before any work.
+    pass2 = _run_pass(
+        client, dd, _measured_top_chunk,
+        [(native, options, spec, summary, s, e, top, threads) for s, e in ranges],
+        retries, tick, ranges, "pass 2 (scores)",
+    )
+    scored = sum(r["scored"] for r in pass2)
+    if scored + excluded != count:
+        raise DistributedError(
+            f"the chunks scored {scored} and excluded {excluded} candidates, which is not "
+            f"the {count} candidates of the problem: a chunk was lost or counted twice"
+        )
+    scores = np.concatenate([r["scores"] for r in pass2])
+    indices = np.concatenate([r["indices"] for r in pass2])
+    out = _core.measured_assemble(
+        dim, regions, samples, spec[0], spec[1], *summary, scores.tolist(),
+        [int(i) for i in indices], top, **spec[2], uncertainty=uncertainty, **options,
+    )
+    if int(out["count"]) != count or int(out["excluded"]) != excluded:
+        raise DistributedError("the assembled plan disagrees with the chunks' counts")
+    return _measured_result(problem, task, out, "best", time.perf_counter() - t0)
 
 
 # --- batches ---------------------------------------------------------------------------
