@@ -1,6 +1,7 @@
 """graspidx's Ferrari-Canny epsilon (L1 grasp wrench space) against SciPy's qhull, one run.
 
     python benches/bench_measures.py [--grasps 10000] [--threads N]
+    python benches/bench_measures.py --big [--samples 369] [--threads N]
 
 For 3- and 4-contact spatial grasps (contacts on a 5 cm sphere, inward normals tilted at
 random, friction 0.5, 8 cone edges, torque scale 20 /m), graspidx evaluates force closure
@@ -9,12 +10,21 @@ the same cone-edge wrenches with NumPy beforehand (not timed) and times only
 ``ConvexHull(wrenches)`` and the facet-offset epsilon ``min(-equations[:, -1])`` per grasp.
 Prints the time per grasp of each, the ratio, how many force-closure decisions agree and the
 largest epsilon difference (absolute and relative).
+
+``--big`` instead times the issue-14 acceptance run: the planar peg-in-hole problem with
+``samples**3`` candidates (369: 5.02e7) and its task plus ``min_singular`` and
+``polygon_area``, planned with ``keep="best"`` in a fresh subprocess, and prints the time and
+the peak RSS growth (``ru_maxrss`` after minus before the plan; the acceptance is 100 MiB).
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
+import subprocess
+import sys
+import textwrap
 import time
 
 import numpy as np
@@ -57,11 +67,44 @@ def scipy_epsilon(w: np.ndarray) -> float:
     return eps if eps > 0 else 0.0
 
 
+BIG = textwrap.dedent("""
+    import json, resource, sys, time
+    import graspidx as gi
+    samples, threads = int(sys.argv[1]), (int(sys.argv[2]) or None)
+    problem, task = gi.scenarios.peg_in_hole("a", samples=samples)
+    task = gi.Task(task.weights, measures={"min_singular": 1, "polygon_area": 1})
+    gi.plan(gi.scenarios.peg_in_hole("a", samples=3)[0], task)  # load everything first
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    t0 = time.perf_counter()
+    res = gi.plan(problem, task, keep="best", top=10, threads=threads)
+    elapsed = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    print(json.dumps({"count": problem.count, "elapsed_s": elapsed,
+                      "rss_growth_mib": (after - before) / 1024, "best": res.best.index,
+                      "composite": res.best.composite}))
+""")
+
+
+def big(samples: int, threads: int | None) -> None:
+    """The 5e7-candidate streaming plan with measures: time and peak RSS growth."""
+    out = subprocess.run([sys.executable, "-c", BIG, str(samples), str(threads or 0)],
+                         capture_output=True, text=True, check=True)
+    got = json.loads(out.stdout.strip().splitlines()[-1])
+    print(f"{got['count']:.3g} candidates, keep=best, min_singular + polygon_area: "
+          f"{got['elapsed_s']:.1f} s, peak RSS growth {got['rss_growth_mib']:.1f} MiB, "
+          f"best {got['best']} ({got['composite']:.6f})")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--grasps", type=int, default=10_000)
     ap.add_argument("--threads", type=int, default=None)
+    ap.add_argument("--big", action="store_true", help="the 5e7-candidate plan instead")
+    ap.add_argument("--samples", type=int, default=369, help="samples per finger of --big")
     args = ap.parse_args()
+    if args.big:
+        big(args.samples, args.threads)
+        return
     rng = np.random.default_rng(2024)
     cores = args.threads or os.cpu_count()
     print(f"{args.grasps} random spatial grasps per row, friction {MU}, {EDGES} cone edges, "
