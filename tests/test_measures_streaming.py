@@ -144,3 +144,18 @@ def test_memory_does_not_grow_with_the_candidate_count():
     got = json.loads(out.stdout.strip().splitlines()[-1])
     assert got["count"] == 140**3
     assert got["growth_kib"] < 100 * 1024, got
+
+
+def test_progress_counts_both_passes_and_can_stop_the_plan():
+    problem, base = gi.scenarios.peg_in_hole("a", samples=40)
+    task = tasks((problem, base))[0]
+    seen = []
+    gi.plan(problem, task, progress=lambda done, total: seen.append((done, total)))
+    assert seen[-1] == (2 * problem.count, 2 * problem.count)
+
+    def stop(done, total):
+        if done:
+            raise RuntimeError("stop")
+
+    with pytest.raises(RuntimeError, match="stop"):
+        gi.plan(gi.scenarios.peg_in_hole("a", samples=120)[0], task, progress=stop)

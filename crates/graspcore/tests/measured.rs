@@ -399,3 +399,14 @@ fn one_normal_rule() {
     )
     .is_ok());
 }
+
+#[test]
+fn powers_are_numpys() {
+    // NumPy's `v ** w` takes square and sqrt for w = 2 and 0.5; libm's pow can differ by an ulp.
+    for v in [0.0, 1e-300, 0.123_456_789, 0.3, 0.654_321_987_6, 1.0] {
+        assert_eq!(numpy_power(v, 1.0).to_bits(), v.to_bits());
+        assert_eq!(numpy_power(v, 2.0).to_bits(), (v * v).to_bits());
+        assert_eq!(numpy_power(v, 0.5).to_bits(), v.sqrt().to_bits());
+        assert_eq!(numpy_power(v, 1.5).to_bits(), v.powf(1.5).to_bits());
+    }
+}
