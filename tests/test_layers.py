@@ -28,9 +28,10 @@ LAYERS: list[tuple[str, ...]] = [
     ("results",),
     ("scenarios",),
     ("measures",),
-    ("taskfile",),
+    ("taskfile", "local"),
     ("distributed", "simulate"),
-    # The package: plan() and evaluate(), and the public names of every layer below.
+    ("planning",),
+    # The package: the public names of every layer below.
     ("",),
     ("reproduce", "simfile", "compare"),
     ("plotting._common",),
@@ -43,20 +44,9 @@ LAYERS: list[tuple[str, ...]] = [
     ("__main__", "cli.__main__"),
 ]
 
-#: Known upward imports, each ``(importer, imported): names``. All three call
-#: ``graspidx.plan``, which lives in ``graspidx/__init__`` above them: ``plan()`` dispatches
-#: to ``measures.plan_with_measures`` and ``distributed.plan_distributed``, which call
-#: ``plan()`` back for the plain local search (``plan_with_measures``) or per problem of a
-#: batch (``distributed.plan_many``), and ``simulate.default_grasp`` plans
-#: ``scenarios.block_on_wall``. They are function-level imports of a real mutual recursion;
-#: removing them needs ``plan``/``evaluate`` moved out of ``__init__`` into a planning module
-#: below ``measures`` (the bigger refactor, after the input checks move into the core).
-#: Each one is checked to still exist, so a fixed one must be taken off this list.
-KNOWN_UPWARD: dict[tuple[str, str], frozenset[str]] = {
-    ("graspidx.measures", "graspidx"): frozenset({"plan"}),
-    ("graspidx.distributed", "graspidx"): frozenset({"plan"}),
-    ("graspidx.simulate", "graspidx"): frozenset({"plan"}),
-}
+#: Known upward imports, each ``(importer, imported): names`` (none today; each one listed
+#: is checked to still exist, so a fixed one must be taken off the list).
+KNOWN_UPWARD: dict[tuple[str, str], frozenset[str]] = {}
 
 
 def _module_name(path: Path, root: Path) -> str:

@@ -12,11 +12,13 @@ import numpy.typing as npt
 
 __all__ = [
     "Problem",
+    "Task",
     "check_hand",
     "check_hybrid_task",
     "check_region",
     "sample_region",
     "evaluate_measures",
+    "measures_need_normals",
     "assemble",
     "bounds_range",
     "top_range",
@@ -84,6 +86,27 @@ class Problem:
         self,
     ) -> tuple[type[Problem], tuple[int, list[_RegionSpec], list[int], str, str]]: ...
 
+@final
+class Task:
+    """A core task, validated once (``crates/graspidx-py/src/task.rs``)."""
+
+    def __new__(
+        cls,
+        weights: list[float],
+        measures: list[tuple[str, float]] = ...,
+        friction: float = 0.5,
+        cone_edges: int = 8,
+        torque_scale: float | None = None,
+        require_force_closure: bool = False,
+    ) -> Task: ...
+    @property
+    def uses_measures(self) -> bool: ...
+    def __reduce__(
+        self,
+    ) -> tuple[
+        type[Task], tuple[list[float], list[tuple[str, float]], float, int, float | None, bool]
+    ]: ...
+
 def check_hand(hand: dict[str, Any]) -> None: ...
 def check_hybrid_task(task: dict[str, Any]) -> None: ...
 def check_region(dim: int, spec: _RegionSpec) -> None: ...
@@ -92,7 +115,7 @@ def sample_region(
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64] | None]: ...
 def plan(
     problem: Problem,
-    weights: list[float],
+    task: Task,
     *,
     keep: str = "best",
     top: int = 10,
@@ -110,16 +133,12 @@ def evaluate(
     threads: int | None = None,
 ) -> npt.NDArray[np.float64]: ...
 def bounds_range(
-    problem: Problem,
-    start: int,
-    end: int,
-    *,
-    threads: int | None = None,
+    problem: Problem, task: Task, start: int, end: int, *, threads: int | None = None
 ) -> dict[str, Any]: ...
 def top_range(
     problem: Problem,
-    weights: list[float],
-    bounds: npt.NDArray[np.float64],
+    task: Task,
+    summary: dict[str, Any],
     start: int,
     end: int,
     top: int,
@@ -128,9 +147,8 @@ def top_range(
 ) -> dict[str, Any]: ...
 def assemble(
     problem: Problem,
-    weights: list[float],
-    bounds: npt.NDArray[np.float64],
-    excluded: int,
+    task: Task,
+    summary: dict[str, Any],
     scores: list[float],
     indices: list[int],
     top: int,
@@ -162,3 +180,4 @@ def evaluate_measures(
     centre: list[float] | None = None,
     threads: int | None = None,
 ) -> tuple[dict[str, npt.NDArray[np.float64]], float]: ...
+def measures_need_normals(measures: list[str], contact: str = "point_friction") -> bool: ...

@@ -4,11 +4,12 @@
 cuts the flat candidate range ``0..count`` into chunks and runs the core's two passes on
 the cluster as Dask tasks:
 
-1. pass 1, one task per chunk: :func:`graspidx._core.bounds_range` gives the chunk's raw-index
-   bounds and excluded count; the client reduces them (elementwise min of the minima, max of
-   the maxima: exact in any order);
+1. pass 1, one task per chunk: :func:`graspidx._core.bounds_range` gives the chunk's
+   summary: its raw-index bounds and excluded count, and for a task with classical measures
+   (or ``require_force_closure``) the measures' bounds and the not-force-closure count too;
+   the client merges them (min of the minima, max of the maxima, sums: exact in any order);
 2. pass 2, one task per chunk: :func:`graspidx._core.top_range` gives the chunk's top ``k``
-   under the global bounds;
+   under the merged summary;
 3. :func:`graspidx._core.assemble` merges the lists (score, then lowest index) and builds the
    plan. However the range is cut, the answer is bit-identical to the local :func:`plan`.
 
@@ -44,18 +45,19 @@ from .exceptions import (
     GraspError,
     InvalidArgumentError,
     InvalidProblemError,
-    InvalidTaskError,
     MissingDependencyError,
 )
+from .local import checked, plan_local
 from .problem import Problem
 from .progress import as_progress
-from .results import Grasp, Result
+from .results import Result, plan_result
 from .tasks import Task
 
 __all__ = [
     "BatchItem",
     "CHUNKS_PER_THREAD",
     "MIN_CHUNK",
+    "MIN_MEASURED_CHUNK",
     "chunk_size",
     "plan_distributed",
     "plan_many",
@@ -69,6 +71,9 @@ CHUNKS_PER_THREAD = 8
 #: then about 2.5% of the ~0.33 s a single thread spends on 4e6 planar candidates (under 5%
 #: from about 1.8e6 candidates per chunk).
 MIN_CHUNK = 4_000_000
+#: The same floor for a task with classical measures, whose candidates cost hundreds of times
+#: more (a chunk of this many takes about a second on one thread).
+MIN_MEASURED_CHUNK = 200_000
 #: Refuse to submit more tasks per pass than this (a chunk size far too small).
 MAX_CHUNKS = 1_000_000
 
@@ -105,12 +110,12 @@ def _cluster_threads(client: Any) -> int:
         return 1
 
 
-def chunk_size(count: int, threads: int) -> int:
+def chunk_size(count: int, threads: int, minimum: int = MIN_CHUNK) -> int:
     """The default chunk for ``count`` candidates on a cluster of ``threads`` worker
-    threads: ``ceil(count / (CHUNKS_PER_THREAD * threads))``, at least :data:`MIN_CHUNK`
-    (or the whole range when it is smaller)."""
+    threads: ``ceil(count / (CHUNKS_PER_THREAD * threads))``, at least ``minimum``
+    (:data:`MIN_CHUNK`; or the whole range when it is smaller)."""
     per = math.ceil(count / (CHUNKS_PER_THREAD * max(1, threads)))
-    return max(1, min(count, max(per, MIN_CHUNK)))
+    return max(1, min(count, max(per, minimum)))
 
 
 def _ranges(count: int, chunk: int) -> list[tuple[int, int]]:
@@ -121,35 +126,30 @@ def _ranges(count: int, chunk: int) -> list[tuple[int, int]]:
 
 
 def _bounds_chunk(
-    native: _core.Problem, start: int, end: int, threads: int | None
+    problem: _core.Problem, task: _core.Task, start: int, end: int, threads: int | None
 ) -> dict:
-    """Pass 1 of ``start..end`` on a worker (``native``: the problem's ``_native()``). A
-    graspidx error is returned, not raised (it is deterministic: retrying it would only
+    """Pass 1 of ``start..end`` on a worker: the range's summary (``_core.bounds_range``).
+    A graspidx error is returned, not raised (it is deterministic: retrying it would only
     repeat it)."""
     try:
-        out = _core.bounds_range(native, start, end, threads=threads)
+        out = _core.bounds_range(problem, task, start, end, threads=threads)
     except GraspError as exc:
         return {"start": start, "end": end, "error": exc}
-    return {
-        "start": start,
-        "end": end,
-        "bounds": np.asarray(out["bounds"], dtype=float),
-        "excluded": int(out["excluded"]),
-    }
+    return {"start": start, "end": end, **out}
 
 
 def _top_chunk(
-    native: _core.Problem,
-    weights: list[float],
-    bounds: np.ndarray,
+    problem: _core.Problem,
+    task: _core.Task,
+    summary: dict,
     start: int,
     end: int,
     top: int,
     threads: int | None,
 ) -> dict:
-    """Pass 2 of ``start..end`` under the global ``bounds`` on a worker."""
+    """Pass 2 of ``start..end`` on a worker, under the merged pass-1 ``summary``."""
     try:
-        out = _core.top_range(native, weights, bounds, start, end, top, threads=threads)
+        out = _core.top_range(problem, task, summary, start, end, top, threads=threads)
     except GraspError as exc:
         return {"start": start, "end": end, "error": exc}
     return {
@@ -159,6 +159,22 @@ def _top_chunk(
         "indices": np.asarray(out["indices"], dtype=np.uint64),
         "scored": int(out["scored"]),
     }
+
+
+def _merge_summaries(parts: list[dict]) -> dict:
+    """The pass-1 summaries of every range merged exactly (in any order): minima of the
+    minima and maxima of the maxima of ``bounds`` (and ``measure_bounds``), sums of the
+    counts."""
+    out: dict = {}
+    for key in ("bounds", "measure_bounds"):
+        if key in parts[0]:
+            lo = np.minimum.reduce([np.asarray(r[key], dtype=float)[0] for r in parts])
+            hi = np.maximum.reduce([np.asarray(r[key], dtype=float)[1] for r in parts])
+            out[key] = np.ascontiguousarray(np.stack([lo, hi]))
+    for key in ("excluded", "not_force_closure"):
+        if key in parts[0]:
+            out[key] = sum(int(r[key]) for r in parts)
+    return out
 
 
 def _run_pass(
@@ -229,14 +245,7 @@ def plan_distributed(
     counts: a chunk lost or counted twice raises :class:`DistributedError`.
     """
     dd = _check_client(client)
-    if not isinstance(problem, Problem):
-        raise InvalidProblemError(
-            f"problem must be a graspidx.Problem, got {type(problem).__name__}"
-        )
-    if task is None:
-        task = Task.preset("equal")
-    if not isinstance(task, Task):
-        raise InvalidTaskError(f"task must be a graspidx.Task, got {type(task).__name__}")
+    problem, task = checked(problem, task)
     top = _check_int("top", top, 1)
     retries = _check_int("retries", retries, 0)
     if threads_per_task is not None:
@@ -245,7 +254,8 @@ def plan_distributed(
 
     count = problem.count
     if chunk is None:
-        chunk = chunk_size(count, _cluster_threads(client))
+        chunk = chunk_size(count, _cluster_threads(client),
+                           MIN_MEASURED_CHUNK if task.uses_measures else MIN_CHUNK)
     else:
         chunk = _check_int("chunk", chunk, 1)
     n_chunks = math.ceil(count / chunk)
@@ -254,8 +264,7 @@ def plan_distributed(
             f"chunk={chunk} cuts {count} candidates into {n_chunks} chunks (at most "
             f"{MAX_CHUNKS}); use a larger chunk"
         )
-    native = problem._native()
-    weights = list(task.weights)
+    native, native_task = problem._native(), task._native()
     ranges = _ranges(count, chunk)
     total = 2 * count
     done = 0
@@ -267,25 +276,24 @@ def plan_distributed(
         if progress is not None:
             progress(done, total)
 
-    # Pass 1: bounds and excluded counts of every chunk, reduced exactly.
+    # Pass 1: every chunk's summary (bounds, counts), merged exactly.
     pass1 = _run_pass(
         client, dd, _bounds_chunk,
-        [(native, s, e, threads_per_task) for s, e in ranges],
+        [(native, native_task, s, e, threads_per_task) for s, e in ranges],
         retries, tick, ranges, "pass 1 (bounds)",
     )
-    lo = np.minimum.reduce([r["bounds"][0] for r in pass1])
-    hi = np.maximum.reduce([r["bounds"][1] for r in pass1])
-    bounds = np.ascontiguousarray(np.stack([lo, hi]))
-    excluded = sum(r["excluded"] for r in pass1)
+    summary = _merge_summaries(pass1)
+    excluded = summary["excluded"]
     if excluded >= count:
         raise InvalidProblemError(
             f"every one of the {count} candidates has coinciding contacts; no grasp to score"
         )
 
-    # Pass 2: the top `top` of every chunk under the global bounds.
+    # Pass 2: the top `top` of every chunk under the merged summary. (A task that ranks
+    # nothing fails in every chunk alike, before any work.)
     pass2 = _run_pass(
         client, dd, _top_chunk,
-        [(native, weights, bounds, s, e, top, threads_per_task) for s, e in ranges],
+        [(native, native_task, summary, s, e, top, threads_per_task) for s, e in ranges],
         retries, tick, ranges, "pass 2 (scores)",
     )
     scored = sum(r["scored"] for r in pass2)
@@ -297,25 +305,12 @@ def plan_distributed(
     scores = np.concatenate([r["scores"] for r in pass2])
     indices = np.concatenate([r["indices"] for r in pass2])
     out = _core.assemble(
-        native, weights, bounds, excluded, scores.tolist(), [int(i) for i in indices], top,
+        native, native_task, summary, scores.tolist(), [int(i) for i in indices], top,
     )
-    elapsed = time.perf_counter() - t0
     if int(out["count"]) != count or int(out["excluded"]) != excluded:
         raise DistributedError("the assembled plan disagrees with the chunks' counts")
-    res_bounds = np.array(out["bounds"])
-    # An index with no finite value over the set (stability of two fingers) has no bounds.
-    res_bounds[:, res_bounds[0] > res_bounds[1]] = np.nan
-    result = Result(
-        problem=problem,
-        task=task,
-        count=count,
-        excluded=excluded,
-        bounds=res_bounds,
-        elapsed=elapsed,
-        keep="best",
-        _top=[Grasp._from_native(d) for d in out["top"]],
-    )
-    if result.scored != scored:  # count - excluded, as the chunks reported it
+    result = plan_result(problem, task, out, "best", time.perf_counter() - t0)
+    if result.scored + result.not_force_closure != scored:  # as the chunks reported it
         raise DistributedError(f"result.scored {result.scored} != chunks' scored {scored}")
     return result
 
@@ -356,10 +351,9 @@ class BatchItem:
 def _plan_one(problem: Problem, task: Task, top: int, threads: int | None) -> tuple:
     """One problem of a batch, local or on a worker: ``("ok", result)`` or ``("error", exc)``
     (errors come back as values: a deterministic error is not worth a Dask retry)."""
-    from . import plan
-
     try:
-        return ("ok", plan(problem, task, top=top, threads=threads))
+        problem, task = checked(problem, task)
+        return ("ok", plan_local(problem, task, top=top, threads=threads))
     except Exception as exc:  # noqa: BLE001 - reported per problem, not fatal to the batch
         return ("error", exc)
 

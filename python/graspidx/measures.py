@@ -40,7 +40,7 @@ built: epsilon 0, not force closure, volume 0. Never an exception, never NaN.
 
 from __future__ import annotations
 
-import time
+import warnings
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
@@ -52,9 +52,6 @@ from .exceptions import InvalidArgumentError, InvalidProblemError, InvalidTaskEr
 
 if TYPE_CHECKING:
     from .problem import Problem
-    from .progress import ProgressCallback
-    from .results import Result
-    from .tasks import Task
 
 __all__ = [
     "MEASURE_NAMES",
@@ -72,11 +69,8 @@ CONSTANT_RTOL: float = _core.CONSTANT_RTOL
 
 
 def _needs_normals(problem: Problem, names: Sequence[str]) -> bool:
-    if any(n in WRENCH_MEASURES for n in names):
-        return True
-    return problem.contact != "point_friction" and any(
-        n in ("min_singular", "ellipsoid_volume") for n in names
-    )
+    # The core's one rule (graspcore::measures::measures_need_normals).
+    return bool(_core.measures_need_normals(list(names), problem.contact))
 
 
 def _check_names(names: Sequence[str]) -> list[str]:
@@ -221,10 +215,13 @@ def _check_params(friction: float, cone_edges: int, torque_scale: float | None) 
 
 
 def normalize(values: np.ndarray, direction: str, mask: np.ndarray | None = None) -> np.ndarray:
-    """MODEL.md section 5 over the candidates in ``mask`` (all when None): larger-better
-    ``(v - min) / (max - min)``, smaller-better ``(max - v) / (max - min)``; non-finite values
-    take no part in min/max and normalize to 0; a spread of at most 1e-12 of the magnitude
-    normalizes to 1. Candidates outside ``mask`` get NaN."""
+    """Deprecated (planning no longer uses it: the core normalizes, docs/model.md section
+    "Normalization"): the normalization over the candidates in ``mask`` (all when None),
+    larger-better ``(v - min) / (max - min)``, smaller-better ``(max - v) / (max - min)``;
+    non-finite values take no part in min/max and normalize to 0; a spread of at most 1e-12
+    of the magnitude normalizes to 1. Candidates outside ``mask`` get NaN."""
+    warnings.warn("graspidx.measures.normalize is deprecated: the core normalizes every "
+                  "plan; it will be removed", DeprecationWarning, stacklevel=2)
     v = np.asarray(values, dtype=float)
     m = np.ones(v.shape, dtype=bool) if mask is None else np.asarray(mask, dtype=bool)
     finite = m & np.isfinite(v)
@@ -244,113 +241,3 @@ def normalize(values: np.ndarray, direction: str, mask: np.ndarray | None = None
     norm[~np.isfinite(v)] = 0.0
     out[m] = norm[m]
     return out
-
-
-def plan_with_measures(problem: Problem, task: Task, *, keep: str, top: int,
-                       threads: int | None, progress: ProgressCallback | None,
-                       max_all_bytes: int | None) -> Result:
-    """``graspidx.plan`` for a task with measures (or ``require_force_closure``).
-
-    The five indices come from one ``keep="all"`` search (so memory grows with the
-    candidate count and ``ResultTooLargeError`` guards it); the measures are evaluated for
-    every scored candidate at its region samples' normals; every weighted index and measure
-    is normalized over the candidates that remain (MODEL.md section 5) and the composite is
-    the minimum of ``norm ** w``. With ``require_force_closure`` the candidates that are not
-    force closure are left out of the set (``Result.not_force_closure`` counts them)."""
-    from . import plan as _plan
-    from .results import Grasp, Result
-    from .tasks import INDEX_NAMES, Task
-
-    t0 = time.perf_counter()
-    base = _plan(problem, Task.preset("equal"), keep="all", top=1, threads=threads,
-                 progress=progress, max_all_bytes=max_all_bytes)
-    raw = np.asarray(base.raw)
-    scored = np.isfinite(np.asarray(base.composite))
-    weights = task.measure_weights
-    names = [n for n in MEASURE_NAMES if n in weights]
-    wanted = list(names)
-    if task.require_force_closure and "force_closure" not in wanted:
-        wanted.insert(0, "force_closure")
-    idx = np.flatnonzero(scored)
-    values = {n: np.full(problem.count, np.nan) for n in wanted}
-    if wanted and idx.size:
-        pos = candidate_positions(problem, idx)
-        nrm = candidate_normals(problem, idx, wanted) if _needs_normals(problem, wanted) else None
-        got = _evaluate_arrays(problem, pos, wanted, normals=nrm, friction=task.friction,
-                               cone_edges=task.cone_edges, torque_scale=task.torque_scale,
-                               centre=None, threads=threads)
-        for n in wanted:
-            values[n][idx] = got[n]
-    kept = scored.copy()
-    not_fc = 0
-    if task.require_force_closure:
-        fc = values["force_closure"] == 1.0
-        not_fc = int(np.count_nonzero(scored & ~fc))
-        kept &= fc
-    if not kept.any():
-        raise InvalidTaskError(
-            f"no candidate is left to rank: {not_fc} of {int(scored.sum())} scored candidates "
-            f"are not force closure (friction {task.friction}); lower the requirement or raise "
-            "the friction"
-        )
-    normalized = np.column_stack([
-        normalize(raw[:, k], DIRECTIONS[name], kept) for k, name in enumerate(INDEX_NAMES)
-    ])
-    m_norm = {n: normalize(values[n], DIRECTIONS[n], kept) for n in wanted}
-    terms = []
-    for k, w in enumerate(task.weights):
-        if w > 0 and not (k == 0 and problem.fingers < 3):
-            terms.append((normalized[:, k], w))
-    for n in names:
-        if weights[n] > 0:
-            terms.append((m_norm[n], weights[n]))
-    if not terms:
-        raise InvalidTaskError(
-            "no index or measure with a positive weight is defined for this problem "
-            "(stability is undefined for two fingers)"
-        )
-    composite = np.full(problem.count, np.inf)
-    with np.errstate(invalid="ignore"):
-        for v, w in terms:
-            composite = np.minimum(composite, v if w == 1.0 else v ** w)
-    composite[~kept] = np.nan
-    order = np.flatnonzero(kept)
-    order = order[np.lexsort((order, -composite[order]))][:top]
-    counts = problem.sample_counts
-    pts = problem.sample_points()
-    grasps = []
-    for i in order:
-        digits = tuple(int(d) for d in np.unravel_index(int(i), counts))
-        grasps.append(Grasp(
-            index=int(i),
-            samples=digits,
-            positions=np.array([pts[f][d] for f, d in enumerate(digits)]),
-            raw=raw[i].copy(),
-            normalized=normalized[i].copy(),
-            composite=float(composite[i]),
-            measures={n: float(values[n][i]) for n in wanted},
-            measures_normalized={n: float(m_norm[n][i]) for n in wanted},
-        ))
-    bounds = np.full((2, len(INDEX_NAMES)), np.nan)
-    for k in range(len(INDEX_NAMES)):
-        col = raw[kept, k]
-        col = col[np.isfinite(col)]
-        if col.size:
-            bounds[:, k] = (col.min(), col.max())
-    everything = None
-    if keep == "all":
-        everything = {"raw": raw, "normalized": normalized, "composite": composite,
-                      "measures": values, "measures_normalized": m_norm}
-    return Result(
-        problem=problem,
-        task=task,
-        count=base.count,
-        excluded=base.excluded,
-        bounds=bounds,
-        elapsed=time.perf_counter() - t0,
-        keep=keep,
-        _top=grasps,
-        _all=everything,
-        not_force_closure=not_fc,
-        measure_names=tuple(wanted),
-    )

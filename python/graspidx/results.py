@@ -13,7 +13,7 @@ if TYPE_CHECKING:
     from .problem import Problem
     from .tasks import Task
 
-__all__ = ["Grasp", "Result"]
+__all__ = ["Grasp", "Result", "plan_result"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -38,6 +38,7 @@ class Grasp:
 
     @classmethod
     def _from_native(cls, d: dict[str, Any]) -> Grasp:
+        measured = "measures" in d
         return cls(
             index=int(d["index"]),
             samples=tuple(int(s) for s in d["samples"]),
@@ -45,6 +46,10 @@ class Grasp:
             raw=np.asarray(d["raw"]),
             normalized=np.asarray(d["normalized"]),
             composite=float(d["composite"]),
+            measures={n: float(v) for n, v in d["measures"].items()} if measured else None,
+            measures_normalized=(
+                {n: float(v) for n, v in d["measures_normalized"].items()} if measured else None
+            ),
         )
 
     def to_dict(self) -> dict[str, Any]:
@@ -183,3 +188,31 @@ class Result:
             "best": self.best.to_dict(),
             "top": [g.to_dict() for g in grasps],
         }}
+
+
+def plan_result(problem: Problem, task: Task, out: dict[str, Any], keep: str,
+                elapsed: float) -> Result:
+    """The :class:`Result` of the dict a native plan returns (``_core.plan`` or
+    ``_core.assemble``; with measures it also has ``measure_names`` and the measures)."""
+    bounds = np.array(out["bounds"])
+    # An index with no finite value over the set (stability of two fingers) has no bounds.
+    bounds[:, bounds[0] > bounds[1]] = np.nan
+    everything = None
+    if keep == "all":
+        names = ["raw", "normalized", "composite"]
+        if "measure_names" in out:
+            names += ["measures", "measures_normalized"]
+        everything = {k: out[k] for k in names}
+    return Result(
+        problem=problem,
+        task=task,
+        count=int(out["count"]),
+        excluded=int(out["excluded"]),
+        bounds=bounds,
+        elapsed=elapsed,
+        keep=keep,
+        _top=[Grasp._from_native(d) for d in out["top"]],
+        _all=everything,
+        not_force_closure=int(out.get("not_force_closure", 0)),
+        measure_names=tuple(out.get("measure_names", ())),
+    )

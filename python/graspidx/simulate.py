@@ -38,6 +38,8 @@ import numpy as np
 
 from . import _core
 from .exceptions import SimulationError
+from .local import plan_local
+from .scenarios import block_on_wall
 
 if TYPE_CHECKING:
     from .results import Grasp
@@ -315,11 +317,8 @@ class Hand:
 def default_grasp() -> np.ndarray:
     """The default grasp, ``(3, 2)`` metres: the optimum :func:`graspidx.plan` finds with
     ``Task.preset("hybrid")`` on :func:`graspidx.scenarios.block_on_wall`."""
-    from . import plan  # noqa: PLC0415 - graspidx/__init__ imports this module
-    from .scenarios import block_on_wall  # noqa: PLC0415
-
     problem, task = block_on_wall()
-    return np.array(plan(problem, task).best.positions, dtype=float)
+    return np.array(plan_local(problem, task).best.positions, dtype=float)
 
 
 def _grasp_array(grasp: object) -> np.ndarray:

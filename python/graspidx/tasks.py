@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import math
 import numbers
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
+from . import _core
 from ._names import INDEX_NAMES, MEASURE_NAMES
 from .exceptions import InvalidTaskError
 
@@ -76,6 +76,8 @@ class Task:
     cone_edges: int = 8
     torque_scale: float | None = None
     require_force_closure: bool = False
+    #: The core's task (built and checked once, in ``__init__``).
+    _native_task: _core.Task = field(init=False, repr=False, compare=False)
 
     def __init__(
         self,
@@ -87,53 +89,41 @@ class Task:
         torque_scale: float | None = None,
         require_force_closure: bool = False,
     ) -> None:
+        # Types are converted here; every value is checked by the core, which builds the
+        # task once (graspcore::measures::MeasuredTask).
         try:
             values = tuple(float(w) for w in weights)
         except (TypeError, ValueError) as exc:
             raise InvalidTaskError(
                 f"weights must be {len(INDEX_NAMES)} numbers, got {weights!r}"
             ) from exc
-        if len(values) != len(INDEX_NAMES):
-            raise InvalidTaskError(
-                f"weights must have {len(INDEX_NAMES)} values (one per index "
-                f"{', '.join(INDEX_NAMES)}), got {len(values)}"
-            )
-        for k, w in enumerate(values):
-            if not math.isfinite(w) or w < 0:
-                raise InvalidTaskError(
-                    f"weight {k} ({INDEX_NAMES[k]}) must be finite and >= 0, got {w}"
-                )
         pairs = _measure_pairs(measures)
-        if all(w == 0 for w in values) and not any(w > 0 for _, w in pairs):
-            raise InvalidTaskError("at least one weight must be positive")
-        if isinstance(friction, bool) or not isinstance(friction, numbers.Real) or not (
-            math.isfinite(friction) and friction >= 0
-        ):
-            raise InvalidTaskError(f"friction must be a finite number >= 0, got {friction!r}")
+        friction = _real("friction", friction)
         if (isinstance(cone_edges, bool) or not isinstance(cone_edges, numbers.Integral)
-                or cone_edges < 3):
+                or not 0 <= cone_edges < 2**63):
             raise InvalidTaskError(f"cone_edges must be an integer >= 3, got {cone_edges!r}")
-        if torque_scale is not None and (
-            isinstance(torque_scale, bool) or not isinstance(torque_scale, numbers.Real)
-            or not (math.isfinite(torque_scale) and torque_scale > 0)
-        ):
-            raise InvalidTaskError(
-                f"torque_scale must be None or a finite number > 0, got {torque_scale!r}"
-            )
+        scale = None if torque_scale is None else _real("torque_scale", torque_scale)
         if isinstance(require_force_closure, np_bool):
             require_force_closure = bool(require_force_closure)
         if not isinstance(require_force_closure, bool):
             raise InvalidTaskError(
                 f"require_force_closure must be True or False, got {require_force_closure!r}"
             )
+        native = _core.Task(list(values), list(pairs), friction, int(cone_edges), scale,
+                            require_force_closure)
         object.__setattr__(self, "weights", values)
         object.__setattr__(self, "name", name)
         object.__setattr__(self, "measures", pairs)
-        object.__setattr__(self, "friction", float(friction))
+        object.__setattr__(self, "friction", friction)
         object.__setattr__(self, "cone_edges", int(cone_edges))
-        object.__setattr__(self, "torque_scale",
-                           None if torque_scale is None else float(torque_scale))
+        object.__setattr__(self, "torque_scale", scale)
         object.__setattr__(self, "require_force_closure", require_force_closure)
+        object.__setattr__(self, "_native_task", native)
+
+    def _native(self) -> _core.Task:
+        """The core's task, validated once when this one was built: what the native calls
+        take."""
+        return self._native_task
 
     @property
     def measure_weights(self) -> dict[str, float]:
@@ -188,23 +178,26 @@ class Task:
                        self.cone_edges, self.torque_scale, self.require_force_closure))
 
 
+def _real(name: str, value: object) -> float:
+    """``value`` as a float; a bool or a non-number is refused (a type conversion)."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise InvalidTaskError(f"{name} must be a number, got {value!r}")
+    return float(value)
+
+
 def _measure_pairs(measures: Mapping[str, float] | None) -> tuple[tuple[str, float], ...]:
-    """Validated ``(name, weight)`` pairs in :data:`MEASURE_NAMES` order."""
+    """``(name, weight)`` pairs in :data:`MEASURE_NAMES` order (unknown names last, for the
+    core to refuse)."""
     if measures is None:
         return ()
     if not isinstance(measures, Mapping):
         raise InvalidTaskError(
             f"measures must be a mapping of measure name to weight, got {type(measures).__name__}"
         )
+    pairs = []
     for name, w in measures.items():
-        if name not in MEASURE_NAMES:
-            raise InvalidTaskError(
-                f"unknown measure {name!r}; known: {', '.join(MEASURE_NAMES)}"
-            )
-        if isinstance(w, bool) or not isinstance(w, numbers.Real) or not (
-            math.isfinite(w) and w >= 0
-        ):
-            raise InvalidTaskError(
-                f"the weight of measure {name} must be finite and >= 0, got {w!r}"
-            )
-    return tuple((n, float(measures[n])) for n in MEASURE_NAMES if n in measures)
+        if not isinstance(name, str):
+            raise InvalidTaskError(f"measure names must be strings, got {name!r}")
+        pairs.append((name, _real(f"the weight of measure {name}", w)))
+    order = {n: i for i, n in enumerate(MEASURE_NAMES)}
+    return tuple(sorted(pairs, key=lambda p: order.get(p[0], len(order))))

@@ -2,7 +2,7 @@
 
 use crate::error::{problem, to_py};
 use graspcore::{
-    ContactModel, Dim, Patch, PatchShape, Point, Problem, Region, Segment, Task, UncertaintyMode,
+    ContactModel, Dim, Patch, PatchShape, Point, Problem, Region, Segment, UncertaintyMode,
 };
 use pyo3::prelude::*;
 
@@ -158,11 +158,6 @@ pub fn problem_of(
     Problem::new(dim, regions, samples)
         .and_then(|p| p.with_uncertainty(mode).with_contact(contact))
         .map_err(|e| to_py(py, e))
-}
-
-/// Builds and validates a core task.
-pub fn task_of(py: Python<'_>, weights: &[f64]) -> PyResult<Task> {
-    Task::new(weights).map_err(|e| to_py(py, e))
 }
 
 /// The samples of one region, and their inward normals where the region has them:

@@ -7,11 +7,13 @@
 
 mod convert;
 mod error;
+mod measured;
 mod measures;
 mod problem;
 mod search;
 mod shards;
 mod simulate;
+mod task;
 
 use pyo3::prelude::*;
 
@@ -22,6 +24,8 @@ mod _core {
     use crate::convert::check_region;
     #[pymodule_export]
     use crate::convert::sample_region;
+    #[pymodule_export]
+    use crate::measured::measures_need_normals;
     #[pymodule_export]
     use crate::measures::evaluate_measures;
     #[pymodule_export]
@@ -44,6 +48,8 @@ mod _core {
     use crate::simulate::default_block;
     #[pymodule_export]
     use crate::simulate::simulate;
+    #[pymodule_export]
+    use crate::task::NativeTask;
 
     use pyo3::prelude::*;
 

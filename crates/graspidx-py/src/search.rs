@@ -1,8 +1,10 @@
 //! `plan` and `evaluate`: the search entry points.
 
-use crate::convert::{contact_sets, task_of};
+use crate::convert::contact_sets;
 use crate::error::{problem, to_py};
+use crate::measured::measured_plan_dict;
 use crate::problem::NativeProblem;
+use crate::task::NativeTask;
 use graspcore::search::{self, Keep, Observer, SearchOptions};
 use graspcore::{Bounds, Candidate, GraspError, Plan, N_INDICES};
 use numpy::{IntoPyArray, PyArray1, PyArrayMethods, PyReadonlyArray3};
@@ -20,7 +22,7 @@ struct Shared {
     cancel: AtomicBool,
 }
 
-struct Relay(Arc<Shared>);
+pub(crate) struct Relay(Arc<Shared>);
 
 impl Observer for Relay {
     fn progress(&self, done: u64, total: u64) -> bool {
@@ -30,7 +32,11 @@ impl Observer for Relay {
     }
 }
 
-fn array2<'py>(py: Python<'py>, data: Vec<f64>, cols: usize) -> PyResult<Bound<'py, PyAny>> {
+pub(crate) fn array2<'py>(
+    py: Python<'py>,
+    data: Vec<f64>,
+    cols: usize,
+) -> PyResult<Bound<'py, PyAny>> {
     let rows = data.len() / cols.max(1);
     Ok(data.into_pyarray(py).reshape([rows, cols])?.into_any())
 }
@@ -76,7 +82,7 @@ pub fn plan_dict<'py>(py: Python<'py>, plan: Plan, dim: usize) -> PyResult<Bound
 
 /// Runs `work` on a worker thread; meanwhile polls for Ctrl-C and calls `progress(done,
 /// total)` on this thread about every `poll` seconds.
-fn run_interruptible<T: Send + 'static>(
+pub(crate) fn run_interruptible<T: Send + 'static>(
     py: Python<'_>,
     progress: Option<&Bound<'_, PyAny>>,
     poll: f64,
@@ -146,14 +152,16 @@ fn run_interruptible<T: Send + 'static>(
 
 /// Plans the optimal grasp. Returns a dict: `count`, `excluded`, `bounds` (2, 5), `top` (a
 /// list of dicts: `index`, `samples`, `positions`, `raw`, `normalized`, `composite`) and,
-/// with `keep="all"`, `raw`, `normalized`, `composite`.
+/// with `keep="all"`, `raw`, `normalized`, `composite`. A task with classical measures runs
+/// the measured search (`graspcore::measures::plan`) and returns its dict (see
+/// `measured::measured_plan_dict`).
 #[pyfunction]
-#[pyo3(signature = (problem, weights, *, keep="best", top=10, threads=None, progress=None, poll=0.05, max_all_bytes=None, prune=true))]
+#[pyo3(signature = (problem, task, *, keep="best", top=10, threads=None, progress=None, poll=0.05, max_all_bytes=None, prune=true))]
 #[allow(clippy::too_many_arguments)]
 pub fn plan<'py>(
     py: Python<'py>,
     problem: &Bound<'py, NativeProblem>,
-    weights: Vec<f64>,
+    task: &Bound<'py, NativeTask>,
     keep: &str,
     top: usize,
     threads: Option<usize>,
@@ -163,7 +171,6 @@ pub fn plan<'py>(
     prune: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (problem_, dim) = (problem.get().problem.clone(), problem.get().dim);
-    let task = task_of(py, &weights)?;
     let keep = match keep {
         "best" => Keep::Best,
         "all" => Keep::All,
@@ -182,6 +189,14 @@ pub fn plan<'py>(
         .threads(threads)
         .max_all_bytes(max_all_bytes)
         .prune(prune);
+    if task.get().task.uses_measures() {
+        let measured = task.get().task.clone();
+        let result = run_interruptible(py, progress.as_ref(), poll, move |relay| {
+            graspcore::measures::plan_measured(&problem_, &measured, &options, relay)
+        })?;
+        return measured_plan_dict(py, result, dim);
+    }
+    let task = task.get().index_task(py)?;
     let result = run_interruptible(py, progress.as_ref(), poll, move |relay| {
         search::plan(&problem_, &task, &options, relay)
     })?;

@@ -1,9 +1,20 @@
-//! The two search passes over explicit index ranges (`graspcore::search::shards`), for the Dask layer.
+//! The two search passes over explicit index ranges (`graspcore::search::shards`, and
+//! `graspcore::measures::plan` for a task with measures), for the Dask layer.
+//!
+//! Pass 1 of a range returns its *summary*, a dict: `bounds` (2, 5) and `excluded`, plus
+//! `measure_bounds` (2, 8) and `not_force_closure` for a task with measures. Summaries merge
+//! exactly (min of the minima, max of the maxima, sums of the counts); pass 2 and `assemble`
+//! take the merged one.
 
-use crate::convert::task_of;
-use crate::error::to_py;
+use crate::error::{self, to_py};
+use crate::measured::{measure_bounds_array, measured_plan_dict};
 use crate::problem::NativeProblem;
 use crate::search::{bounds_array, plan_dict};
+use crate::task::NativeTask;
+use graspcore::measures::plan::{
+    measured_assemble, measured_bounds_in_range, measured_top_in_range, MeasuredBounds,
+};
+use graspcore::measures::MEASURES;
 use graspcore::search::shards;
 use graspcore::search::Silent;
 use graspcore::{Bounds, N_INDICES};
@@ -11,63 +22,132 @@ use numpy::{IntoPyArray, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-fn bounds_of(py: Python<'_>, arr: &PyReadonlyArray2<'_, f64>) -> PyResult<Bounds> {
-    let shape = arr.shape();
-    if shape != [2, N_INDICES] {
-        return Err(crate::error::problem(
+/// A `(2, n)` array of minima and maxima from the summary's `key`.
+fn pairs_of(
+    py: Python<'_>,
+    summary: &Bound<'_, PyDict>,
+    key: &str,
+    n: usize,
+) -> PyResult<(Vec<f64>, Vec<f64>)> {
+    let item = summary
+        .get_item(key)?
+        .ok_or_else(|| error::problem(py, format!("the pass-1 summary has no {key:?}")))?;
+    let arr: PyReadonlyArray2<'_, f64> = item.extract().map_err(|_| {
+        error::problem(
             py,
-            format!("bounds must have shape (2, {N_INDICES}), got {shape:?}"),
+            format!("the summary's {key} must be a (2, {n}) float array"),
+        )
+    })?;
+    if arr.shape() != [2, n] {
+        return Err(error::problem(
+            py,
+            format!(
+                "the summary's {key} must have shape (2, {n}), got {:?}",
+                arr.shape()
+            ),
         ));
     }
     let a = arr.as_array();
-    let mut b = Bounds::default();
-    for k in 0..N_INDICES {
-        b.min[k] = a[[0, k]];
-        b.max[k] = a[[1, k]];
-    }
-    Ok(b)
+    Ok((
+        (0..n).map(|k| a[[0, k]]).collect(),
+        (0..n).map(|k| a[[1, k]]).collect(),
+    ))
 }
 
-/// Pass 1 over `start..end`: `{"bounds": (2, 5) array, "excluded": int}`.
+fn count_of(py: Python<'_>, summary: &Bound<'_, PyDict>, key: &str) -> PyResult<u64> {
+    summary
+        .get_item(key)?
+        .ok_or_else(|| error::problem(py, format!("the pass-1 summary has no {key:?}")))?
+        .extract()
+        .map_err(|_| error::problem(py, format!("the summary's {key} must be a count")))
+}
+
+/// The merged pass-1 summary as the measured passes take it (for an index task only
+/// `bounds` and `excluded` are read).
+fn summary_of(
+    py: Python<'_>,
+    summary: &Bound<'_, PyDict>,
+    measured: bool,
+) -> PyResult<MeasuredBounds> {
+    let (lo, hi) = pairs_of(py, summary, "bounds", N_INDICES)?;
+    let mut s = MeasuredBounds {
+        excluded: count_of(py, summary, "excluded")?,
+        ..MeasuredBounds::default()
+    };
+    let mut b = Bounds::default();
+    b.min.copy_from_slice(&lo);
+    b.max.copy_from_slice(&hi);
+    s.bounds = b;
+    if measured {
+        let (mlo, mhi) = pairs_of(py, summary, "measure_bounds", MEASURES.len())?;
+        s.measure_min.copy_from_slice(&mlo);
+        s.measure_max.copy_from_slice(&mhi);
+        s.not_force_closure = count_of(py, summary, "not_force_closure")?;
+    }
+    Ok(s)
+}
+
+/// Pass 1 over `start..end`: the range's summary (see the module docs).
 #[pyfunction]
-#[pyo3(signature = (problem, start, end, *, threads=None))]
+#[pyo3(signature = (problem, task, start, end, *, threads=None))]
 pub fn bounds_range<'py>(
     py: Python<'py>,
     problem: &Bound<'py, NativeProblem>,
+    task: &Bound<'py, NativeTask>,
     start: u64,
     end: u64,
     threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let problem = &problem.get().problem;
-    let out = py
-        .detach(|| shards::bounds_in_range(problem, start, end, threads, &Silent))
-        .map_err(|e| to_py(py, e))?;
+    let (problem, task) = (&problem.get().problem, &task.get().task);
     let d = PyDict::new(py);
-    d.set_item("bounds", bounds_array(py, &out.bounds)?)?;
-    d.set_item("excluded", out.excluded)?;
+    if task.uses_measures() {
+        let out = py
+            .detach(|| measured_bounds_in_range(problem, task, start, end, threads, &Silent))
+            .map_err(|e| to_py(py, e))?;
+        d.set_item("bounds", bounds_array(py, &out.bounds)?)?;
+        d.set_item("excluded", out.excluded)?;
+        d.set_item("measure_bounds", measure_bounds_array(py, &out)?)?;
+        d.set_item("not_force_closure", out.not_force_closure)?;
+    } else {
+        let out = py
+            .detach(|| shards::bounds_in_range(problem, start, end, threads, &Silent))
+            .map_err(|e| to_py(py, e))?;
+        d.set_item("bounds", bounds_array(py, &out.bounds)?)?;
+        d.set_item("excluded", out.excluded)?;
+    }
     Ok(d)
 }
 
-/// Pass 2 over `start..end` under global `bounds`: `{"scores", "indices", "scored"}`.
+/// Pass 2 over `start..end` under the merged `summary` of every range: `{"scores",
+/// "indices", "scored"}`.
 #[pyfunction]
-#[pyo3(signature = (problem, weights, bounds, start, end, top, *, threads=None))]
+#[pyo3(signature = (problem, task, summary, start, end, top, *, threads=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn top_range<'py>(
     py: Python<'py>,
     problem: &Bound<'py, NativeProblem>,
-    weights: Vec<f64>,
-    bounds: PyReadonlyArray2<'py, f64>,
+    task: &Bound<'py, NativeTask>,
+    summary: Bound<'py, PyDict>,
     start: u64,
     end: u64,
     top: usize,
     threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let native = task.get();
     let problem = &problem.get().problem;
-    let task = task_of(py, &weights)?;
-    let b = bounds_of(py, &bounds)?;
-    let out = py
-        .detach(|| shards::top_in_range(problem, &task, &b, start, end, top, threads, &Silent))
-        .map_err(|e| to_py(py, e))?;
+    let measured = native.task.uses_measures();
+    let s = summary_of(py, &summary, measured)?;
+    let out = if measured {
+        py.detach(|| {
+            measured_top_in_range(problem, &native.task, &s, start, end, top, threads, &Silent)
+        })
+    } else {
+        let task = native.index_task(py)?;
+        py.detach(|| {
+            shards::top_in_range(problem, &task, &s.bounds, start, end, top, threads, &Silent)
+        })
+    }
+    .map_err(|e| to_py(py, e))?;
     let d = PyDict::new(py);
     let scores: Vec<f64> = out.top.iter().map(|t| t.0).collect();
     let indices: Vec<u64> = out.top.iter().map(|t| t.1).collect();
@@ -77,32 +157,39 @@ pub fn top_range<'py>(
     Ok(d)
 }
 
-/// Merges range results into the dict `plan` returns with `keep="best"`.
+/// Merges the ranges' top lists under the merged `summary` into the dict `plan` returns
+/// with `keep="best"`.
 #[pyfunction]
-#[pyo3(signature = (problem, weights, bounds, excluded, scores, indices, top))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (problem, task, summary, scores, indices, top))]
 pub fn assemble<'py>(
     py: Python<'py>,
     problem: &Bound<'py, NativeProblem>,
-    weights: Vec<f64>,
-    bounds: PyReadonlyArray2<'py, f64>,
-    excluded: u64,
+    task: &Bound<'py, NativeTask>,
+    summary: Bound<'py, PyDict>,
     scores: Vec<f64>,
     indices: Vec<u64>,
     top: usize,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (dim, problem) = (problem.get().dim, &problem.get().problem);
-    let task = task_of(py, &weights)?;
-    let b = bounds_of(py, &bounds)?;
+    let native = task.get();
+    let measured = native.task.uses_measures();
+    let s = summary_of(py, &summary, measured)?;
     if scores.len() != indices.len() {
-        return Err(crate::error::problem(
+        return Err(error::problem(
             py,
             format!("{} scores but {} indices", scores.len(), indices.len()),
         ));
     }
     let list: Vec<(f64, u64)> = scores.into_iter().zip(indices).collect();
+    if measured {
+        let plan = py
+            .detach(|| measured_assemble(problem, &native.task, s, vec![list], top))
+            .map_err(|e| to_py(py, e))?;
+        return measured_plan_dict(py, plan, dim);
+    }
+    let task = native.index_task(py)?;
     let plan = py
-        .detach(|| shards::assemble(problem, &task, b, excluded, vec![list], top))
+        .detach(|| shards::assemble(problem, &task, s.bounds, s.excluded, vec![list], top))
         .map_err(|e| to_py(py, e))?;
     plan_dict(py, plan, dim)
 }

@@ -177,22 +177,7 @@ impl Task {
     /// [`GraspError::InvalidTask`] for a wrong count, a negative, NaN or infinite weight, or
     /// all weights zero.
     pub fn new(weights: &[f64]) -> Result<Self> {
-        if weights.len() != N_INDICES {
-            return Err(GraspError::InvalidTask(format!(
-                "weights must have {N_INDICES} values (one per index), got {}",
-                weights.len()
-            )));
-        }
-        let mut w = [0.0; N_INDICES];
-        for (k, (&v, slot)) in weights.iter().zip(w.iter_mut()).enumerate() {
-            if !v.is_finite() || v < 0.0 {
-                return Err(GraspError::InvalidTask(format!(
-                    "weight {k} ({}) must be finite and >= 0, got {v}",
-                    crate::model::indices::INDEX_NAMES[k]
-                )));
-            }
-            *slot = v;
-        }
+        let w = check_weights(weights)?;
         if w.iter().all(|&v| v == 0.0) {
             return Err(GraspError::InvalidTask(
                 "at least one weight must be positive".into(),
@@ -205,4 +190,30 @@ impl Task {
     pub fn weights(&self) -> &[f64; N_INDICES] {
         &self.weights
     }
+}
+
+/// The five index weights of a task: one per raw index, each finite and `>= 0`. The one
+/// check of weights, shared by [`Task`] and the measured task of `crate::measures`.
+///
+/// # Errors
+/// [`GraspError::InvalidTask`] for a wrong count or a negative, NaN or infinite weight.
+pub fn check_weights(weights: &[f64]) -> Result<[f64; N_INDICES]> {
+    if weights.len() != N_INDICES {
+        return Err(GraspError::InvalidTask(format!(
+            "weights must have {N_INDICES} values (one per index {}), got {}",
+            crate::model::indices::INDEX_NAMES.join(", "),
+            weights.len()
+        )));
+    }
+    let mut w = [0.0; N_INDICES];
+    for (k, (&v, slot)) in weights.iter().zip(w.iter_mut()).enumerate() {
+        if !v.is_finite() || v < 0.0 {
+            return Err(GraspError::InvalidTask(format!(
+                "weight {k} ({}) must be finite and >= 0, got {v}",
+                crate::model::indices::INDEX_NAMES[k]
+            )));
+        }
+        *slot = v;
+    }
+    Ok(w)
 }

@@ -18,6 +18,8 @@ mod topk;
 mod work;
 
 pub use crate::kernel::sampled::COINCIDENCE_TOLERANCE;
-pub(crate) use driver::with_threads;
+pub(crate) use driver::{check_all_size, with_kernel, with_threads};
 pub use driver::{evaluate, plan, AllValues, Candidate, Keep, Plan, SearchOptions, CHUNK};
+pub(crate) use progress::Progress;
 pub use progress::{Observer, Silent};
+pub(crate) use topk::{merge_top, TopK};
