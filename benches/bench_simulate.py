@@ -2,7 +2,7 @@
 period, 0.1 ms physics step), timed from Python.
 
 Prints, from the same run: the wall-clock time of a few repeats (best and median), the
-real-time factor (task seconds per wall-clock second; issue 5 asks at least 100x), the time
+real-time factor (task seconds per wall-clock second, at least 100x is the target), the time
 per physics step, and the cost of the Python layer (``gi.simulate`` against a bare
 ``_core.simulate`` call with the same inputs).
 
@@ -59,7 +59,7 @@ def main() -> None:
     overhead = statistics.median(full) - statistics.median(bare)
     print(f"Python layer overhead (median): {overhead * 1e3:.1f} ms per run")
     rtf = args.duration / statistics.median(full)
-    print(f"real-time factor {rtf:.0f}x (issue 5 asks >= 100x): "
+    print(f"real-time factor {rtf:.0f}x (at least 100x is the target): "
           f"{'met' if rtf >= 100 else 'NOT met'}")
     m = sim.metrics
     print(f"mean wall force {m['wall_force_mean']:.4f} N, RMS error "

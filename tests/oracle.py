@@ -1,27 +1,27 @@
-"""An independent, pure-NumPy implementation of docs/MODEL.md, used as a test oracle.
+"""An independent, pure-NumPy implementation of docs/model.md, used as a test oracle.
 
 It shares no code with graspidx: it builds the grasp Jacobian ``G`` and the stiffness
 mapping ``B`` as dense matrices straight from their definitions and takes their singular
 values with ``np.linalg.svd``. It is written to be obviously correct, not fast; it is meant
 for problems of up to some 1e5 candidates.
 
-Conventions (MODEL.md section in brackets):
+Conventions (docs/model.md section in brackets):
 
 * a region is a segment ``(start, end)``; centre ``(start + end) / 2``, half-extent
-  ``|end - start| / 2`` [3, uncertainty];
+  ``|end - start| / 2`` [4, uncertainty];
 * ``n`` samples of a segment: ``start + (end - start) * j / (n - 1)``, ``n = 1`` gives the
-  centre [4];
-* candidates: Cartesian product of the fingers' samples, row-major, finger 1 slowest [4];
-* a candidate with two contacts closer than 1e-12 m is excluded [4];
-* raw indices in the order of ``INDEX_NAMES`` [3]. Edge conventions that MODEL.md leaves
+  centre [5];
+* candidates: Cartesian product of the fingers' samples, row-major, finger 1 slowest [5];
+* a candidate with two contacts closer than 1e-12 m is excluded [5];
+* raw indices in the order of ``INDEX_NAMES`` [4]. Edge conventions that the seed leaves
   implicit and that graspidx documents: stability is NaN for 2 fingers (undefined, left out
   of the composite); the relative uncertainty term of a region of zero extent is 0 (its only
   point is its centre); a singular ``G`` gives ``force_ratio = inf``, ``task_isotropy = 0``
   (numerically singular: see :func:`singular_threshold`);
 * normalization over the non-excluded candidates; non-finite raw -> 0 and not part of the
-  min/max; constant index (spread <= 1e-12 of its magnitude) -> 1 [5];
+  min/max; constant index (spread <= 1e-12 of its magnitude) -> 1 [6];
 * composite ``min_k norm_k ** w_k`` over ``w_k > 0`` (stability left out for 2 fingers);
-  optimum ``argmax``, ties to the lowest flat index [5].
+  optimum ``argmax``, ties to the lowest flat index [6].
 """
 
 from __future__ import annotations
@@ -288,7 +288,7 @@ def bounds_of(raw: np.ndarray, valid: np.ndarray) -> np.ndarray:
 
 
 #: An index whose spread over the set is at most this fraction of its magnitude is constant
-#: up to rounding and normalizes to 1 (graspidx's extension of MODEL.md section 5).
+#: up to rounding and normalizes to 1 (graspidx's extension of docs/model.md section 6).
 CONSTANT_RTOL = 1e-12
 
 

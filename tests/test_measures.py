@@ -1,4 +1,4 @@
-"""Classical grasp quality measures (issue 6) against independent references: SciPy's qhull
+"""Classical grasp quality measures against independent references: SciPy's qhull
 (``ConvexHull``) for the wrench-space hulls, their volumes and the facet-offset epsilon,
 NumPy for the rest; hand-derived cases; degenerate cases; the composite path."""
 
@@ -391,7 +391,7 @@ def test_composite_with_epsilon_matches_an_independent_recomputation(case):
 def test_composite_refuses_a_non_client_and_an_empty_set():
     problem, _ = gi.scenarios.peg_in_hole("a")
     task = gi.Task((1, 1, 1, 1, 1), measures={"epsilon_l1": 1.0})
-    # Tasks with measures run on Dask since issue 14 (tests/test_measures_streaming.py).
+    # Tasks with measures run on Dask (tests/test_measures_streaming.py).
     pytest.importorskip("dask.distributed")
     with pytest.raises(InvalidArgumentError, match="dask.distributed.Client"):
         gi.plan(problem, task, client=object())

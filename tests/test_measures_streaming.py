@@ -1,4 +1,4 @@
-"""Classical measures in the core's streaming search (issue 14, item 3): keep="best" equals
+"""Classical measures in the core's streaming search: keep="best" equals
 the keep="all" optimum, the thread count and a Dask cluster change nothing, and memory does
 not grow with the candidate count."""
 

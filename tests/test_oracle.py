@@ -1,4 +1,4 @@
-"""graspidx against an independent NumPy implementation of MODEL.md (tests/oracle.py).
+"""graspidx against an independent NumPy implementation of docs/model.md (tests/oracle.py).
 
 Part 1 checks the oracle itself against the seed (Table 2, Table 3, "the 1149th grasp
 sample", the optima of Fig. 6(a) and 6(b)); it needs no graspidx. Part 2 compares
@@ -450,7 +450,7 @@ def test_planar_svd_indices_against_high_precision(scale):
 
 def test_spatial_collinear_contacts_give_singular_G():
     """Spatial point contacts on one line (always so for 2 fingers) leave the rotation about
-    that line free: lambda_min(G) = 0 exactly, so MODEL.md section 3 asks force_ratio = inf
+    that line free: lambda_min(G) = 0 exactly, so docs/model.md section 4 asks force_ratio = inf
     and task_isotropy = 0, not a rounding-noise lambda_min of ~1e-17 turned into ~1e16."""
     rng = np.random.default_rng(9)
     segments = random_segments(rng, 2, dim=3)

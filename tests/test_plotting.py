@@ -26,7 +26,7 @@ from graspidx.exceptions import InvalidArgumentError  # noqa: E402
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
-# The seed's Table 1, Fig. 6(a) (MODEL.md section 6), in finger order.
+# The seed's Table 1, Fig. 6(a) (the seed's Section 4.1), in finger order.
 TABLE1_A = [
     ((-0.03, -0.07), (-0.03, -0.03)),
     ((0.03, -0.07), (0.03, -0.04)),

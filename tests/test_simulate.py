@@ -1,4 +1,4 @@
-"""The hand emulator from Python (issue 5): the acceptance figures of the seed's hybrid
+"""The hand emulator from Python: the acceptance figures of the seed's hybrid
 experiment recomputed from the returned arrays, shapes and sampling, determinism, bad
 input at both layers (the Python checks and the core's), plots and the CLI.
 

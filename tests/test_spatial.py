@@ -1,7 +1,7 @@
-"""Spatial grasps, contact models and the richer region kinds (issue 3).
+"""Spatial grasps, contact models and the richer region kinds.
 
 An independent NumPy reference below builds ``G`` and ``B`` for every contact model from
-MODEL.md section 2 and samples every region kind from its documented rule; graspidx must
+docs/model.md section 2 and samples every region kind from its documented rule; graspidx must
 agree with it, with hand-derived closed forms, and with the invariants of the model.
 """
 

@@ -1,4 +1,4 @@
-"""Classical grasp quality measures beside the seed's indices (issue 6).
+"""Classical grasp quality measures beside the seed's indices.
 
 Planar and spatial, with linearized friction cones (computed in the Rust core,
 ``graspcore::measures``):
@@ -15,7 +15,7 @@ name                      better      definition
                                       per-contact convex hulls of the cone-edge wrenches (each
                                       contact pushes with unit normal force; Ferrari and Canny)
 ``gws_volume``            larger      volume of the L1 space (3-volume planar, 6-volume spatial)
-``min_singular``          larger      smallest singular value of ``G`` (MODEL.md section 2, the
+``min_singular``          larger      smallest singular value of ``G`` (docs/model.md section 2, the
                                       problem's contact model; ``1 / force_ratio``)
 ``ellipsoid_volume``      larger      product of the singular values of ``G``
 ``polygon_area``          larger      area of the grasp polygon in finger order (m^2): shoelace
@@ -130,7 +130,7 @@ def contact_normals(problem: Problem, positions: np.ndarray,
 
 def candidate_positions(problem: Problem, indices: np.ndarray | None = None) -> np.ndarray:
     """Contact positions ``(N, nf, dim)`` of flat candidate ``indices`` (all when None),
-    vectorized (finger 1 slowest, MODEL.md section 4)."""
+    vectorized (finger 1 slowest, docs/model.md section 5)."""
     counts = problem.sample_counts
     idx = np.arange(problem.count) if indices is None else np.asarray(indices, dtype=np.int64)
     digits = np.unravel_index(idx, counts)

@@ -118,7 +118,7 @@ class Block:
 
 @dataclass(frozen=True)
 class HybridTask:
-    """The seed's hybrid position/force task (Section 5, MODEL.md section 8).
+    """The seed's hybrid position/force task (Section 5, docs/model.md section 7).
 
     The virtual trajectory of the operational frame is ``x_v(t) = start_x + speed * t``,
     ``y_v = wall_y + force / Kyy`` (inside the wall: the compliance turns that depth into the
@@ -209,7 +209,7 @@ class HybridTask:
 @dataclass(frozen=True)
 class Hand:
     """The emulated hand and its controller. Every default is the seed's hardware
-    (MODEL.md section 8) or graspidx's documented choice where the seed says nothing.
+    (docs/model.md section 7) or graspidx's documented choice where the seed says nothing.
 
     Motor (MicroMo DC-Micromotor 2342-024CR): ``resistance`` 7.1 ohm, ``inductance``
     265e-6 H, ``torque_constant`` 0.0261 N m/A, ``back_emf_constant`` 0.0261 V s/rad

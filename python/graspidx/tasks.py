@@ -62,7 +62,7 @@ class Task:
 
     ``measures`` adds classical grasp quality measures to the composite, by name with a
     weight (``{"epsilon_l1": 2.0}``; names in :data:`graspidx.measures.MEASURE_NAMES`),
-    normalized like the indices (MODEL.md section 5; larger is better except for
+    normalized like the indices (docs/model.md section 6; larger is better except for
     ``centroid_distance``). ``friction`` (>= 0), ``cone_edges`` (>= 3, spatial) and
     ``torque_scale`` (1/m, ``None``: 1 / the largest distance from ``O_o`` to a region) set
     up the linearized friction cones; ``require_force_closure`` excludes the candidates that

@@ -1,4 +1,4 @@
-//! Tests of the hand emulator (issue 5): the acceptance figures of the default experiment,
+//! Tests of the hand emulator: the acceptance figures of the default experiment,
 //! the motor physics against closed forms, the stiffness resolution against an independent
 //! rebuild of `G^T K_f G`, determinism, step convergence, and every bad input.
 #![allow(clippy::unwrap_used, clippy::expect_used)]

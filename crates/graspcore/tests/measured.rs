@@ -1,4 +1,4 @@
-//! The streaming plan with classical measures (issue 14): equal to a materialized evaluation
+//! The streaming plan with classical measures: equal to a materialized evaluation
 //! of every candidate, independent of the thread count, and of any cut into ranges.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]

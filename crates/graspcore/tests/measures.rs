@@ -1,4 +1,4 @@
-//! Hand-derived cases of the classical grasp quality measures (issue 6).
+//! Hand-derived cases of the classical grasp quality measures.
 //!
 //! The planar derivation used throughout: `n` contacts evenly on a disc of radius `R` with
 //! inward normals `n_i`, friction `mu`, torque scale `s`. With `t_i` the normal turned by +90

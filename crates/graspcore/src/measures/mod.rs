@@ -1,4 +1,4 @@
-//! Classical grasp quality measures (issue 6), planar and spatial, with linearized friction
+//! Classical grasp quality measures, planar and spatial, with linearized friction
 //! cones: force closure, the Ferrari-Canny epsilon of the L1 and L-infinity grasp wrench
 //! spaces, the volume of the (L1) grasp wrench space, the smallest singular value of `G`,
 //! the volume of the manipulability ellipsoid, the area of the grasp polygon and the

@@ -1,4 +1,4 @@
-//! Classical measures in the streaming two-pass search (issue 14): planning with a task that
+//! Classical measures in the streaming two-pass search: planning with a task that
 //! weights measures beside the five indices, or requires force closure, in memory independent
 //! of the candidate count.
 //!

@@ -1,4 +1,4 @@
-//! Linearized friction cones and contact wrenches (issue 6).
+//! Linearized friction cones and contact wrenches.
 //!
 //! A contact at `p` with inward unit normal `n` and friction coefficient `mu` pushes with
 //! the cone-edge forces `f_j = n + mu (cos(phi_j) t1 + sin(phi_j) t2)`, `phi_j = 2 pi j / k`

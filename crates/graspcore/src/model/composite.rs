@@ -25,7 +25,7 @@ pub(crate) fn span_of(lo: f64, hi: f64) -> f64 {
     }
 }
 
-/// MODEL.md section 5 against `lo`, `hi` and their [`span_of`]: 0 for a non-finite value, 1
+/// docs/model.md section 6 against `lo`, `hi` and their [`span_of`]: 0 for a non-finite value, 1
 /// for a constant index, else the value's place in `[lo, hi]` in its direction. A division,
 /// not a multiplication by 1 / span: the extremes normalize to exactly 0 and 1.
 #[inline]
