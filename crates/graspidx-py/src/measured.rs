@@ -49,15 +49,7 @@ fn candidate_dict<'py>(
     which: &[Measure],
     dim: usize,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let g = &c.candidate;
-    let d = PyDict::new(py);
-    d.set_item("index", g.index)?;
-    d.set_item("samples", g.samples.clone())?;
-    let pos: Vec<f64> = g.positions.iter().flat_map(|p| p[..dim].to_vec()).collect();
-    d.set_item("positions", array2(py, pos, dim)?)?;
-    d.set_item("raw", g.raw.to_vec().into_pyarray(py))?;
-    d.set_item("normalized", g.normalized.to_vec().into_pyarray(py))?;
-    d.set_item("composite", g.composite)?;
+    let d = crate::search::candidate_dict(py, &c.candidate, dim)?;
     d.set_item("measures", names_dict(py, which, &c.measures)?)?;
     d.set_item(
         "measures_normalized",

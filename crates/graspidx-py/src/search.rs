@@ -48,7 +48,13 @@ pub fn bounds_array<'py>(py: Python<'py>, bounds: &Bounds) -> PyResult<Bound<'py
     array2(py, flat, N_INDICES)
 }
 
-fn candidate_dict<'py>(py: Python<'py>, c: &Candidate, dim: usize) -> PyResult<Bound<'py, PyDict>> {
+/// The Python form of one candidate: `index`, `samples`, `positions`, `raw`, `normalized`,
+/// `composite`.
+pub(crate) fn candidate_dict<'py>(
+    py: Python<'py>,
+    c: &Candidate,
+    dim: usize,
+) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("index", c.index)?;
     d.set_item("samples", c.samples.clone())?;

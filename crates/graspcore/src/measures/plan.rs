@@ -26,7 +26,7 @@ use crate::model::contact::ContactModel;
 use crate::model::geometry::{norm, Dim, Point, Region};
 use crate::model::indices::{Raw, DIRECTIONS, N_INDICES};
 use crate::model::problem::{check_weights, Problem, MAX_FINGERS};
-use crate::search::shards::RangeTop;
+use crate::search::shards::{check_range, RangeTop};
 use crate::search::{
     check_all_size, merge_top, with_kernel, with_threads, Candidate, Keep, Observer, Progress,
     SearchOptions, TopK, CHUNK,
@@ -933,16 +933,6 @@ fn plan_all<K: Kernel>(
             measures_normalized: compact(mnorm),
         }),
     })
-}
-
-fn check_range(problem: &Problem, start: u64, end: u64) -> Result<u64> {
-    let count = problem.candidate_count()?;
-    if start > end || end > count {
-        return Err(GraspError::InvalidArgument(format!(
-            "range {start}..{end} is not inside 0..{count}"
-        )));
-    }
-    Ok(count)
 }
 
 /// Pass 1 over the candidates `start..end`: their [`MeasuredBounds`]; merge the ranges'

@@ -37,7 +37,11 @@ pub struct RangeTop {
     pub scored: u64,
 }
 
-fn check_range(problem: &Problem, start: u64, end: u64) -> Result<u64> {
+/// The problem's candidate count, after checking that `start..end` lies inside it.
+///
+/// # Errors
+/// [`GraspError::InvalidArgument`] for a range outside `0..count`.
+pub(crate) fn check_range(problem: &Problem, start: u64, end: u64) -> Result<u64> {
     let count = problem.candidate_count()?;
     if start > end || end > count {
         return Err(GraspError::InvalidArgument(format!(
