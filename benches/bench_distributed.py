@@ -3,7 +3,7 @@ overhead per chunk.
 
     python benches/bench_distributed.py                   # 2e7 candidates (a minute or so)
     python benches/bench_distributed.py --candidates 1e8  # scaled to ~1e8
-    python benches/bench_distributed.py --full            # the 1e9 (peg-in-hole,
+    python benches/bench_distributed.py --full            # the 1e9 run (peg-in-hole,
                                                           # 1001 samples per finger)
 
 The problem is the seed's peg-in-hole (Fig. 6(a)) with ``round(N ** (1/3))`` samples per
@@ -60,7 +60,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--candidates", type=float, default=2e7,
                     help="about how many candidates (default 2e7)")
-    ap.add_argument("--full", action="store_true", help="the issue's 1e9 (1001 samples per finger)")
+    ap.add_argument("--full", action="store_true", help="the 1e9 run (1001 samples per finger)")
     ap.add_argument("--workers", type=int, nargs="+", default=[1, 2],
                     help="LocalCluster sizes to time (default: 1 2)")
     ap.add_argument("--overhead-candidates", type=float, default=4e6,

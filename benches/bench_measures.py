@@ -11,10 +11,10 @@ the same cone-edge wrenches with NumPy beforehand (not timed) and times only
 Prints the time per grasp of each, the ratio, how many force-closure decisions agree and the
 largest epsilon difference (absolute and relative).
 
-``--big`` instead times the issue-14 acceptance run: the planar peg-in-hole problem with
+``--big`` instead times a large streaming plan with measures: the planar peg-in-hole problem with
 ``samples**3`` candidates (369: 5.02e7) and its task plus ``min_singular`` and
 ``polygon_area``, planned with ``keep="best"`` in a fresh subprocess, and prints the time and
-the peak RSS growth (``ru_maxrss`` after minus before the plan; the acceptance is 100 MiB).
+the peak RSS growth (``ru_maxrss`` after minus before the plan; it should stay under 100 MiB).
 """
 
 from __future__ import annotations
@@ -44,7 +44,7 @@ def random_grasps(rng: np.random.Generator, m: int, nf: int) -> tuple[np.ndarray
 
 
 def wrenches(pos: np.ndarray, nrm: np.ndarray) -> np.ndarray:
-    """(m, nf * EDGES, 6) cone-edge wrenches, the issue's formulas in NumPy."""
+    """(m, nf * EDGES, 6) cone-edge wrenches, the formulas of graspcore::measures in NumPy."""
     m, nf, _ = nrm.shape
     axis = np.argmin(np.abs(nrm), axis=2)
     e = np.eye(3)[axis]
