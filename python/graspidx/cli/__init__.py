@@ -9,29 +9,60 @@
 
 One module per sub-command (:mod:`.plan`, :mod:`.plan_many`, :mod:`.reproduce`,
 :mod:`.simulate`), each with its ``cmd_*`` function and the ``register`` that adds its
-parser; this module builds the parser and runs :func:`main`.
+parser; this module builds the parser and runs :func:`main`. Every failure is one
+``error: ...`` line on stderr with the exit status of :data:`EPILOG`, never a traceback.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Sequence
+from typing import NoReturn
 
 from ..exceptions import GraspError
 from . import plan, plan_many, reproduce, simulate
+from ._common import EXIT_BROKEN_PIPE, EXIT_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED
 from .plan import PLOT_ALL_LIMIT, cmd_plan
 from .plan_many import cmd_plan_many
 from .reproduce import cmd_reproduce
 from .simulate import cmd_simulate
 
-__all__ = ["main", "build_parser", "cmd_plan", "cmd_plan_many", "cmd_reproduce",
+__all__ = ["main", "build_parser", "EPILOG", "cmd_plan", "cmd_plan_many", "cmd_reproduce",
            "cmd_simulate", "PLOT_ALL_LIMIT"]
 
 
+EPILOG = """\
+exit status:
+  0    success
+  1    plan-many: a task file failed; reproduce: a value differs from the seed's
+  2    bad input: a bad option or argument, an unreadable or malformed task file, or any
+       other graspidx error (GraspError); the message names the argument or key
+  3    internal error (a bug in graspidx: please report it; the message names the
+       exception type)
+  130  interrupted (Ctrl-C)
+  141  the output pipe was closed early (e.g. graspidx plan-many DIR --json | head)
+
+Every failure is one line on stderr, "error: ...", never a traceback.
+"""
+
+
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose usage errors are one ``error:`` line (exit status 2)."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(EXIT_INPUT, f"error: {self.prog}: {_one_line(message)}\n")
+
+
+def _one_line(text: str) -> str:
+    return " ".join(str(text).split())
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
-        prog="graspidx", description="Optimal grasp planning with composite grasp indices."
+    parser = _Parser(
+        prog="graspidx", description="Optimal grasp planning with composite grasp indices.",
+        epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     sub = parser.add_subparsers(dest="command", required=True)
     plan.register(sub)
@@ -41,15 +72,47 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
+def _fail(message: str) -> None:
     try:
-        return int(args.func(args))
-    except GraspError as exc:
-        sys.stderr.write(f"graspidx: error: {type(exc).__name__}: {exc}\n")
-        return 2
-    except KeyboardInterrupt:
-        sys.stderr.write("\ngraspidx: interrupted\n")
-        return 130
+        sys.stderr.write(f"error: {_one_line(message)}\n")
+        sys.stderr.flush()
+    except (OSError, ValueError):  # stderr itself is gone: nothing left to tell
+        pass
 
+
+def _quiet_stdout() -> None:
+    """Points stdout at /dev/null, so that the interpreter's flush at exit cannot raise
+    again on a closed pipe."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError):
+        pass
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Runs the command line; returns its exit status (see :data:`EPILOG`). Never raises
+    (but ``SystemExit`` for ``--help`` and usage errors, exit status 0 and 2)."""
+    try:
+        parser = build_parser()
+        args = parser.parse_args(argv)
+        code = int(args.func(args))
+        sys.stdout.flush()  # a closed pipe shows here, not in the interpreter's exit
+        return code
+    except BrokenPipeError:
+        _quiet_stdout()
+        return EXIT_BROKEN_PIPE
+    except GraspError as exc:
+        _fail(f"{type(exc).__name__}: {exc}")
+        return EXIT_INPUT
+    except KeyboardInterrupt:
+        _fail("interrupted")
+        return EXIT_INTERRUPTED
+    except SystemExit:
+        raise
+    except RecursionError as exc:
+        _fail(f"internal error: RecursionError: {exc} (input nested too deeply?)")
+        return EXIT_INTERNAL
+    except Exception as exc:  # a bug: one line, never a traceback
+        _fail(f"internal error: {type(exc).__name__}: {exc} (please report this as a bug)")
+        return EXIT_INTERNAL

@@ -4,7 +4,6 @@ hole), locally or on a Dask scheduler, and print, dump (``--json``) or plot (``-
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from typing import Any
 
@@ -14,7 +13,7 @@ from .. import plan, taskfile
 from ..results import Result
 from ..scenarios import peg_in_hole
 from ..tasks import INDEX_NAMES
-from ._common import _connect
+from ._common import _connect, nonnegative_int, positive_int, write_json
 
 #: Above this many candidates ``--plot`` does not keep every candidate for the composite plot.
 PLOT_ALL_LIMIT = 5_000_000
@@ -82,8 +81,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
         if client is not None:
             client.close()
     if args.json:
-        json.dump(res.to_dict(top=top), sys.stdout, indent=2)
-        sys.stdout.write("\n")
+        write_json(res.to_dict(top=top))
     else:
         _print_plan(res, title, top)
     if args.plot:
@@ -100,8 +98,9 @@ def register(sub: Any) -> None:
     """Adds the ``plan`` sub-command to the ``graspidx`` parser."""
     p = sub.add_parser("plan", help="plan a task file (default: the seed's peg in hole)")
     p.add_argument("task", nargs="?", help="task file (TOML); none: the seed's Fig. 6(a)")
-    p.add_argument("--top", type=int, default=None, help="how many grasps to list (default 5)")
-    p.add_argument("--threads", type=int, default=None, help="worker threads")
+    p.add_argument("--top", type=nonnegative_int, default=None,
+                   help="how many grasps to list (default 5)")
+    p.add_argument("--threads", type=positive_int, default=None, help="worker threads")
     p.add_argument("--plot", metavar="DIR", help="write grasp, composite and radar plots here")
     p.add_argument("--json", action="store_true", help="machine-readable output")
     p.add_argument("--progress", dest="progress", action="store_true", default=None,

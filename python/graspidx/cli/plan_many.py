@@ -4,7 +4,6 @@ or ``--scheduler``); exit status 1 if any failed."""
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 from typing import Any
@@ -13,7 +12,7 @@ from .. import taskfile
 from ..distributed import plan_many
 from ..exceptions import GraspError, TaskFileError
 from ..results import Result
-from ._common import _connect
+from ._common import _connect, positive_int, write_json
 
 
 def cmd_plan_many(args: argparse.Namespace) -> int:
@@ -56,9 +55,7 @@ def cmd_plan_many(args: argparse.Namespace) -> int:
                 sys.stdout.write(f"{path.name}: error: {type(got).__name__}: {got}\n")
     failed = sum(not r["ok"] for r in rows)
     if args.json:
-        json.dump({"results": rows, "planned": len(rows) - failed, "failed": failed},
-                  sys.stdout, indent=2)
-        sys.stdout.write("\n")
+        write_json({"results": rows, "planned": len(rows) - failed, "failed": failed})
     return 1 if failed else 0
 
 
@@ -67,8 +64,9 @@ def register(sub: Any) -> None:
     m = sub.add_parser("plan-many", help="plan every *.toml task file in a directory "
                                          "(exit status 1 if any failed)")
     m.add_argument("dir", metavar="DIR", help="directory of task files (TOML), sorted by name")
-    m.add_argument("--top", type=int, default=None, help="grasps kept per problem (default 5)")
-    m.add_argument("--threads", type=int, default=None,
+    m.add_argument("--top", type=positive_int, default=None,
+                   help="grasps kept per problem (default 5)")
+    m.add_argument("--threads", type=positive_int, default=None,
                    help="problems planned at once (default: one per core); with --scheduler: "
                         "core threads per Dask task")
     m.add_argument("--scheduler", metavar="ADDRESS", default=None,

@@ -3,27 +3,24 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from typing import Any
 
 from ..reproduce import report, run
+from ._common import write_json
 
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
     checks = run()
     if args.json:
-        json.dump(
+        write_json(
             {
                 "checks": [
                     {"what": c.what, "seed": c.seed, "graspidx": c.ours, "ok": c.ok} for c in checks
                 ],
                 "all_ok": all(c.ok for c in checks),
-            },
-            sys.stdout,
-            indent=2,
+            }
         )
-        sys.stdout.write("\n")
     else:
         sys.stdout.write("graspidx reproduce: the seed's Section 4.1 (Kim et al. 2004)\n")
         sys.stdout.write(report(checks) + "\n")

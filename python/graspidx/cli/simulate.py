@@ -33,35 +33,17 @@ An unknown key raises :class:`~graspidx.exceptions.TaskFileError` naming it.
 from __future__ import annotations
 
 import argparse
-import json
-import math
 import sys
 from dataclasses import replace
 from typing import Any
-
-import numpy as np
 
 from ..compare import TRACKING, compare
 from ..exceptions import SimulationError
 from ..simfile import SimulationFile, load_simulation
 from ..simulate import Hand, HybridTask, Simulation, default_grasp, simulate
+from ._common import write_json
 
 __all__ = ["register", "cmd_simulate"]
-
-
-def _clean(v: Any) -> Any:
-    """JSON-safe: non-finite floats become None, numpy values plain Python."""
-    if isinstance(v, dict):
-        return {k: _clean(x) for k, x in v.items()}
-    if isinstance(v, (list, tuple)):
-        return [_clean(x) for x in v]
-    if isinstance(v, np.ndarray):
-        return _clean(v.tolist())
-    if isinstance(v, (float, np.floating)):
-        return float(v) if math.isfinite(v) else None
-    if isinstance(v, np.integer):
-        return int(v)
-    return v
 
 
 def _fmt_metrics(sim: Simulation) -> str:
@@ -139,8 +121,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
             doc["compare"] = cmp
         if paths:
             doc["plots"] = [str(p) for p in paths]
-        json.dump(_clean(doc), sys.stdout, indent=2)
-        sys.stdout.write("\n")
+        write_json(doc)
         return 0
     out = sys.stdout
     out.write(f"{title}\n")
