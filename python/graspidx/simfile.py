@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import math
 import os
-import tomllib
 from dataclasses import dataclass, fields
 from typing import Any
 
@@ -42,16 +41,16 @@ class SimulationFile:
 
 def _number(v: Any, key: str) -> float:
     if isinstance(v, bool) or not isinstance(v, (int, float)):
-        raise TaskFileError(f"{key} must be a number, got {v!r}")
+        raise TaskFileError(f"{key} must be a number, got {taskfile._show(v)}")
     return float(v)
 
 
 def _matrix(v: Any, key: str, rows: int | None, cols: int) -> list[list[float]]:
     if not isinstance(v, list) or not all(isinstance(r, list) for r in v):
-        raise TaskFileError(f"{key} must be a list of lists of numbers, got {v!r}")
+        raise TaskFileError(f"{key} must be a list of lists of numbers, got {taskfile._show(v)}")
     if (rows is not None and len(v) != rows) or any(len(r) != cols for r in v):
         want = f"{rows} x {cols}" if rows is not None else f"N x {cols}"
-        raise TaskFileError(f"{key} must be {want}, got {v!r}")
+        raise TaskFileError(f"{key} must be {want}, got {taskfile._show(v)}")
     return [[_number(x, key) for x in r] for r in v]
 
 
@@ -116,12 +115,12 @@ def load_simulation(path: str | os.PathLike) -> SimulationFile:
     """Reads a task file for ``graspidx simulate``."""
     try:
         with open(path, "rb") as fh:
-            doc = tomllib.loads(fh.read().decode("utf-8"))
+            text = fh.read().decode("utf-8")
     except OSError as exc:
         raise TaskFileError(f"cannot read task file {os.fspath(path)!r}: {exc.strerror}") from exc
-    except (UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
+    except UnicodeDecodeError as exc:
         raise TaskFileError(f"{os.fspath(path)}: not a valid UTF-8 TOML file: {exc}") from exc
     try:
-        return from_dict(doc)
+        return from_dict(taskfile.parse_toml(text))
     except TaskFileError as exc:
         raise TaskFileError(f"{os.fspath(path)}: {exc}") from exc

@@ -35,6 +35,7 @@ Every malformed entry raises :class:`~graspidx.exceptions.TaskFileError` naming 
 from __future__ import annotations
 
 import os
+import reprlib
 import tomllib
 from dataclasses import dataclass, field
 from typing import Any, Literal, overload
@@ -55,6 +56,44 @@ _REGION_KEYS = {
 _TASK_KEYS = {"weights", "preset", "measures", "friction", "cone_edges", "torque_scale",
               "require_force_closure"}
 _SEARCH_KEYS = {"top", "keep", "threads"}
+
+_REPR = reprlib.Repr()
+_REPR.maxlevel, _REPR.maxlist, _REPR.maxdict, _REPR.maxstring, _REPR.maxother = 3, 6, 6, 60, 60
+
+
+def _show(value: Any) -> str:
+    """A short repr of ``value`` for a message (bounded however large or deep it is)."""
+    return _REPR.repr(value)
+
+
+def parse_toml(text: str) -> dict[str, Any]:
+    """``tomllib.loads`` with every failure a :class:`TaskFileError` (invalid TOML, and
+    nesting too deep for the parser: tomllib recurses once per level)."""
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise TaskFileError(f"not valid TOML: {exc}") from exc
+    except RecursionError:
+        raise TaskFileError(
+            "not a task file: arrays or inline tables nested too deeply"
+        ) from None
+
+
+def _search(s: dict[str, Any]) -> dict[str, Any]:
+    """``[search]`` with its types checked (the values are checked where they are used):
+    ``top`` and ``threads`` integers, ``keep`` a string."""
+    out: dict[str, Any] = {}
+    for key in ("top", "threads"):
+        if key in s:
+            v = s[key]
+            if isinstance(v, bool) or not isinstance(v, int):
+                raise TaskFileError(f"search.{key} must be an integer, got {_show(v)}")
+            out[key] = v
+    if "keep" in s:
+        if not isinstance(s["keep"], str):
+            raise TaskFileError(f'search.keep must be "best" or "all", got {_show(s["keep"])}')
+        out["keep"] = s["keep"]
+    return out
 
 
 @dataclass
@@ -90,7 +129,7 @@ def _numbers(value: Any, key: str) -> list[float]:
     if not isinstance(value, list) or not all(
         isinstance(v, (int, float)) and not isinstance(v, bool) for v in value
     ):
-        raise TaskFileError(f"{key} must be a list of numbers, got {value!r}")
+        raise TaskFileError(f"{key} must be a list of numbers, got {_show(value)}")
     return [float(v) for v in value]
 
 
@@ -135,14 +174,14 @@ def _region(i: int, table: Any) -> tuple[Region, int | None]:
     if not isinstance(table, dict):
         raise TaskFileError(f"{key} must be a table")
     kind = table.get("kind", "segment")
-    if kind not in _REGION_KEYS:
+    if not isinstance(kind, str) or kind not in _REGION_KEYS:
         raise TaskFileError(
-            f"{key}.kind: unknown region kind {kind!r} (known: {', '.join(_REGION_KEYS)})"
+            f"{key}.kind: unknown region kind {_show(kind)} (known: {', '.join(_REGION_KEYS)})"
         )
     _unknown(table, _REGION_KEYS[kind], key)
     n = table.get("samples")
     if n is not None and (isinstance(n, bool) or not isinstance(n, int)):
-        raise TaskFileError(f"{key}.samples must be an integer, got {n!r}")
+        raise TaskFileError(f"{key}.samples must be an integer, got {_show(n)}")
     try:
         if kind == "segment":
             region: Region = Segment(_vector(table, "start", key), _vector(table, "end", key),
@@ -152,7 +191,9 @@ def _region(i: int, table: Any) -> tuple[Region, int | None]:
         elif kind == "patch":
             shape = table.get("shape", "rectangle")
             if shape not in ("rectangle", "disc"):
-                raise TaskFileError(f'{key}.shape must be "rectangle" or "disc", got {shape!r}')
+                raise TaskFileError(
+                    f'{key}.shape must be "rectangle" or "disc", got {_show(shape)}'
+                )
             region = Patch(_vector(table, "centre", key), _vector(table, "u", key),
                            _vector(table, "v", key), shape,
                            _vector(table, "normal", key, required=False))
@@ -175,7 +216,7 @@ def _task_extras(t: dict) -> dict[str, Any]:
         m = t["measures"]
         if not isinstance(m, dict):
             raise TaskFileError(
-                f"task.measures must be a table of measure = weight, got {m!r}"
+                f"task.measures must be a table of measure = weight, got {_show(m)}"
             )
         for name, w in m.items():
             if name not in MEASURE_NAMES:
@@ -183,27 +224,27 @@ def _task_extras(t: dict) -> dict[str, Any]:
                     f"task.measures.{name}: unknown measure (known: {', '.join(MEASURE_NAMES)})"
                 )
             if isinstance(w, bool) or not isinstance(w, (int, float)) or not w >= 0:
-                raise TaskFileError(f"task.measures.{name} must be a number >= 0, got {w!r}")
+                raise TaskFileError(f"task.measures.{name} must be a number >= 0, got {_show(w)}")
         out["measures"] = {k: float(v) for k, v in m.items()}
     if "friction" in t:
         f = t["friction"]
         if isinstance(f, bool) or not isinstance(f, (int, float)) or not f >= 0:
-            raise TaskFileError(f"task.friction must be a number >= 0, got {f!r}")
+            raise TaskFileError(f"task.friction must be a number >= 0, got {_show(f)}")
         out["friction"] = float(f)
     if "cone_edges" in t:
         k = t["cone_edges"]
         if isinstance(k, bool) or not isinstance(k, int) or k < 3:
-            raise TaskFileError(f"task.cone_edges must be an integer >= 3, got {k!r}")
+            raise TaskFileError(f"task.cone_edges must be an integer >= 3, got {_show(k)}")
         out["cone_edges"] = k
     if "torque_scale" in t:
         s = t["torque_scale"]
         if isinstance(s, bool) or not isinstance(s, (int, float)) or not s > 0:
-            raise TaskFileError(f"task.torque_scale must be a number > 0 (1/m), got {s!r}")
+            raise TaskFileError(f"task.torque_scale must be a number > 0 (1/m), got {_show(s)}")
         out["torque_scale"] = float(s)
     if "require_force_closure" in t:
         r = t["require_force_closure"]
         if not isinstance(r, bool):
-            raise TaskFileError(f"task.require_force_closure must be true or false, got {r!r}")
+            raise TaskFileError(f"task.require_force_closure must be true or false, got {_show(r)}")
         out["require_force_closure"] = r
     return out
 
@@ -219,7 +260,7 @@ def from_dict(doc: dict) -> TaskFile:
     parsed = [_region(i, r) for i, r in enumerate(raw_regions)]
     samples: Any = p.get("samples", 11)
     if isinstance(samples, bool) or not isinstance(samples, (int, list)):
-        raise TaskFileError(f"problem.samples must be an integer or a list, got {samples!r}")
+        raise TaskFileError(f"problem.samples must be an integer or a list, got {_show(samples)}")
     if isinstance(samples, int):
         samples = [samples] * len(parsed)
     for i, (_, n) in enumerate(parsed):
@@ -245,7 +286,7 @@ def from_dict(doc: dict) -> TaskFile:
             task = Task(_numbers(t["weights"], "task.weights"), **extras)
         elif "preset" in t:
             if not isinstance(t["preset"], str):
-                raise TaskFileError(f"task.preset must be a string, got {t['preset']!r}")
+                raise TaskFileError(f"task.preset must be a string, got {_show(t['preset'])}")
             task = Task.preset(t["preset"])
         else:
             task = Task.preset("equal")
@@ -262,16 +303,12 @@ def from_dict(doc: dict) -> TaskFile:
 
     s = _table(doc, "search", required=False)
     _unknown(s, _SEARCH_KEYS, "[search]")
-    return TaskFile(problem=problem, task=task, search=dict(s))
+    return TaskFile(problem=problem, task=task, search=_search(s))
 
 
 def loads(text: str) -> TaskFile:
     """Parses a task file's text."""
-    try:
-        doc = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise TaskFileError(f"not valid TOML: {exc}") from exc
-    return from_dict(doc)
+    return from_dict(parse_toml(text))
 
 
 def load(path: str | os.PathLike) -> TaskFile:

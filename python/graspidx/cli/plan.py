@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 
 from .. import plan, taskfile
+from ..exceptions import TaskFileError
 from ..results import Result
 from ..scenarios import peg_in_hole
 from ..tasks import INDEX_NAMES
@@ -64,7 +65,9 @@ def cmd_plan(args: argparse.Namespace) -> int:
         tf = taskfile.load(args.task)
         problem, task, search = tf.problem, tf.task, tf.search
         title = f"graspidx plan: {args.task}"
-    top = args.top if args.top is not None else int(search.get("top", 5))
+    top = args.top if args.top is not None else search.get("top", 5)
+    if top < 0:  # how many grasps the command lists (the plan keeps at least 5)
+        raise TaskFileError(f"search.top must be an integer >= 0, got {top}")
     keep = search.get("keep", "best")
     if args.plot and problem.count <= PLOT_ALL_LIMIT and not args.scheduler:
         keep = "all"
