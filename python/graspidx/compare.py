@@ -55,10 +55,10 @@ TRACKING = (
 
 
 def _positions(problem: Problem, index: int) -> np.ndarray:
-    """The contact positions of flat candidate ``index`` (finger 1 slowest)."""
-    samples = np.unravel_index(int(index), problem.samples)
-    return np.array([r.points(n)[j] for r, n, j in zip(problem.regions, problem.samples, samples,
-                                                       strict=True)])
+    """The contact positions of flat candidate ``index`` (finger 1 slowest), by the regions'
+    own sample counts (:attr:`Problem.sample_counts`: a point set has all its points, a
+    rectangle patch ``n**2``, whatever ``samples`` says)."""
+    return problem.positions_of(int(index))
 
 
 def compare(k: int, problem: Problem | None = None, plan_task: Task | None = None,

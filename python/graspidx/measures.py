@@ -47,6 +47,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from . import _core
+from ._checks import _check_int, numeric_array
 from ._names import DIRECTIONS, MEASURE_NAMES, WRENCH_MEASURES
 from .exceptions import InvalidArgumentError, InvalidProblemError, InvalidTaskError
 
@@ -158,7 +159,7 @@ def _evaluate_arrays(problem: Problem, arr: np.ndarray, names: list[str], *,
     if normals is None and _needs_normals(problem, names):
         normals = contact_normals(problem, arr, names)
     nrm = None if normals is None else np.ascontiguousarray(normals, dtype=float)
-    c = None if centre is None else [float(v) for v in np.asarray(centre, dtype=float).ravel()]
+    c = None if centre is None else numeric_array(centre, "centre").ravel().tolist()
     out, _ = _core.evaluate_measures(
         problem._native(), np.ascontiguousarray(arr), list(names), normals=nrm,
         friction=float(friction), cone_edges=int(cone_edges),
@@ -194,6 +195,10 @@ def evaluate_measures(
         )
     names = _check_names(measures)
     arr, single = positions_array(problem, positions)
+    if threads is not None:
+        threads = _check_int("threads", threads, 1)
+    if centre is not None:
+        centre = numeric_array(centre, "centre").ravel().tolist()
     nrm = None if normals is None else normals_array(normals, arr, single)
     _check_params(friction, cone_edges, torque_scale)
     out = _evaluate_arrays(problem, arr, names, normals=nrm, friction=friction,

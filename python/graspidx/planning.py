@@ -10,7 +10,7 @@ from typing import Any, Literal, overload
 import numpy as np
 
 from . import _core
-from ._checks import _check_int
+from ._checks import _check_int, as_int
 from ._names import INDEX_NAMES, MEASURE_NAMES
 from .exceptions import InvalidArgumentError, InvalidProblemError
 from .local import checked, plan_local
@@ -64,6 +64,8 @@ def plan(
     top = _check_int("top", top, 1)
     if threads is not None:
         threads = _check_int("threads", threads, 1)
+    if max_all_bytes is not None:
+        max_all_bytes = as_int("max_all_bytes", max_all_bytes)
     if not isinstance(prune, bool):
         raise InvalidArgumentError(f"prune must be True or False, got {prune!r}")
     progress = as_progress(progress)

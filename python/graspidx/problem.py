@@ -10,6 +10,7 @@ import numpy as np
 import numpy.typing as npt
 
 from . import _core
+from ._checks import as_int, numeric_array, show
 from .exceptions import GraspWarning, InvalidProblemError
 
 __all__ = ["Segment", "Polyline", "Patch", "Points", "Region", "Problem", "CONTACT_MODELS"]
@@ -25,10 +26,7 @@ RegionSpec: TypeAlias = tuple[str, list[list[float]], list[list[float]] | None]
 
 
 def _point(value: object, what: str) -> np.ndarray:
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise InvalidProblemError(f"{what} must be 2 or 3 numbers, got {value!r}") from exc
+    arr = numeric_array(value, what, InvalidProblemError)
     if arr.ndim != 1 or arr.shape[0] not in (2, 3):
         raise InvalidProblemError(f"{what} must be 2 or 3 numbers, got shape {arr.shape}")
     arr.setflags(write=False)
@@ -43,10 +41,7 @@ def _normal(value: object, what: str, dim: int | None = None) -> np.ndarray:
 
 
 def _points(value: object, what: str) -> np.ndarray:
-    try:
-        arr = np.array(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise InvalidProblemError(f"{what} must be an array of points: {exc}") from exc
+    arr = np.array(numeric_array(value, what, InvalidProblemError))
     if arr.ndim != 2 or arr.shape[1] not in (2, 3) or arr.shape[0] == 0:
         raise InvalidProblemError(
             f"{what} must have shape (k, 2) or (k, 3) with k >= 1, got {arr.shape}"
@@ -72,11 +67,11 @@ class _Region:
 
     def points(self, n: int) -> np.ndarray:
         """The samples of this region with sampling parameter ``n``, shape ``(k, dim)``."""
-        return _core.sample_region(self.dim, self.spec(), int(n))[0]
+        return _core.sample_region(self.dim, self.spec(), as_int("n", n, InvalidProblemError))[0]
 
     def normals(self, n: int) -> np.ndarray | None:
         """The inward unit normal at each sample, or None where the region has none."""
-        return _core.sample_region(self.dim, self.spec(), int(n))[1]
+        return _core.sample_region(self.dim, self.spec(), as_int("n", n, InvalidProblemError))[1]
 
     def sample_count(self, n: int) -> int:
         """How many samples the region has with sampling parameter ``n``."""
@@ -320,7 +315,16 @@ class Problem:
         uncertainty: str = "relative",
         contact: str = "point_friction",
     ) -> None:
-        regions = tuple(regions)
+        if isinstance(regions, (str, bytes)) or isinstance(regions, REGION_TYPES):
+            raise InvalidProblemError(
+                f"regions must be a sequence of graspidx regions, got {show(regions)}"
+            )
+        try:
+            regions = tuple(regions)
+        except TypeError:
+            raise InvalidProblemError(
+                f"regions must be a sequence of graspidx regions, got {show(regions)}"
+            ) from None
         for i, r in enumerate(regions):
             if not isinstance(r, REGION_TYPES):
                 raise InvalidProblemError(
@@ -409,6 +413,7 @@ class Problem:
 
     def positions_of(self, index: int) -> np.ndarray:
         """Contact positions ``(nf, dim)`` of flat candidate ``index`` (finger 1 slowest)."""
+        index = as_int("index", index, InvalidProblemError)
         if not 0 <= index < self.count:
             raise InvalidProblemError(f"candidate index {index} outside 0..{self.count - 1}")
         digits = []
@@ -451,10 +456,7 @@ def positions_array(problem: Problem, positions: npt.ArrayLike) -> tuple[np.ndar
     """``positions`` of contact sets for ``problem`` as a float array ``(M, nf, dim)``, and
     whether one set ``(nf, dim)`` was given; :class:`InvalidProblemError` for anything else
     (not numeric, wrong shape, a non-finite coordinate)."""
-    try:
-        arr = np.asarray(positions, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise InvalidProblemError(f"positions must be a numeric array: {exc}") from exc
+    arr = numeric_array(positions, "positions", InvalidProblemError)
     single = arr.ndim == 2
     if single:
         arr = arr[None]
@@ -471,10 +473,7 @@ def positions_array(problem: Problem, positions: npt.ArrayLike) -> tuple[np.ndar
 def normals_array(normals: npt.ArrayLike, positions: np.ndarray, single: bool) -> np.ndarray:
     """``normals`` as a contiguous float array of the shape of ``positions`` ``(M, nf, dim)``;
     ``single``: they were given for one grasp ``(nf, dim)``."""
-    try:
-        nrm = np.asarray(normals, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise InvalidProblemError(f"normals must be a numeric array: {exc}") from exc
+    nrm = numeric_array(normals, "normals", InvalidProblemError)
     if single:
         nrm = nrm[None]
     if nrm.shape != positions.shape:

@@ -37,6 +37,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from . import _core
+from ._checks import as_float, numeric_array
 from .exceptions import SimulationError
 from .local import plan_local
 from .scenarios import block_on_wall
@@ -58,21 +59,14 @@ FINGERS = 3
 
 
 def _number(name: str, value: Any) -> float:
-    """``value`` as a float (a type conversion: the values are checked by the core)."""
-    if isinstance(value, bool):
-        raise SimulationError(f"{name} must be a number, got {value!r}")
-    try:
-        return float(value)
-    except (TypeError, ValueError) as exc:
-        raise SimulationError(f"{name} must be a number, got {value!r}") from exc
+    """``value`` as a float (a type conversion: the values are checked by the core); a
+    string or a bool is refused."""
+    return as_float(name, value, SimulationError)
 
 
 def _matrix3(stiffness: object) -> np.ndarray:
     """``K_o`` as a 3 x 3 float array (a type conversion)."""
-    try:
-        k = np.array(stiffness, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise SimulationError(f"K_o must be a 3 x 3 matrix of numbers: {exc}") from exc
+    k = numeric_array(stiffness, "K_o (stiffness)", SimulationError)
     if k.shape != (3, 3):
         raise SimulationError(
             f"K_o must be a 3 x 3 matrix (rows/columns x, y, rotation), got shape {k.shape}"
@@ -103,6 +97,10 @@ class Block:
     height: float
     mass: float
     inertia: float
+
+    def __post_init__(self) -> None:
+        for name in ("width", "height", "mass", "inertia"):  # the core checks the values
+            object.__setattr__(self, name, _number(f"block {name}", getattr(self, name)))
 
     @classmethod
     def default(cls) -> Block:
@@ -291,10 +289,7 @@ class Hand:
             )
         object.__setattr__(self, "friction_feedforward", bool(self.friction_feedforward))
         if self.bases is not None:
-            try:
-                b = np.array(self.bases, dtype=float)
-            except (TypeError, ValueError) as exc:
-                raise SimulationError(f"hand bases must be 3 (x, y) points: {exc}") from exc
+            b = numeric_array(self.bases, "hand bases", SimulationError)
             if b.shape != (FINGERS, 2):
                 raise SimulationError(
                     f"hand bases must be 3 finite (x, y) points in metres, got {self.bases!r}"
@@ -328,12 +323,7 @@ def _grasp_array(grasp: object) -> np.ndarray:
         return default_grasp()
     if isinstance(grasp, Grasp):
         grasp = grasp.positions
-    try:
-        g = np.array(grasp, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise SimulationError(
-            f"the grasp must be a ({FINGERS}, 2) array of numbers: {exc}"
-        ) from exc
+    g = np.array(numeric_array(grasp, "the grasp", SimulationError))
     if g.ndim != 2 or g.shape[0] != FINGERS or g.shape[1] not in (2, 3):
         raise SimulationError(
             f"the grasp must have shape ({FINGERS}, 2): the emulated hand has {FINGERS} planar "

@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from . import _core
+from ._checks import show
 from ._names import INDEX_NAMES, MEASURE_NAMES
 from .exceptions import InvalidTaskError
 
@@ -91,12 +92,9 @@ class Task:
     ) -> None:
         # Types are converted here; every value is checked by the core, which builds the
         # task once (graspcore::measures::MeasuredTask).
-        try:
-            values = tuple(float(w) for w in weights)
-        except (TypeError, ValueError) as exc:
-            raise InvalidTaskError(
-                f"weights must be {len(INDEX_NAMES)} numbers, got {weights!r}"
-            ) from exc
+        values = _weights(weights)
+        if name is not None and not isinstance(name, str):
+            raise InvalidTaskError(f"name must be a string or None, got {show(name)}")
         pairs = _measure_pairs(measures)
         friction = _real("friction", friction)
         if (isinstance(cone_edges, bool) or not isinstance(cone_edges, numbers.Integral)
@@ -151,8 +149,10 @@ class Task:
     @staticmethod
     def describe(name: str) -> str:
         """Why a preset has its weights."""
-        if name not in PRESETS:
-            raise InvalidTaskError(f"unknown preset {name!r}; choose one of {', '.join(PRESETS)}")
+        if not isinstance(name, str) or name not in PRESETS:
+            raise InvalidTaskError(
+                f"unknown preset {show(name)}; choose one of {', '.join(PRESETS)}"
+            )
         return PRESETS[name][1]
 
     def to_dict(self) -> dict:
@@ -178,10 +178,26 @@ class Task:
                        self.cone_edges, self.torque_scale, self.require_force_closure))
 
 
+def _weights(weights: object) -> tuple[float, ...]:
+    """The five index weights as floats: a sequence of real numbers (not a string, a bool or
+    a mapping); how many and their values are the core's to check."""
+    bad = InvalidTaskError(f"weights must be {len(INDEX_NAMES)} numbers, got {show(weights)}")
+    if isinstance(weights, (str, bytes, Mapping)):
+        raise bad
+    try:
+        items = list(weights)  # type: ignore[call-overload]
+    except TypeError:
+        raise bad from None
+    for w in items:
+        if isinstance(w, (bool, np_bool)) or not isinstance(w, numbers.Real):
+            raise bad
+    return tuple(float(w) for w in items)
+
+
 def _real(name: str, value: object) -> float:
     """``value`` as a float; a bool or a non-number is refused (a type conversion)."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise InvalidTaskError(f"{name} must be a number, got {value!r}")
+    if isinstance(value, (bool, np_bool)) or not isinstance(value, numbers.Real):
+        raise InvalidTaskError(f"{name} must be a number, got {show(value)}")
     return float(value)
 
 
