@@ -79,7 +79,7 @@ def _check_names(names: Sequence[str]) -> list[str]:
         names = [names]
     out = []
     for n in names:
-        if n not in MEASURE_NAMES:
+        if not isinstance(n, str) or n not in MEASURE_NAMES:
             raise InvalidArgumentError(f"unknown measure {n!r}; known: {', '.join(MEASURE_NAMES)}")
         out.append(n)
     return out

@@ -59,7 +59,7 @@ def plan(
     ``threads`` is then the core threads per Dask task; ``keep="all"`` is refused).
     """
     problem, task = checked(problem, task)
-    if keep not in ("best", "all"):
+    if not isinstance(keep, str) or keep not in ("best", "all"):
         raise InvalidArgumentError(f'keep must be "best" or "all", got {keep!r}')
     top = _check_int("top", top, 1)
     if threads is not None:
@@ -141,7 +141,8 @@ def evaluate(
     if measures is not None:
         wanted = [measures] if isinstance(measures, str) else list(measures)
         for name in wanted:
-            if name not in MEASURE_NAMES and name not in INDEX_NAMES:
+            if not isinstance(name, str) or (name not in MEASURE_NAMES
+                                             and name not in INDEX_NAMES):
                 raise InvalidArgumentError(
                     f"unknown measure {name!r}; known: {', '.join(INDEX_NAMES + MEASURE_NAMES)}"
                 )

@@ -191,7 +191,7 @@ class Patch(_Region):
                      _point(v, "patch axis v"))
         if c.shape[0] != 3 or uu.shape[0] != 3 or vv.shape[0] != 3:
             raise InvalidProblemError("a patch is spatial: centre, u and v need 3 coordinates")
-        if shape not in ("rectangle", "disc"):
+        if not isinstance(shape, str) or shape not in ("rectangle", "disc"):
             raise InvalidProblemError(f'patch shape must be "rectangle" or "disc", got {shape!r}')
         self.centre, self.u, self.v, self.shape = c, uu, vv, shape
         self.normal = None if normal is None else _normal(normal, "patch normal", 3)
