@@ -349,6 +349,7 @@ samples = 2
 [[problem.regions]]
 kind = "points"
 points = [[0.03, -0.05], [0.03, -0.04]]
+normals = [[-1.0, 0.0], [-1.0, 0.0]]
 
 [task]
 weights = [1.0, 1.5, 1.0, 1.0, 1.0]
@@ -368,6 +369,11 @@ TOML_VALUES = st.sampled_from([
     "[" * 300 + "]" * 300, "{a = " * 300 + "1" + "}" * 300, '"segment"', '"points"',
     '"patch"', '"disc"', '"frictionless"', '"soft_finger"', '"all"', '"hybrid"',
 ])
+
+
+def test_the_valid_file_plans():
+    tf = taskfile.loads(VALID)
+    assert gi.plan(tf.problem, tf.task).scored > 0
 
 
 def _loads_small(text: str):
