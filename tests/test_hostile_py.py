@@ -294,3 +294,16 @@ def test_every_wrong_type_error_is_a_grasp_error():
     for cls in (gi.exceptions.InvalidTaskError, gi.exceptions.InvalidProblemError,
                 gi.exceptions.InvalidArgumentError, gi.exceptions.SimulationError):
         assert issubclass(cls, GraspError)
+
+
+def test_cli_simulate_compare_with_point_sets(tmp_path):
+    p0, task = gi.scenarios.block_on_wall(5)
+    problem = gi.Problem([gi.Points(pts) for pts in p0.sample_points()], samples=2)
+    path = tmp_path / "points.toml"
+    path.write_text(taskfile.dumps(problem, task))
+    out = run_cli("simulate", str(path), "--compare", "2", "--duration", "0.2", "--json")
+    assert out.returncode == 0, out.stderr
+    rows = _strict_json(out.stdout)["compare"]["rows"]
+    assert rows
+    for r in rows:
+        assert r["positions"] == problem.positions_of(r["index"]).tolist()
