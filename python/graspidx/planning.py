@@ -10,7 +10,7 @@ from typing import Any, Literal, overload
 import numpy as np
 
 from . import _core
-from ._checks import _check_int
+from ._checks import _check_int, as_int
 from ._names import INDEX_NAMES, MEASURE_NAMES
 from .exceptions import InvalidArgumentError, InvalidProblemError
 from .local import checked, plan_local
@@ -59,11 +59,13 @@ def plan(
     ``threads`` is then the core threads per Dask task; ``keep="all"`` is refused).
     """
     problem, task = checked(problem, task)
-    if keep not in ("best", "all"):
+    if not isinstance(keep, str) or keep not in ("best", "all"):
         raise InvalidArgumentError(f'keep must be "best" or "all", got {keep!r}')
     top = _check_int("top", top, 1)
     if threads is not None:
         threads = _check_int("threads", threads, 1)
+    if max_all_bytes is not None:
+        max_all_bytes = as_int("max_all_bytes", max_all_bytes)
     if not isinstance(prune, bool):
         raise InvalidArgumentError(f"prune must be True or False, got {prune!r}")
     progress = as_progress(progress)
@@ -139,7 +141,8 @@ def evaluate(
     if measures is not None:
         wanted = [measures] if isinstance(measures, str) else list(measures)
         for name in wanted:
-            if name not in MEASURE_NAMES and name not in INDEX_NAMES:
+            if not isinstance(name, str) or (name not in MEASURE_NAMES
+                                             and name not in INDEX_NAMES):
                 raise InvalidArgumentError(
                     f"unknown measure {name!r}; known: {', '.join(INDEX_NAMES + MEASURE_NAMES)}"
                 )
