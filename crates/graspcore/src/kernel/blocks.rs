@@ -44,6 +44,19 @@ impl Blocks {
         points: &[Vec<Point>],
         normals: Option<&[Vec<Point>]>,
     ) -> Self {
+        Self::with_pair_budget(dim, contact, counts, points, normals, MAX_PAIR_ENTRIES)
+    }
+
+    /// [`Blocks::new`] with pair tables of at most `max_pairs` entries in all (both
+    /// mappings together); the bits of every Gram matrix are the same for any budget.
+    pub(crate) fn with_pair_budget(
+        dim: Dim,
+        contact: ContactModel,
+        counts: &[usize],
+        points: &[Vec<Point>],
+        normals: Option<&[Vec<Point>]>,
+        max_pairs: usize,
+    ) -> Self {
         let (mut g, mut b) = (Vec::new(), Vec::new());
         let (mut m, mut t, mut rows) = (0, 0, 0);
         for f in 0..counts.len() {
@@ -69,11 +82,18 @@ impl Blocks {
             t,
             rows,
         };
-        blocks.grams = [
-            GramTable::new(&blocks, Mapping::Grasp, counts, MAX_PAIR_ENTRIES),
-            GramTable::new(&blocks, Mapping::Stiffness, counts, MAX_PAIR_ENTRIES),
-        ];
+        // One budget for both mappings' pair tables, `G`'s first.
+        let grasp = GramTable::new(&blocks, Mapping::Grasp, counts, max_pairs);
+        let left = max_pairs - grasp.pair_entries();
+        let stiffness = GramTable::new(&blocks, Mapping::Stiffness, counts, left);
+        blocks.grams = [grasp, stiffness];
         blocks
+    }
+
+    /// Entries of the pair tables built, both mappings.
+    #[cfg(test)]
+    pub(crate) fn pair_table_entries(&self) -> usize {
+        self.grams.iter().map(GramTable::pair_entries).sum()
     }
 
     /// Finger `f`'s block of `G` at sample `j` (`m x t`).
@@ -209,9 +229,12 @@ impl Blocks {
     }
 }
 
-/// Most table entries a column-layout [`GramTable`] keeps for the pairs of fingers (64 MiB);
-/// beyond it the pair blocks are computed when needed.
-const MAX_PAIR_ENTRIES: usize = 1 << 23;
+/// Most entries the column-layout [`GramTable`]s of both mappings keep together for the
+/// pairs of fingers: `8 m^2 sum_{f < g} n_f n_g` bytes per table, at most 64 MiB in all
+/// (docs/performance.md, section 8). A table that does not fit is not built: its pair
+/// blocks are then computed when needed, from the per-sample blocks, with the same
+/// products summed in the same order (the same bits).
+pub(crate) const MAX_PAIR_ENTRIES: usize = (64 << 20) / std::mem::size_of::<f64>();
 
 /// What a candidate's Gram matrix of the smaller dimension is assembled from. With the
 /// blocks as rows `N_f` (`m x q0`, [`Blocks::n_at`]) stacked into `N` (`m nf x q0`):
@@ -280,11 +303,16 @@ impl GramTable {
             diag.push(d);
         }
         let mut pairs = vec![Vec::new(); nf * nf];
-        let entries: usize = (0..nf)
+        // Checked: the product of two sample counts may not fit (then nothing is built).
+        let entries = (0..nf)
             .flat_map(|f| (f + 1..nf).map(move |g| (f, g)))
-            .map(|(f, g)| counts[f] * counts[g] * m * m)
-            .sum();
-        if !rows_layout && entries <= max_pairs {
+            .try_fold(0usize, |sum, (f, g)| {
+                counts[f]
+                    .checked_mul(counts[g])?
+                    .checked_mul(m * m)?
+                    .checked_add(sum)
+            });
+        if !rows_layout && entries.is_some_and(|e| e <= max_pairs) {
             for f in 0..nf {
                 for g in f + 1..nf {
                     let mut t = Vec::with_capacity(counts[f] * counts[g] * m * m);
@@ -307,6 +335,11 @@ impl GramTable {
             pairs,
             counts: counts.to_vec(),
         }
+    }
+
+    /// Entries of the pair tables built.
+    fn pair_entries(&self) -> usize {
+        self.pairs.iter().map(Vec::len).sum()
     }
 
     /// The candidate's Gram matrix into `out` (zero on entry), entry `(i, k)` at

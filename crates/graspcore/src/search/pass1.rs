@@ -8,8 +8,7 @@ use crate::search::cells::Cell;
 use crate::search::intervals::{wanted, CellBounds};
 use crate::search::progress::Progress;
 use crate::search::shared::SharedBounds;
-use crate::search::work::{each_seed, unit_limit, units, BatchedProgress};
-use rayon::prelude::*;
+use crate::search::work::{each_seed, map_units, unit_limit, BatchedProgress};
 
 /// Pass 1 over the cells: the bounds and the excluded count, exactly as the exhaustive
 /// pass gives them.
@@ -30,10 +29,14 @@ pub(crate) fn pruned_bounds<K: Kernel>(
     // The running maximum only grows from the seeds'.
     cb.cap_stiffness(seeded.max[idx::STIFFNESS_ISOTROPY]);
     cb.keep_rows();
-    let work = units(&cb, cells, unit_limit(total));
-    let excluded: u64 = work
-        .par_iter()
-        .map(|unit| {
+    let cb = &cb;
+    let excluded = map_units(
+        nf,
+        cells,
+        unit_limit(total),
+        progress,
+        || 0,
+        |unit| {
             let mut pending = BatchedProgress { progress, n: 0 };
             let mut excluded = 0;
             let mut bounds = shared.load();
@@ -74,7 +77,8 @@ pub(crate) fn pruned_bounds<K: Kernel>(
             }
             shared.publish(&bounds);
             excluded
-        })
-        .sum();
+        },
+        |a, b| a + b,
+    );
     (shared.load(), excluded)
 }

@@ -9,9 +9,8 @@ use crate::search::intervals::{best_possible, CellBounds, CellInfo};
 use crate::search::policy::BracketPolicy;
 use crate::search::progress::Progress;
 use crate::search::shared::SharedF64;
-use crate::search::topk::TopK;
-use crate::search::work::{each_seed, unit_limit, units, BatchedProgress};
-use rayon::prelude::*;
+use crate::search::topk::{merge_top, TopK};
+use crate::search::work::{each_seed, map_units, unit_limit, BatchedProgress};
 
 /// Pass 2 over the cells: the top `k` (exactly the exhaustive pass's) and the number
 /// scored.
@@ -38,10 +37,16 @@ pub(crate) fn pruned_top<K: Kernel>(
     });
     let threshold = SharedF64::new(seeds.threshold());
     let payoff = BracketPolicy::new();
-    let work = units(&cb, cells, unit_limit(total));
-    let lists: Vec<(TopK, u64)> = work
-        .par_iter()
-        .map(|unit| {
+    let cb = &cb;
+    // Each unit's top k, merged as they finish (exact: any grouping merges to the same
+    // list), with the number scored.
+    let (top, scored) = map_units(
+        nf,
+        cells,
+        unit_limit(total),
+        progress,
+        || (Vec::new(), 0),
+        |unit| {
             let mut pending = BatchedProgress { progress, n: 0 };
             let mut top = TopK::new(k);
             let mut excluded = 0;
@@ -99,10 +104,109 @@ pub(crate) fn pruned_top<K: Kernel>(
                 }
             }
             let scored = unit.volume(nf) - excluded;
-            (top, scored)
-        })
-        .collect();
-    let scored = lists.iter().map(|l| l.1).sum();
-    let lists = std::iter::once(seeds).chain(lists.into_iter().map(|l| l.0));
-    (TopK::merge(lists.collect(), k), scored)
+            (TopK::merge(vec![top], k), scored)
+        },
+        |(a, x): (Vec<(f64, u64)>, u64), (b, y)| {
+            let top = match (a.is_empty(), b.is_empty()) {
+                // A merged list merges to itself.
+                (true, _) => b,
+                (_, true) => a,
+                _ => merge_top(a.into_iter().chain(b).collect(), k),
+            };
+            (top, x + y)
+        },
+    );
+    let seeds = TopK::merge(vec![seeds], k);
+    (merge_top(seeds.into_iter().chain(top).collect(), k), scored)
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+    use crate::kernel::blocks::Blocks;
+    use crate::kernel::candidates::{GenericKernel, Sampled};
+    use crate::model::composite::Bounds;
+    use crate::model::contact::ContactModel;
+    use crate::model::geometry::{Dim, Region, Segment};
+    use crate::model::indices::N_INDICES;
+    use crate::model::problem::{Problem, Task};
+    use crate::search::cells::range_cells;
+    use crate::search::pass1::pruned_bounds;
+    use crate::search::progress::Silent;
+
+    /// Both passes give the same bits with the pair tables (under the cap) as without them
+    /// (a budget of 0: every pair block computed from the per-sample blocks).
+    #[test]
+    fn both_passes_are_the_same_without_pair_tables() {
+        let seg = |a: [f64; 3], b: [f64; 3], n: [f64; 3]| {
+            Region::Segment(Segment::new(a, b).with_normal(n))
+        };
+        let faces = vec![
+            seg(
+                [-0.05, -0.03, -0.02],
+                [-0.05, 0.031, 0.017],
+                [1.0, 0.0, 0.0],
+            ),
+            seg([0.05, -0.026, 0.02], [0.05, 0.03, -0.013], [-1.0, 0.0, 0.0]),
+            seg(
+                [-0.018, 0.05, -0.03],
+                [0.024, 0.05, 0.029],
+                [0.0, -1.0, 0.0],
+            ),
+            seg(
+                [0.02, -0.05, -0.027],
+                [-0.021, -0.05, 0.026],
+                [0.0, 1.0, 0.0],
+            ),
+            seg([-0.03, 0.02, 0.05], [0.025, -0.02, 0.05], [0.0, 0.0, -1.0]),
+        ];
+        let problems = [
+            // Point contacts, four fingers: B's Gram matrices have the column layout.
+            Problem::new(Dim::Spatial, faces[..4].to_vec(), vec![7, 6, 8, 5]).unwrap(),
+            // Frictionless, five fingers: G's too.
+            Problem::new(Dim::Spatial, faces.clone(), vec![4, 3, 4, 5, 3])
+                .unwrap()
+                .with_contact(ContactModel::Frictionless)
+                .unwrap(),
+        ];
+        let task = Task::new(&[1.0, 1.5, 1.0, 2.0, 0.5][..N_INDICES]).unwrap();
+        for problem in problems {
+            let tabled = Sampled::new(&problem).unwrap();
+            let capped = Sampled::new(&problem).unwrap();
+            let s = &capped;
+            let blocks = Blocks::with_pair_budget(
+                s.dim,
+                s.contact,
+                &s.counts,
+                &s.points,
+                s.normals.as_deref(),
+                0,
+            );
+            assert_eq!(blocks.pair_table_entries(), 0);
+            capped.blocks.set(blocks).unwrap();
+            assert!(tabled.blocks().pair_table_entries() > 0);
+            let count = problem.candidate_count().unwrap();
+            let run = |s: &Sampled| {
+                let kern = GenericKernel::new(s);
+                let cells = || range_cells(&s.counts, 0, count);
+                let progress = Progress::new(&Silent, 2 * count);
+                let (bounds, excluded) = pruned_bounds(&kern, cells(), &progress);
+                let scorer = Scorer::new(bounds, &task, s.fingers()).unwrap();
+                let (top, scored) = pruned_top(&kern, &scorer, cells(), 25, &progress);
+                let bits = |b: &Bounds| {
+                    b.min
+                        .iter()
+                        .chain(&b.max)
+                        .map(|v| v.to_bits())
+                        .collect::<Vec<_>>()
+                };
+                let top: Vec<_> = top.iter().map(|&(v, i)| (v.to_bits(), i)).collect();
+                (bits(&bounds), excluded, top, scored)
+            };
+            let (a, b) = (run(&tabled), run(&capped));
+            assert_eq!(a, b);
+            assert_eq!(a.2.len(), 25);
+        }
+    }
 }

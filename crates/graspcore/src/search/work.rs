@@ -5,27 +5,87 @@ use crate::model::problem::MAX_FINGERS;
 use crate::search::cells::Cell;
 use crate::search::intervals::CellBounds;
 use crate::search::progress::Progress;
+use rayon::prelude::*;
 
 /// Candidates per progress report and cancellation check.
 pub(crate) const REPORT: u64 = 1 << 16;
 
-/// Work units: the cells cut until none holds more than `limit` candidates.
-pub(crate) fn units(cb: &CellBounds, cells: Vec<Cell>, limit: u64) -> Vec<Cell> {
-    let nf = cb.nf;
+/// The finger along which [`units`] cuts a cell of more than `limit` candidates (the
+/// widest, the last of equals), `None` for a work unit.
+#[inline]
+fn unit_split(c: &Cell, nf: usize, limit: u64) -> Option<usize> {
+    match (0..nf).max_by_key(|&f| c.hi[f] - c.lo[f]) {
+        Some(f) if c.volume(nf) > limit && c.hi[f] - c.lo[f] > 1 => Some(f),
+        _ => None,
+    }
+}
+
+/// Work units: the cells cut until none holds more than `limit` candidates, in order.
+/// Their number grows with the candidate count (a product of the sample counts): the
+/// passes walk them with [`map_units`] instead, which holds none of them.
+#[cfg(test)]
+fn units(nf: usize, cells: Vec<Cell>, limit: u64) -> Vec<Cell> {
     let mut out = Vec::new();
     let mut stack = cells;
+    stack.reverse();
     while let Some(c) = stack.pop() {
-        let widest = (0..nf).max_by_key(|&f| c.hi[f] - c.lo[f]);
-        match widest {
-            Some(f) if c.volume(nf) > limit && c.hi[f] - c.lo[f] > 1 => {
+        match unit_split(&c, nf, limit) {
+            Some(f) => {
                 let (a, b) = c.halves(f);
                 stack.push(b);
                 stack.push(a);
             }
-            _ => out.push(c),
+            None => out.push(c),
         }
     }
     out
+}
+
+/// `map` of every work unit of `cells` (of `nf` fingers) ([`units`]: the same units), in parallel, combined
+/// with `reduce` (which must not depend on how the units are grouped), `identity` when
+/// there are none. The units are cut as they are visited (a cell's halves in parallel), so
+/// memory stays that of one path of halvings per thread, whatever the candidate count;
+/// once `progress` is stopped the units not yet visited are skipped.
+pub(crate) fn map_units<T: Send>(
+    nf: usize,
+    cells: Vec<Cell>,
+    limit: u64,
+    progress: &Progress,
+    identity: impl Fn() -> T + Sync,
+    map: impl Fn(&Cell) -> T + Sync,
+    reduce: impl Fn(T, T) -> T + Sync,
+) -> T {
+    fn walk<T: Send>(
+        c: Cell,
+        nf: usize,
+        limit: u64,
+        progress: &Progress,
+        ops: &(
+            impl Fn() -> T + Sync,
+            impl Fn(&Cell) -> T + Sync,
+            impl Fn(T, T) -> T + Sync,
+        ),
+    ) -> T {
+        if progress.stopped() {
+            return (ops.0)();
+        }
+        match unit_split(&c, nf, limit) {
+            Some(f) => {
+                let (a, b) = c.halves(f);
+                let (x, y) = rayon::join(
+                    || walk(a, nf, limit, progress, ops),
+                    || walk(b, nf, limit, progress, ops),
+                );
+                (ops.2)(x, y)
+            }
+            None => (ops.1)(&c),
+        }
+    }
+    let ops = (identity, map, reduce);
+    cells
+        .into_par_iter()
+        .map(|c| walk(c, nf, limit, progress, &ops))
+        .reduce(&ops.0, &ops.2)
 }
 
 pub(crate) fn unit_limit(total: u64) -> u64 {
@@ -93,3 +153,50 @@ pub(crate) fn each_seed(cb: &CellBounds, cells: &[Cell], mut f: impl FnMut(&[usi
 pub(crate) const SEEDS: usize = 256;
 /// ... but no more than one in this many of the candidates.
 pub(crate) const SEED_SHARE: u64 = 64;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::search::cells::range_cells;
+    use crate::search::progress::Silent;
+    use std::sync::Mutex;
+
+    /// [`map_units`] visits exactly [`units`]' cells, each once, whatever the grouping.
+    #[test]
+    fn map_units_visits_the_units() {
+        for (counts, start, end, limit) in [
+            (vec![7, 5, 9], 0u64, 315u64, 16u64),
+            (vec![7, 5, 9], 13, 301, 1),
+            (vec![3, 4, 5, 6], 17, 299, 7),
+            (vec![1000, 1000, 1000], 12_345, 987_654_321, 1 << 12),
+            (vec![4], 0, 4, 1),
+        ] {
+            let nf = counts.len();
+            let cells = range_cells(&counts, start, end);
+            let progress = Progress::new(&Silent, 1);
+            let seen = Mutex::new(Vec::new());
+            let total = map_units(
+                nf,
+                cells.clone(),
+                limit,
+                &progress,
+                || 0u64,
+                |c| {
+                    seen.lock().unwrap_or_else(|e| e.into_inner()).push(*c);
+                    c.volume(nf)
+                },
+                |a, b| a + b,
+            );
+            assert_eq!(total, end - start);
+            let mut seen = seen.into_inner().unwrap_or_else(|e| e.into_inner());
+            let mut want = units(nf, cells, limit);
+            let key = |c: &Cell| (c.lo, c.hi);
+            seen.sort_by_key(key);
+            want.sort_by_key(key);
+            assert_eq!(seen, want);
+            assert!(want
+                .iter()
+                .all(|c| c.volume(nf) <= limit || (0..nf).all(|f| c.hi[f] - c.lo[f] == 1)));
+        }
+    }
+}
