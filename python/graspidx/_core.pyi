@@ -36,6 +36,16 @@ __all__ = [
     "CONSTANT_RTOL",
     "SEED_STIFFNESS",
     "CHUNK",
+    "MAX_COORDINATE",
+    "MAX_REGION_SAMPLES",
+    "BYTES_PER_SAMPLE",
+    "MAX_THREADS",
+    "MAX_CONE_EDGES",
+    "MAX_FRICTION",
+    "MAX_TORQUE_SCALE",
+    "MAX_SUBSTEPS",
+    "MAX_PHYSICS_STEPS",
+    "MAX_SAMPLES",
     "__version__",
 ]
 
@@ -49,6 +59,16 @@ COINCIDENCE_TOLERANCE: float
 CONSTANT_RTOL: float
 SEED_STIFFNESS: list[list[float]]
 CHUNK: int
+MAX_COORDINATE: float
+MAX_REGION_SAMPLES: int
+BYTES_PER_SAMPLE: int
+MAX_THREADS: int
+MAX_CONE_EDGES: int
+MAX_FRICTION: float
+MAX_TORQUE_SCALE: float
+MAX_SUBSTEPS: int
+MAX_PHYSICS_STEPS: int
+MAX_SAMPLES: int
 __version__: str
 
 #: One region as the Python layer sends it (``convert::RegionSpec``): a kind (``"segment"``,

@@ -15,6 +15,7 @@ __all__ = [
     "ResultTooLargeError",
     "InvalidArgumentError",
     "SimulationError",
+    "ResourceLimitError",
     "DistributedError",
     "MissingDependencyError",
 ]
@@ -46,6 +47,11 @@ class ResultTooLargeError(GraspError, MemoryError):
 
 class InvalidArgumentError(GraspError, ValueError):
     """An option is out of range (``top``, ``threads``, ``keep``, ...)."""
+
+
+class ResourceLimitError(GraspError, MemoryError):
+    """A call would take more memory, threads or work than a documented limit or the system
+    allows (``docs/guarantees.md`` lists the limits); the message names the knob."""
 
 
 class SimulationError(GraspError):

@@ -20,6 +20,10 @@ pub enum GraspError {
     /// Materializing every candidate (`keep = all`) would need more memory than allowed.
     #[error("result too large: {0}")]
     ResultTooLarge(String),
+    /// A call would take more memory, threads or work than a documented limit or the system
+    /// allows (docs/guarantees.md lists the limits); the message names the knob.
+    #[error("resource limit: {0}")]
+    ResourceLimit(String),
     /// The search was stopped by its observer (for example on Ctrl-C).
     #[error("search interrupted")]
     Interrupted,

@@ -168,9 +168,10 @@ pub fn sample_region<'py>(
     py: Python<'py>,
     dim: usize,
     spec: RegionSpec,
-    n: usize,
+    n: &Bound<'py, PyAny>,
 ) -> PyResult<(Bound<'py, PyAny>, Option<Bound<'py, PyAny>>)> {
     use numpy::{IntoPyArray, PyArrayMethods};
+    let n = crate::args::count_arg(py, n, "n")?;
     let d = dim_of(py, dim)?;
     let r = region(py, d, 0, &spec)?;
     let pts = r.sample(n).map_err(|e| to_py(py, e))?;

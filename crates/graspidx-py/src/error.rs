@@ -16,6 +16,7 @@ pub mod exc {
     pyo3::import_exception!(graspidx.exceptions, ResultTooLargeError);
     pyo3::import_exception!(graspidx.exceptions, InvalidArgumentError);
     pyo3::import_exception!(graspidx.exceptions, SimulationError);
+    pyo3::import_exception!(graspidx.exceptions, ResourceLimitError);
 }
 
 /// Converts a core error into the matching `graspidx.exceptions` exception, the message
@@ -28,6 +29,7 @@ pub fn to_py(_py: Python<'_>, e: GraspError) -> PyErr {
         GraspError::ResultTooLarge(m) => exc::ResultTooLargeError::new_err(m),
         GraspError::InvalidArgument(m) => exc::InvalidArgumentError::new_err(m),
         GraspError::Simulation(m) => exc::SimulationError::new_err(m),
+        GraspError::ResourceLimit(m) => exc::ResourceLimitError::new_err(m),
         GraspError::Interrupted => exc::GraspError::new_err(e.to_string()),
     }
 }

@@ -5,6 +5,7 @@
 //! mapping from core errors to the `graspidx.exceptions` hierarchy. Long searches run on a
 //! worker thread while the calling thread polls for Ctrl-C and drives the progress callback.
 
+mod args;
 mod convert;
 mod error;
 mod measured;
@@ -92,6 +93,22 @@ mod _core {
                 .to_vec(),
         )?;
         m.add("CHUNK", graspcore::search::CHUNK)?;
+        m.add("MAX_COORDINATE", graspcore::model::geometry::MAX_COORDINATE)?;
+        m.add(
+            "MAX_REGION_SAMPLES",
+            graspcore::model::geometry::MAX_REGION_SAMPLES,
+        )?;
+        m.add(
+            "BYTES_PER_SAMPLE",
+            graspcore::model::geometry::BYTES_PER_SAMPLE,
+        )?;
+        m.add("MAX_THREADS", graspcore::search::MAX_THREADS)?;
+        m.add("MAX_CONE_EDGES", graspcore::measures::MAX_CONE_EDGES)?;
+        m.add("MAX_FRICTION", graspcore::measures::MAX_FRICTION)?;
+        m.add("MAX_TORQUE_SCALE", graspcore::measures::MAX_TORQUE_SCALE)?;
+        m.add("MAX_SUBSTEPS", graspcore::emulator::MAX_SUBSTEPS)?;
+        m.add("MAX_PHYSICS_STEPS", graspcore::emulator::MAX_PHYSICS_STEPS)?;
+        m.add("MAX_SAMPLES", graspcore::emulator::MAX_SAMPLES)?;
         m.add("__version__", env!("CARGO_PKG_VERSION"))?;
         Ok(())
     }

@@ -1,8 +1,10 @@
 //! `measures`: the classical grasp quality measures of `graspcore::measures`.
 
+use crate::args::{threads_arg, IntArg};
 use crate::convert::contact_sets;
 use crate::error::{self, to_py};
 use crate::problem::NativeProblem;
+use crate::search::run_interruptible;
 use graspcore::measures::{self as core_measures, Measure, MeasureParams};
 use numpy::{IntoPyArray, PyReadonlyArray3};
 use pyo3::prelude::*;
@@ -15,7 +17,10 @@ use pyo3::types::PyDict;
 /// `({name: (M,) array}, torque_scale used)`.
 #[pyfunction]
 #[allow(clippy::too_many_arguments)]
-#[pyo3(signature = (problem, positions, measures, *, normals=None, friction=0.5, cone_edges=8, torque_scale=None, centre=None, threads=None))]
+#[pyo3(signature = (problem, positions, measures, *, normals=None, friction=0.5, cone_edges=IntArg::Default(8), torque_scale=None, centre=None, threads=None))]
+#[pyo3(
+    text_signature = "(problem, positions, measures, *, normals=None, friction=0.5, cone_edges=8, torque_scale=None, centre=None, threads=None)"
+)]
 pub fn evaluate_measures<'py>(
     py: Python<'py>,
     problem: &Bound<'py, NativeProblem>,
@@ -23,11 +28,13 @@ pub fn evaluate_measures<'py>(
     measures: Vec<String>,
     normals: Option<PyReadonlyArray3<'py, f64>>,
     friction: f64,
-    cone_edges: usize,
+    cone_edges: IntArg<'py>,
     torque_scale: Option<f64>,
     centre: Option<Vec<f64>>,
-    threads: Option<usize>,
+    threads: Option<Bound<'py, PyAny>>,
 ) -> PyResult<(Bound<'py, PyDict>, f64)> {
+    let cone_edges = cone_edges.count(py, "cone_edges")?;
+    let threads = threads_arg(py, threads.as_ref())?;
     let (problem_, dim) = (&problem.get().problem, problem.get().dim);
     let which = measures
         .iter()
@@ -53,19 +60,19 @@ pub fn evaluate_measures<'py>(
         .centre(c)
         .contact(problem_.contact());
     let dim_ = problem_.dim();
-    let cols = py
-        .detach(|| {
-            core_measures::evaluate(
-                &points,
-                normals.as_deref(),
-                nf,
-                dim_,
-                &params,
-                &which,
-                threads,
-            )
-        })
-        .map_err(|e| to_py(py, e))?;
+    let which_ = which.clone();
+    let cols = run_interruptible(py, None, 0.05, move |relay| {
+        core_measures::evaluate_observed(
+            &points,
+            normals.as_deref(),
+            nf,
+            dim_,
+            &params,
+            &which_,
+            threads,
+            relay,
+        )
+    })?;
     let out = PyDict::new(py);
     for (name, col) in measures.iter().zip(cols) {
         out.set_item(name, col.into_pyarray(py))?;

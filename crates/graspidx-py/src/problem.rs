@@ -1,5 +1,6 @@
 //! `_core.Problem`: a core problem validated once, which every entry point takes.
 
+use crate::args::count_arg;
 use crate::convert::{problem_of, RegionSpec};
 use crate::error::to_py;
 use graspcore::Problem;
@@ -27,12 +28,18 @@ impl NativeProblem {
     #[pyo3(signature = (dim, regions, samples, uncertainty="relative", contact="point_friction"))]
     fn new(
         py: Python<'_>,
-        dim: usize,
+        dim: &Bound<'_, PyAny>,
         regions: Vec<RegionSpec>,
-        samples: Vec<usize>,
+        samples: Vec<Bound<'_, PyAny>>,
         uncertainty: &str,
         contact: &str,
     ) -> PyResult<Self> {
+        let dim = count_arg(py, dim, "dim")?;
+        let samples = samples
+            .iter()
+            .enumerate()
+            .map(|(i, n)| count_arg(py, n, &format!("samples[{i}]")))
+            .collect::<PyResult<Vec<usize>>>()?;
         let problem = problem_of(py, dim, &regions, samples, uncertainty, contact)?;
         Ok(NativeProblem {
             problem: Arc::new(problem),

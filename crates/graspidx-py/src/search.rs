@@ -1,5 +1,6 @@
 //! `plan` and `evaluate`: the search entry points.
 
+use crate::args::{opt_int_arg, threads_arg, IntArg};
 use crate::convert::contact_sets;
 use crate::error::{problem, to_py};
 use crate::measured::measured_plan_dict;
@@ -162,20 +163,32 @@ pub(crate) fn run_interruptible<T: Send + 'static>(
 /// the measured search (`graspcore::measures::plan`) and returns its dict (see
 /// `measured::measured_plan_dict`).
 #[pyfunction]
-#[pyo3(signature = (problem, task, *, keep="best", top=10, threads=None, progress=None, poll=0.05, max_all_bytes=None, prune=true))]
+#[pyo3(signature = (problem, task, *, keep="best", top=IntArg::Default(10), threads=None, progress=None, poll=0.05, max_all_bytes=None, prune=true))]
+#[pyo3(
+    text_signature = "(problem, task, *, keep=\"best\", top=10, threads=None, progress=None, poll=0.05, max_all_bytes=None, prune=True)"
+)]
 #[allow(clippy::too_many_arguments)]
 pub fn plan<'py>(
     py: Python<'py>,
     problem: &Bound<'py, NativeProblem>,
     task: &Bound<'py, NativeTask>,
     keep: &str,
-    top: usize,
-    threads: Option<usize>,
+    top: IntArg<'py>,
+    threads: Option<Bound<'py, PyAny>>,
     progress: Option<Bound<'py, PyAny>>,
     poll: f64,
-    max_all_bytes: Option<u64>,
+    max_all_bytes: Option<Bound<'py, PyAny>>,
     prune: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let top = top.count(py, "top")?;
+    let threads = threads_arg(py, threads.as_ref())?;
+    let max_all_bytes: Option<u64> = opt_int_arg(
+        py,
+        max_all_bytes.as_ref(),
+        "max_all_bytes",
+        0,
+        u64::MAX as i128,
+    )?;
     let (problem_, dim) = (problem.get().problem.clone(), problem.get().dim);
     let keep = match keep {
         "best" => Keep::Best,
@@ -218,13 +231,14 @@ pub fn evaluate<'py>(
     problem: &Bound<'py, NativeProblem>,
     positions: PyReadonlyArray3<'py, f64>,
     normals: Option<PyReadonlyArray3<'py, f64>>,
-    threads: Option<usize>,
+    threads: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let (problem_, dim) = (&problem.get().problem, problem.get().dim);
-    let (points, normals, m) = contact_sets(py, problem_, dim, &positions, normals.as_ref())?;
-    let raw = py
-        .detach(|| search::evaluate(problem_, &points, normals.as_deref(), threads))
-        .map_err(|e| to_py(py, e))?;
+    let threads = threads_arg(py, threads.as_ref())?;
+    let (problem_, dim) = (problem.get().problem.clone(), problem.get().dim);
+    let (points, normals, m) = contact_sets(py, &problem_, dim, &positions, normals.as_ref())?;
+    let raw = run_interruptible(py, None, 0.05, move |relay| {
+        search::evaluate_observed(&problem_, &points, normals.as_deref(), threads, relay)
+    })?;
     let flat: Vec<f64> = raw.into_iter().flatten().collect();
     Ok(PyArray1::from_vec(py, flat)
         .reshape([m, N_INDICES])?

@@ -6,17 +6,17 @@
 //! exactly (min of the minima, max of the maxima, sums of the counts); pass 2 and `assemble`
 //! take the merged one.
 
+use crate::args::{count_arg, threads_arg};
 use crate::error::{self, to_py};
 use crate::measured::{measure_bounds_array, measured_plan_dict};
 use crate::problem::NativeProblem;
-use crate::search::{bounds_array, plan_dict};
+use crate::search::{bounds_array, plan_dict, run_interruptible};
 use crate::task::NativeTask;
 use graspcore::measures::plan::{
     measured_assemble, measured_bounds_in_range, measured_top_in_range, MeasuredBounds,
 };
 use graspcore::measures::MEASURES;
 use graspcore::search::shards;
-use graspcore::search::Silent;
 use graspcore::{Bounds, N_INDICES};
 use numpy::{IntoPyArray, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
@@ -96,22 +96,23 @@ pub fn bounds_range<'py>(
     task: &Bound<'py, NativeTask>,
     start: u64,
     end: u64,
-    threads: Option<usize>,
+    threads: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let (problem, task) = (&problem.get().problem, &task.get().task);
+    let threads = threads_arg(py, threads.as_ref())?;
+    let (problem, task) = (problem.get().problem.clone(), task.get().task.clone());
     let d = PyDict::new(py);
     if task.uses_measures() {
-        let out = py
-            .detach(|| measured_bounds_in_range(problem, task, start, end, threads, &Silent))
-            .map_err(|e| to_py(py, e))?;
+        let out = run_interruptible(py, None, 0.05, move |relay| {
+            measured_bounds_in_range(&problem, &task, start, end, threads, relay)
+        })?;
         d.set_item("bounds", bounds_array(py, &out.bounds)?)?;
         d.set_item("excluded", out.excluded)?;
         d.set_item("measure_bounds", measure_bounds_array(py, &out)?)?;
         d.set_item("not_force_closure", out.not_force_closure)?;
     } else {
-        let out = py
-            .detach(|| shards::bounds_in_range(problem, start, end, threads, &Silent))
-            .map_err(|e| to_py(py, e))?;
+        let out = run_interruptible(py, None, 0.05, move |relay| {
+            shards::bounds_in_range(&problem, start, end, threads, relay)
+        })?;
         d.set_item("bounds", bounds_array(py, &out.bounds)?)?;
         d.set_item("excluded", out.excluded)?;
     }
@@ -130,24 +131,26 @@ pub fn top_range<'py>(
     summary: Bound<'py, PyDict>,
     start: u64,
     end: u64,
-    top: usize,
-    threads: Option<usize>,
+    top: &Bound<'py, PyAny>,
+    threads: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let top = count_arg(py, top, "top")?;
+    let threads = threads_arg(py, threads.as_ref())?;
     let native = task.get();
-    let problem = &problem.get().problem;
+    let problem = problem.get().problem.clone();
     let measured = native.task.uses_measures();
     let s = summary_of(py, &summary, measured)?;
     let out = if measured {
-        py.detach(|| {
-            measured_top_in_range(problem, &native.task, &s, start, end, top, threads, &Silent)
-        })
+        let task = native.task.clone();
+        run_interruptible(py, None, 0.05, move |relay| {
+            measured_top_in_range(&problem, &task, &s, start, end, top, threads, relay)
+        })?
     } else {
         let task = native.index_task(py)?;
-        py.detach(|| {
-            shards::top_in_range(problem, &task, &s.bounds, start, end, top, threads, &Silent)
-        })
-    }
-    .map_err(|e| to_py(py, e))?;
+        run_interruptible(py, None, 0.05, move |relay| {
+            shards::top_in_range(&problem, &task, &s.bounds, start, end, top, threads, relay)
+        })?
+    };
     let d = PyDict::new(py);
     let scores: Vec<f64> = out.top.iter().map(|t| t.0).collect();
     let indices: Vec<u64> = out.top.iter().map(|t| t.1).collect();
@@ -168,8 +171,9 @@ pub fn assemble<'py>(
     summary: Bound<'py, PyDict>,
     scores: Vec<f64>,
     indices: Vec<u64>,
-    top: usize,
+    top: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let top = count_arg(py, top, "top")?;
     let (dim, problem) = (problem.get().dim, &problem.get().problem);
     let native = task.get();
     let measured = native.task.uses_measures();

@@ -429,9 +429,10 @@ pub fn simulate<'py>(
         },
     )?;
     let hand = hand_of(py, hand.as_ref())?;
-    let trace = py
-        .detach(|| emulator::simulate(&points, &task, &hand))
-        .map_err(|e| to_py(py, e))?;
+    let hand_ = hand.clone();
+    let trace = crate::search::run_interruptible(py, None, 0.05, move |relay| {
+        emulator::simulate_observed(&points, &task, &hand_, relay)
+    })?;
     trace_dict(py, trace, &hand)
 }
 

@@ -30,16 +30,20 @@ impl NativeTask {
 impl NativeTask {
     /// Builds and checks the task (`InvalidTaskError` naming what is wrong).
     #[new]
-    #[pyo3(signature = (weights, measures=Vec::new(), friction=0.5, cone_edges=8, torque_scale=None, require_force_closure=false))]
+    #[pyo3(signature = (weights, measures=Vec::new(), friction=0.5, cone_edges=crate::args::IntArg::Default(8), torque_scale=None, require_force_closure=false))]
+    #[pyo3(
+        text_signature = "(weights, measures=..., friction=0.5, cone_edges=8, torque_scale=None, require_force_closure=False)"
+    )]
     fn new(
         py: Python<'_>,
         weights: Vec<f64>,
         measures: Vec<(String, f64)>,
         friction: f64,
-        cone_edges: usize,
+        cone_edges: crate::args::IntArg<'_>,
         torque_scale: Option<f64>,
         require_force_closure: bool,
     ) -> PyResult<Self> {
+        let cone_edges = cone_edges.count(py, "cone_edges")?;
         let build = || -> graspcore::Result<MeasuredTask> {
             let pairs = measures
                 .iter()

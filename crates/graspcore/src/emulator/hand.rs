@@ -55,6 +55,10 @@ impl Default for Hand {
     }
 }
 
+/// Most physics steps per control period (`control_period / physics_step`); a finer
+/// physics step is refused by [`Hand::validate`]. The default is 10.
+pub const MAX_SUBSTEPS: usize = 1000;
+
 impl Hand {
     /// A builder starting from [`Hand::default`].
     pub fn builder() -> HandBuilder {
@@ -179,9 +183,10 @@ impl Hand {
                  {ratio}); choose a step of control_period / n"
             ));
         }
-        if n > 1e6 {
+        if n > MAX_SUBSTEPS as f64 {
             return Err(sim_err!(
-                "more than 1e6 physics steps per control period ({n})"
+                "physics_step {ps} s gives {n} physics steps per control period of {cp} s, more \
+                 than the limit MAX_SUBSTEPS = {MAX_SUBSTEPS}; choose a larger physics_step"
             ));
         }
         if let Some(b) = self.bases {

@@ -44,15 +44,18 @@ mod task;
 pub use contact::{place_on_block, ContactParams, FacePoint};
 pub use encoder::{EncoderParams, VelocityFilter};
 pub use finger::FingerParams;
-pub use hand::{Hand, HandBuilder};
+pub use hand::{Hand, HandBuilder, MAX_SUBSTEPS};
 pub use motor::{AmplifierParams, Gearhead, Motor, MotorParams, RlStep};
 pub use setup::{prepare, Setup};
-pub use sim::{simulate, Metrics, Trace, MAX_SAMPLES};
+pub use sim::{simulate, simulate_observed, Metrics, Trace, MAX_PHYSICS_STEPS, MAX_SAMPLES};
 pub use stiffness::{
     internal_forces, operational_stiffness, rifds, rijds, validate_operational_stiffness,
     ContactFrame, InternalForceSpec, STIFFNESS_FLOOR,
 };
-pub use task::{default_block, Block, DefaultBlock, HybridTask, HybridTaskBuilder, SEED_STIFFNESS};
+pub use task::{
+    default_block, Block, DefaultBlock, HybridTask, HybridTaskBuilder, DEFAULT_TRANSIENT,
+    SEED_STIFFNESS,
+};
 
 /// Shorthand for a [`crate::GraspError::Simulation`] built from a format string.
 macro_rules! sim_err {

@@ -167,8 +167,20 @@ pub(crate) fn prepare_full(grasp: &[Point], task: &HybridTask, hand: &Hand) -> R
             }
         }
     }
-    // Reachability along the virtual trajectory and at the start.
+    // Reachability along the virtual trajectory and at the start. A straight path inside
+    // the annulus [lo, hi] is at most its longest chord, 2 sqrt(hi^2 - lo^2), long.
     let (lo, hi) = fp.workspace(0.02);
+    let path = task.speed().abs() * task.duration();
+    let chord = 2.0 * (hi * hi - lo * lo).max(0.0).sqrt();
+    if path > chord {
+        return Err(sim_err!(
+            "the path speed x duration = {} m/s x {} s = {path:.4} m is longer than the \
+             {chord:.4} m a fingertip can travel in a straight line inside its reachable \
+             workspace ([{lo:.4}, {hi:.4}] m from its base): lower duration or speed",
+            task.speed(),
+            task.duration()
+        ));
+    }
     for j in 0..3 {
         let a = start_v + rot * tip_local[j] - bases[j];
         let b = end_v + rot * tip_local[j] - bases[j];
@@ -181,6 +193,20 @@ pub(crate) fn prepare_full(grasp: &[Point], task: &HybridTask, hand: &Hand) -> R
         };
         let dmin = (a + ab * t).norm().min(s.norm());
         let dmax = a.norm().max(b.norm()).max(s.norm());
+        let start_ok = (lo..=hi).contains(&s.norm()) && (lo..=hi).contains(&a.norm());
+        if (dmin < lo || dmax > hi) && start_ok {
+            return Err(sim_err!(
+                "unreachable grasp: the path speed x duration = {} m/s x {} s = {path:.4} m \
+                 takes finger {} \
+                 outside its reachable workspace ([{lo:.4}, {hi:.4}] m from its base at \
+                 ({:.4}, {:.4})) before the run ends: lower duration or speed, or move the bases",
+                task.speed(),
+                task.duration(),
+                j + 1,
+                bases[j][0],
+                bases[j][1]
+            ));
+        }
         if dmin < lo || dmax > hi {
             let bad = if dmax > hi { dmax } else { dmin };
             let pos = bases[j]

@@ -8,6 +8,7 @@ use super::sim_err;
 use super::task::HybridTask;
 use crate::error::Result;
 use crate::model::geometry::Point;
+use crate::search::{Observer, Silent};
 
 /// Most samples a [`Trace`] holds (about 3.5 GB of series): 10^7, i.e. 10^4 s at 1 ms.
 pub const MAX_SAMPLES: usize = 10_000_000;
@@ -95,8 +96,31 @@ impl Trace {
 /// # Errors
 /// [`crate::GraspError::Simulation`]: everything [`super::prepare`] rejects, and a run that
 /// goes unstable (non-finite or runaway state), stopped at the control period it happened,
-/// and a duration of more than [`MAX_SAMPLES`] control periods.
+/// a duration of more than [`MAX_SAMPLES`] control periods or [`MAX_PHYSICS_STEPS`] physics
+/// steps.
 pub fn simulate(grasp: &[Point], task: &HybridTask, hand: &Hand) -> Result<Trace> {
+    simulate_observed(grasp, task, hand, &Silent)
+}
+
+/// Most physics steps one run may take (samples x physics steps per control period): 10^8,
+/// the [`MAX_SAMPLES`] control periods at the default 10 steps each. More is refused by
+/// [`simulate`] before the run.
+pub const MAX_PHYSICS_STEPS: u64 = 100_000_000;
+
+/// Control periods between two calls of the observer of [`simulate_observed`].
+const OBSERVE_EVERY: usize = 64;
+
+/// [`simulate`] with an observer, told every 64 control periods (a few milliseconds of work)
+/// and able to stop the run.
+///
+/// # Errors
+/// As [`simulate`]; [`crate::GraspError::Interrupted`] when the observer stops it.
+pub fn simulate_observed(
+    grasp: &[Point],
+    task: &HybridTask,
+    hand: &Hand,
+    observer: &dyn Observer,
+) -> Result<Trace> {
     let prep = prepare_full(grasp, task, hand)?;
     let block = task.object();
     let params = PlantParams {
@@ -137,6 +161,16 @@ pub fn simulate(grasp: &[Point], task: &HybridTask, hand: &Hand) -> Result<Trace
             period
         ));
     }
+    let steps = samples * substeps as f64;
+    if steps > MAX_PHYSICS_STEPS as f64 {
+        return Err(sim_err!(
+            "duration {} s at a {} s physics step takes {steps:.0} physics steps, more than \
+             the limit MAX_PHYSICS_STEPS = {MAX_PHYSICS_STEPS}; shorten duration or raise \
+             physics_step",
+            task.duration(),
+            hand.physics_step
+        ));
+    }
     let n = samples as usize;
     let mut tr = Trace {
         control_period: period,
@@ -167,6 +201,9 @@ pub fn simulate(grasp: &[Point], task: &HybridTask, hand: &Hand) -> Result<Trace
     let phi_v = task.orientation();
     let (mut pen, mut ang, mut cone, mut imax) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
     for k in 0..n {
+        if k % OBSERVE_EVERY == 0 && !observer.progress(k as u64, n as u64) {
+            return Err(crate::GraspError::Interrupted);
+        }
         let t = k as f64 * period;
         let counts = read(&plant.q);
         let cmd = ctrl.command(t, &counts);

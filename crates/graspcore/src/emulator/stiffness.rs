@@ -173,6 +173,12 @@ pub(crate) fn check_grasp(positions: &[Point]) -> Result<()> {
                 "grasp position {i} must be finite and planar (z = 0), got {p:?}"
             ));
         }
+        crate::model::geometry::check_coordinates(p, &format!("grasp position {i}")).map_err(
+            |e| match e {
+                crate::GraspError::InvalidProblem(m) => crate::GraspError::Simulation(m),
+                e => e,
+            },
+        )?;
     }
     Ok(())
 }

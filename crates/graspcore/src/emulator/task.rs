@@ -101,6 +101,10 @@ pub fn default_block() -> DefaultBlock {
     }
 }
 
+/// The default start-up time left out of the wall-force figures, s. On a run shorter than
+/// it the figures take every sample; any other transient longer than the run is refused.
+pub const DEFAULT_TRANSIENT: f64 = 2.0;
+
 /// The seed's hybrid position/force task (Section 5): move along the wall at `speed` while
 /// pressing `force` into it, orientation held, with the operational stiffness `K_o`.
 ///
@@ -132,7 +136,7 @@ impl Default for HybridTask {
             duration: 43.0,
             start_x: 0.088,
             wall_y: 0.110,
-            transient: 2.0,
+            transient: DEFAULT_TRANSIENT,
             object: default_block().block,
         }
     }
@@ -192,7 +196,8 @@ impl HybridTask {
     /// # Errors
     /// [`crate::GraspError::Simulation`] naming the bad field: a duration `<= 0`, a force
     /// `<= 0`, a non-symmetric or non-positive-definite `K_o`, a non-zero `Kxy`, non-finite
-    /// numbers, a bad object.
+    /// numbers, a transient longer than the duration (other than [`DEFAULT_TRANSIENT`]), a
+    /// bad object.
     pub fn validate(&self) -> Result<()> {
         for (name, v) in [
             ("speed", self.speed),
@@ -218,6 +223,16 @@ impl HybridTask {
         }
         if self.transient < 0.0 {
             return Err(sim_err!("transient must be >= 0 s, got {}", self.transient));
+        }
+        // The default transient on a shorter run keeps the documented fallback (the figures
+        // over every sample); any other transient must leave samples after it.
+        if self.transient > self.duration && self.transient != DEFAULT_TRANSIENT {
+            return Err(sim_err!(
+                "transient ({} s) must not exceed the duration ({} s): no sample would be left \
+                 for the wall-force figures",
+                self.transient,
+                self.duration
+            ));
         }
         validate_operational_stiffness(&self.stiffness)?;
         self.object.validate()

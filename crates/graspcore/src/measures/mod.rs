@@ -19,10 +19,11 @@ pub mod wrench;
 pub use plan::{measures_need_normals, plan_measured, MeasuredTask};
 
 use crate::error::{problem_err, GraspError, Result};
-use crate::model::geometry::{cross, dot, norm, Dim, PatchShape, Point, Region};
+use crate::model::geometry::{check_coordinates, cross, dot, norm, Dim, PatchShape, Point, Region};
 use crate::model::indices::Direction;
 use crate::model::jacobian::grasp_matrix_model;
 use crate::model::problem::{ContactModel, Problem};
+use crate::search::{Observer, Progress, Silent};
 use hull::{convex_hull, Hull, TOLERANCE_REL};
 use rayon::prelude::*;
 
@@ -147,6 +148,20 @@ impl Default for MeasureParams {
     }
 }
 
+/// Largest friction coefficient the measures take (`friction`); a larger one is refused by
+/// [`MeasureParams::validate`] (the cone's wrenches would swamp the hull's tolerances).
+pub const MAX_FRICTION: f64 = 1e3;
+
+/// Most edges of a linearized friction cone (`cone_edges`); more is refused by
+/// [`MeasureParams::validate`]. The spatial wrench hull's workspace grows with the cube of
+/// the number of wrench points (contacts x edges).
+pub const MAX_CONE_EDGES: usize = 64;
+
+/// Largest torque scale (1/m) the measures take (`torque_scale`); the default is
+/// `1 / characteristic_length`, at most this for any region within
+/// [`crate::model::geometry::MAX_COORDINATE`] of the origin beyond 1 nm.
+pub const MAX_TORQUE_SCALE: f64 = 1e9;
+
 impl MeasureParams {
     /// Defaults (friction 0.5, 8 cone edges, centre at the origin) with a torque scale.
     pub fn new(torque_scale: f64) -> Self {
@@ -191,27 +206,32 @@ impl MeasureParams {
     /// cone edges, a torque scale that is not finite and positive, or a non-finite centre.
     pub fn validate(&self) -> Result<()> {
         let bad = |m: String| Err(GraspError::InvalidArgument(m));
-        if !self.friction.is_finite() || self.friction < 0.0 {
+        if !self.friction.is_finite() || self.friction < 0.0 || self.friction > MAX_FRICTION {
             return bad(format!(
-                "friction must be finite and >= 0, got {}",
+                "friction must be finite, >= 0 and at most MAX_FRICTION = {MAX_FRICTION:e}, got {:e}",
                 self.friction
             ));
         }
-        if self.cone_edges < 3 {
+        if self.cone_edges < 3 || self.cone_edges > MAX_CONE_EDGES {
             return bad(format!(
-                "cone_edges must be at least 3, got {}",
+                "cone_edges must be between 3 and MAX_CONE_EDGES = {MAX_CONE_EDGES}, got {}",
                 self.cone_edges
             ));
         }
-        if !self.torque_scale.is_finite() || self.torque_scale <= 0.0 {
+        if !self.torque_scale.is_finite()
+            || self.torque_scale <= 0.0
+            || self.torque_scale > MAX_TORQUE_SCALE
+        {
             return bad(format!(
-                "torque_scale must be finite and > 0, got {}",
+                "torque_scale must be finite, > 0 and at most MAX_TORQUE_SCALE = \
+                 {MAX_TORQUE_SCALE:e} (1/m), got {:e}",
                 self.torque_scale
             ));
         }
-        if !self.centre.iter().all(|v| v.is_finite()) {
-            return bad(format!("the centre must be finite, got {:?}", self.centre));
-        }
+        check_coordinates(&self.centre, "the centre").map_err(|e| match e {
+            GraspError::InvalidProblem(m) => GraspError::InvalidArgument(m),
+            e => e,
+        })?;
         Ok(())
     }
 }
@@ -459,6 +479,30 @@ pub fn evaluate(
     which: &[Measure],
     threads: Option<usize>,
 ) -> Result<Vec<Vec<f64>>> {
+    evaluate_observed(
+        positions, normals, fingers, dim, params, which, threads, &Silent,
+    )
+}
+
+/// Grasps per unit of [`evaluate_observed`]'s parallel work: the observer is asked after each.
+pub const MEASURES_CHUNK: usize = 16;
+
+/// [`evaluate`] with an observer, told after every [`MEASURES_CHUNK`] grasps and able to
+/// stop the call.
+///
+/// # Errors
+/// As [`evaluate`]; [`GraspError::Interrupted`] when the observer stops it.
+#[allow(clippy::too_many_arguments)]
+pub fn evaluate_observed(
+    positions: &[Point],
+    normals: Option<&[Point]>,
+    fingers: usize,
+    dim: Dim,
+    params: &MeasureParams,
+    which: &[Measure],
+    threads: Option<usize>,
+    observer: &dyn Observer,
+) -> Result<Vec<Vec<f64>>> {
     params.validate()?;
     if fingers < 2 {
         return Err(problem_err!(
@@ -471,15 +515,16 @@ pub fn evaluate(
             positions.len()
         ));
     }
-    if let Some(i) = positions
-        .iter()
-        .position(|p| !p.iter().all(|v| v.is_finite()) || (dim == Dim::Planar && p[2] != 0.0))
-    {
-        return Err(problem_err!(
-            "grasp {}, finger {}: non-finite or non-planar position",
+    for (i, p) in positions.iter().enumerate() {
+        let what = format!(
+            "grasp {}, finger {}: the position",
             i / fingers,
             i % fingers
-        ));
+        );
+        check_coordinates(p, &what)?;
+        if dim == Dim::Planar && p[2] != 0.0 {
+            return Err(problem_err!("{what} is not planar (z = {})", p[2]));
+        }
     }
     let normals = match normals {
         Some(n) => {
@@ -523,23 +568,40 @@ pub fn evaluate(
         None => None,
     };
     let grasps = positions.len() / fingers;
-    let rows: Vec<Result<Vec<f64>>> = crate::search::with_threads(threads, || {
-        (0..grasps)
+    let progress = Progress::new(observer, grasps as u64);
+    let parts: Vec<Result<Vec<Vec<f64>>>> = crate::search::with_threads(threads, || {
+        (0..grasps.div_ceil(MEASURES_CHUNK))
             .into_par_iter()
-            .map(|g| {
-                let pts = &positions[g * fingers..(g + 1) * fingers];
-                let nrm = normals.map(|n| &n[g * fingers..(g + 1) * fingers]);
-                let mut row = vec![0.0; which.len()];
-                one(pts, nrm, dim, params, which, &mut row)?;
-                Ok(row)
+            .map(|c| {
+                if progress.stopped() {
+                    return Ok(Vec::new());
+                }
+                let range = c * MEASURES_CHUNK..((c + 1) * MEASURES_CHUNK).min(grasps);
+                let n = range.len() as u64;
+                let rows = range
+                    .map(|g| {
+                        let pts = &positions[g * fingers..(g + 1) * fingers];
+                        let nrm = normals.map(|n| &n[g * fingers..(g + 1) * fingers]);
+                        let mut row = vec![0.0; which.len()];
+                        one(pts, nrm, dim, params, which, &mut row)?;
+                        Ok(row)
+                    })
+                    .collect::<Result<Vec<_>>>();
+                progress.finish(n);
+                rows
             })
             .collect()
     })?;
     let mut out = vec![Vec::with_capacity(grasps); which.len()];
-    for row in rows {
-        for (col, v) in out.iter_mut().zip(row?) {
-            col.push(v);
+    for part in parts {
+        for row in part? {
+            for (col, v) in out.iter_mut().zip(row) {
+                col.push(v);
+            }
         }
+    }
+    if progress.stopped() {
+        return Err(GraspError::Interrupted);
     }
     Ok(out)
 }

@@ -5,7 +5,24 @@
 //! itself ([`Region::sample`]), its centre and its half-extent (both used by the uncertainty
 //! index). Coordinates are stored as `[f64; 3]`; planar problems keep `z = 0`.
 
-use crate::error::{problem_err, Result};
+use crate::error::{problem_err, GraspError, Result};
+
+/// Largest absolute value of a coordinate, metres (1e6 m = 1000 km). Squares and products
+/// of coordinates up to this size stay far from overflow in every index, measure and hull;
+/// larger ones are refused where positions come in (regions, `evaluate`, the measures, the
+/// emulator's grasp) with [`GraspError::InvalidProblem`] naming the value and this limit.
+pub const MAX_COORDINATE: f64 = 1e6;
+
+/// Most samples one region may have for a sampling parameter (2^26 = 67,108,864; about
+/// 5.4 GB of per-sample arrays at [`BYTES_PER_SAMPLE`]). A larger sampling parameter is
+/// refused by [`Region::validate`] / [`Region::sample`] with [`GraspError::ResourceLimit`]
+/// naming `samples`, before anything is allocated.
+pub const MAX_REGION_SAMPLES: usize = 1 << 26;
+
+/// Bytes the sampled problem holds per sample before the search's tables: the position (24),
+/// the normal (24), the uncertainty term (8) and the sample array the normals are computed
+/// from (24). `Problem::new` refuses sample counts whose total exceeds the memory available.
+pub const BYTES_PER_SAMPLE: u64 = 80;
 
 /// A point in the object frame, metres. Planar points have `z = 0`.
 pub type Point = [f64; 3];
@@ -140,12 +157,28 @@ fn unit(a: &Point) -> Point {
     [a[0] / n, a[1] / n, a[2] / n]
 }
 
-fn check_point(p: &Point, what: &str) -> Result<()> {
-    if p.iter().all(|v| v.is_finite()) {
-        Ok(())
-    } else {
-        Err(problem_err!("{what} has a non-finite coordinate: {p:?}"))
+/// Checks that every coordinate of `p` is finite and at most [`MAX_COORDINATE`] in absolute
+/// value: the one check of a position or a normal wherever one comes in.
+///
+/// # Errors
+/// [`GraspError::InvalidProblem`] naming `what`, the value and the limit.
+pub fn check_coordinates(p: &Point, what: &str) -> Result<()> {
+    if let Some(v) = p.iter().find(|v| !v.is_finite()) {
+        return Err(problem_err!(
+            "{what} has a non-finite coordinate {v}: {p:?}"
+        ));
     }
+    if let Some(v) = p.iter().find(|v| v.abs() > MAX_COORDINATE) {
+        return Err(problem_err!(
+            "{what} has the coordinate {v:e} m, beyond the limit MAX_COORDINATE = \
+             {MAX_COORDINATE:e} m: express the problem in metres around the object"
+        ));
+    }
+    Ok(())
+}
+
+fn check_point(p: &Point, what: &str) -> Result<()> {
+    check_coordinates(p, what)
 }
 
 fn check_normal(n: &Point, what: &str) -> Result<()> {
@@ -214,10 +247,19 @@ impl Region {
     /// [`crate::GraspError::InvalidProblem`] for non-finite coordinates, `n == 0`, a
     /// zero-length segment sampled more than once, a polyline with fewer than two points or a
     /// repeated point, a patch with a zero axis, non-perpendicular axes or a non-unit normal, a
-    /// point set that is empty or whose normals do not match its points.
+    /// point set that is empty or whose normals do not match its points, a coordinate beyond
+    /// [`MAX_COORDINATE`]; [`GraspError::ResourceLimit`] for more than
+    /// [`MAX_REGION_SAMPLES`] samples.
     pub fn validate(&self, n: usize) -> Result<()> {
         if n == 0 {
             return Err(problem_err!("samples must be at least 1, got 0"));
+        }
+        let count = self.sample_count(n);
+        if count > MAX_REGION_SAMPLES {
+            return Err(GraspError::ResourceLimit(format!(
+                "samples = {n} gives {count} samples on this region, more than the limit \
+                 MAX_REGION_SAMPLES = {MAX_REGION_SAMPLES}"
+            )));
         }
         match self {
             Region::Segment(s) => {
@@ -524,7 +566,8 @@ fn polyline_at(pts: &[Point], s: f64) -> Point {
         }
         left -= len;
     }
-    pts[pts.len() - 1]
+    // The last point; an empty polyline (invalid, refused by `validate`) gives NaN.
+    pts.last().copied().unwrap_or([f64::NAN; 3])
 }
 
 /// The index of the edge a sample of the polyline lies on (the nearest edge).

@@ -4,7 +4,7 @@
 
 use crate::error::{problem_err, GraspError, Result};
 pub use crate::model::contact::ContactModel;
-use crate::model::geometry::{Dim, Region};
+use crate::model::geometry::{Dim, Region, BYTES_PER_SAMPLE};
 use crate::model::indices::{UncertaintyMode, N_INDICES};
 
 /// Largest number of fingers a problem may have (the kernels' stack buffers hold this many).
@@ -26,7 +26,10 @@ impl Problem {
     /// # Errors
     /// [`GraspError::InvalidProblem`] for fewer than 2 or more than [`MAX_FINGERS`] regions,
     /// a sample list of the wrong length, a sample count of 0, non-finite or degenerate
-    /// regions, or a planar problem with a non-zero `z` coordinate.
+    /// regions (a coordinate beyond [`crate::model::geometry::MAX_COORDINATE`] included), or
+    /// a planar problem with a non-zero `z` coordinate; [`GraspError::ResourceLimit`] for a
+    /// region of more than [`crate::model::geometry::MAX_REGION_SAMPLES`] samples or sample
+    /// arrays beyond the memory available.
     pub fn new(dim: Dim, regions: Vec<Region>, samples: Vec<usize>) -> Result<Self> {
         let nf = regions.len();
         if nf < 2 {
@@ -46,8 +49,12 @@ impl Problem {
             ));
         }
         for (i, (r, &n)) in regions.iter().zip(&samples).enumerate() {
-            r.validate(n)
-                .map_err(|e| problem_err!("region {i}: {}", strip(&e)))?;
+            r.validate(n).map_err(|e| match e {
+                GraspError::ResourceLimit(m) => {
+                    GraspError::ResourceLimit(format!("region {i}: {m}"))
+                }
+                e => problem_err!("region {i}: {}", strip(&e)),
+            })?;
             if dim == Dim::Planar {
                 let (lo, hi) = r.bounding_box();
                 if lo[2] != 0.0 || hi[2] != 0.0 {
@@ -63,6 +70,7 @@ impl Problem {
             contact: ContactModel::PointFriction,
         };
         problem.candidate_count()?;
+        problem.check_sample_memory()?;
         Ok(problem)
     }
 
@@ -139,6 +147,24 @@ impl Problem {
         self.uncertainty
     }
 
+    /// Refuses sample counts whose per-sample arrays ([`BYTES_PER_SAMPLE`] per sample) would
+    /// not fit in 80 % of the memory the system reports available.
+    fn check_sample_memory(&self) -> Result<()> {
+        let total: u128 = self.sample_counts().iter().map(|&n| n as u128).sum();
+        let bytes = total * BYTES_PER_SAMPLE as u128;
+        let limit = available_memory().map_or(u64::MAX, |m| m / 10 * 8);
+        if bytes > limit as u128 {
+            return Err(GraspError::ResourceLimit(format!(
+                "samples {:?} give {total} samples, whose arrays need {:.3} GB, more than the \
+                 {:.3} GB of memory available (80 % of MemAvailable); lower samples",
+                self.samples,
+                bytes as f64 / 1e9,
+                limit as f64 / 1e9
+            )));
+        }
+        Ok(())
+    }
+
     /// Number of candidates, the product of the sample counts.
     ///
     /// # Errors
@@ -155,6 +181,15 @@ impl Problem {
         }
         Ok(total)
     }
+}
+
+/// The memory the system reports available (`MemAvailable` of `/proc/meminfo`), bytes;
+/// `None` where it cannot be read. The one reading of it, for every up-front memory check.
+pub fn available_memory() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    kb.checked_mul(1024)
 }
 
 fn strip(e: &GraspError) -> String {

@@ -14,15 +14,15 @@ use crate::error::{problem_err, GraspError, Result};
 use crate::kernel::candidates::{raw_indices, GenericKernel, Kernel, PlanarKernel, Scored};
 use crate::kernel::sampled::Sampled;
 use crate::model::composite::{Bounds, Scorer};
-use crate::model::geometry::Point;
+use crate::model::geometry::{check_coordinates, Point};
 use crate::model::indices::idx;
 use crate::model::indices::{reference_raw_model, uncertainty_term, Raw, N_INDICES};
 use crate::model::problem::MAX_FINGERS;
-use crate::model::problem::{Problem, Task};
+use crate::model::problem::{available_memory, Problem, Task};
 use crate::search::cells::range_cells;
 use crate::search::pass1::pruned_bounds;
 use crate::search::pass2::pruned_top;
-use crate::search::progress::{Observer, Progress};
+use crate::search::progress::{Observer, Progress, Silent};
 use crate::search::topk::TopK;
 use rayon::prelude::*;
 
@@ -166,28 +166,26 @@ pub struct Plan {
     pub all: Option<AllValues>,
 }
 
-fn available_memory() -> Option<u64> {
-    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
-    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
-    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
-    Some(kb * 1024)
-}
+/// Most worker threads a call may ask for (`threads`, `GRASPIDX_THREADS`); more is refused
+/// with [`GraspError::InvalidArgument`].
+pub const MAX_THREADS: usize = 256;
 
 fn thread_count(requested: Option<usize>) -> Result<Option<usize>> {
     if let Some(n) = requested {
-        if n == 0 {
-            return Err(GraspError::InvalidArgument(
-                "threads must be at least 1".into(),
-            ));
+        if n == 0 || n > MAX_THREADS {
+            return Err(GraspError::InvalidArgument(format!(
+                "threads must be between 1 and MAX_THREADS = {MAX_THREADS}, got {n}"
+            )));
         }
         return Ok(Some(n));
     }
     match std::env::var("GRASPIDX_THREADS") {
         Err(_) => Ok(None),
         Ok(s) => match s.trim().parse::<usize>() {
-            Ok(n) if n >= 1 => Ok(Some(n)),
+            Ok(n) if (1..=MAX_THREADS).contains(&n) => Ok(Some(n)),
             _ => Err(GraspError::InvalidArgument(format!(
-                "GRASPIDX_THREADS must be a whole number >= 1, got {s:?}"
+                "GRASPIDX_THREADS must be a whole number between 1 and MAX_THREADS = \
+                 {MAX_THREADS}, got {s:?}"
             ))),
         },
     }
@@ -603,6 +601,24 @@ pub fn evaluate(
     normals: Option<&[Point]>,
     threads: Option<usize>,
 ) -> Result<Vec<Raw>> {
+    evaluate_observed(problem, positions, normals, threads, &Silent)
+}
+
+/// Grasps per unit of [`evaluate_observed`]'s parallel work: the observer is asked after each.
+pub const EVALUATE_CHUNK: usize = 1024;
+
+/// [`evaluate`] with an observer, told after every [`EVALUATE_CHUNK`] grasps and able to
+/// stop the call.
+///
+/// # Errors
+/// As [`evaluate`]; [`GraspError::Interrupted`] when the observer stops it.
+pub fn evaluate_observed(
+    problem: &Problem,
+    positions: &[Point],
+    normals: Option<&[Point]>,
+    threads: Option<usize>,
+    observer: &dyn Observer,
+) -> Result<Vec<Raw>> {
     let nf = problem.fingers();
     if !positions.len().is_multiple_of(nf) {
         return Err(problem_err!(
@@ -610,15 +626,11 @@ pub fn evaluate(
             positions.len()
         ));
     }
-    if let Some(i) = positions
-        .iter()
-        .position(|p| !p.iter().all(|v| v.is_finite()))
-    {
-        return Err(problem_err!(
-            "grasp {}, finger {}: non-finite position",
-            i / nf,
-            i % nf
-        ));
+    for (i, p) in positions.iter().enumerate() {
+        check_coordinates(
+            p,
+            &format!("grasp {}, finger {}: the position", i / nf, i % nf),
+        )?;
     }
     let model = problem.contact();
     let normals = if model.needs_normals() {
@@ -656,24 +668,46 @@ pub fn evaluate(
         .collect();
     let mode = problem.uncertainty();
     let dim = problem.dim();
-    with_threads(threads, || {
+    let grasps = positions.len() / nf;
+    let progress = Progress::new(observer, grasps as u64);
+    let parts: Vec<Vec<Raw>> = with_threads(threads, || {
         positions
-            .par_chunks(nf)
+            .par_chunks(nf * EVALUATE_CHUNK)
             .enumerate()
-            .map(|(g, pts)| {
-                let unc = pts
-                    .iter()
-                    .zip(&geo)
-                    .map(|(p, (c, h))| uncertainty_term(p, c, *h, mode))
-                    .sum::<f64>()
-                    / nf as f64;
-                match normals {
-                    Some(n) => {
-                        reference_raw_model(pts, Some(&n[g * nf..(g + 1) * nf]), dim, model, unc)
-                    }
-                    None => raw_indices(pts, dim, unc),
+            .map(|(c, chunk)| {
+                if progress.stopped() {
+                    return Vec::new();
                 }
+                let out: Vec<Raw> = chunk
+                    .chunks_exact(nf)
+                    .enumerate()
+                    .map(|(j, pts)| {
+                        let g = c * EVALUATE_CHUNK + j;
+                        let unc = pts
+                            .iter()
+                            .zip(&geo)
+                            .map(|(p, (c, h))| uncertainty_term(p, c, *h, mode))
+                            .sum::<f64>()
+                            / nf as f64;
+                        match normals {
+                            Some(n) => reference_raw_model(
+                                pts,
+                                Some(&n[g * nf..(g + 1) * nf]),
+                                dim,
+                                model,
+                                unc,
+                            ),
+                            None => raw_indices(pts, dim, unc),
+                        }
+                    })
+                    .collect();
+                progress.finish(out.len() as u64);
+                out
             })
             .collect()
-    })
+    })?;
+    if progress.stopped() {
+        return Err(GraspError::Interrupted);
+    }
+    Ok(parts.into_iter().flatten().collect())
 }

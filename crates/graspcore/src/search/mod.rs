@@ -19,7 +19,10 @@ mod work;
 
 pub use crate::kernel::sampled::COINCIDENCE_TOLERANCE;
 pub(crate) use driver::{check_all_size, with_kernel, with_threads};
-pub use driver::{evaluate, plan, AllValues, Candidate, Keep, Plan, SearchOptions, CHUNK};
+pub use driver::{
+    evaluate, evaluate_observed, plan, AllValues, Candidate, Keep, Plan, SearchOptions, CHUNK,
+    EVALUATE_CHUNK, MAX_THREADS,
+};
 pub(crate) use progress::Progress;
 pub use progress::{Observer, Silent};
 pub(crate) use topk::{merge_top, TopK};
