@@ -144,6 +144,28 @@ def test_a_task_refuses_too_many_cone_edges():
         gi.Task((1.0, 1.0, 1.0, 1.0, 1.0), measures={"epsilon_l1": 1.0}, cone_edges=300)
 
 
+def _spatial_ring(fingers):
+    """``fingers`` contacts around the unit circle of the xy-plane, inward normals."""
+    a = np.linspace(0.0, 2 * np.pi, fingers, endpoint=False)
+    pos = np.stack([np.cos(a), np.sin(a), np.zeros(fingers)], axis=1) * 0.05
+    regions = [gi.Points(p[None, :], normals=(-p / np.linalg.norm(p))[None, :]) for p in pos]
+    return gi.Problem(regions, samples=1), pos[None], -pos[None] / 0.05
+
+
+def test_a_wrench_hull_too_large_is_refused_before_it_is_built():
+    problem, pos, nrm = _spatial_ring(6)  # 6 contacts x 64 edges = 384 > MAX_HULL_POINTS
+    with pytest.raises(ResourceLimitError, match="cone_edges") as e:
+        gi.evaluate_measures(problem, pos, ["epsilon_l1"], normals=nrm, cone_edges=64)
+    assert "MAX_HULL_POINTS" in str(e.value)
+    task = gi.Task((0, 0, 0, 0, 0), measures={"force_closure": 1.0}, cone_edges=64)
+    with pytest.raises(ResourceLimitError, match="MAX_HULL_POINTS"):
+        gi.plan(problem, task)
+    # Below the limit the same grasp is measured (5 x 64 = 320 points).
+    got = gi.evaluate_measures(_spatial_ring(5)[0], *_spatial_ring(5)[1:2], ["epsilon_l1"],
+                               normals=_spatial_ring(5)[2], cone_edges=64)
+    assert got["epsilon_l1"].shape == (1,)
+
+
 # ------------------------------------------------------------------ resources up front
 
 @pytest.mark.parametrize("samples", [[2**34, 2, 2], [1, 1, 2**61]])

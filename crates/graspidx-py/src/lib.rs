@@ -104,6 +104,7 @@ mod _core {
         )?;
         m.add("MAX_THREADS", graspcore::search::MAX_THREADS)?;
         m.add("MAX_CONE_EDGES", graspcore::measures::MAX_CONE_EDGES)?;
+        m.add("MAX_HULL_POINTS", graspcore::measures::MAX_HULL_POINTS)?;
         m.add("MAX_FRICTION", graspcore::measures::MAX_FRICTION)?;
         m.add("MAX_TORQUE_SCALE", graspcore::measures::MAX_TORQUE_SCALE)?;
         m.add("MAX_SUBSTEPS", graspcore::emulator::MAX_SUBSTEPS)?;

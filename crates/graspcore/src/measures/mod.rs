@@ -157,6 +157,40 @@ pub const MAX_FRICTION: f64 = 1e3;
 /// the number of wrench points (contacts x edges).
 pub const MAX_CONE_EDGES: usize = 64;
 
+/// Most wrench points (contacts x cone edges) of a spatial L1 wrench hull (force closure,
+/// `epsilon_l1`, `gws_volume`): the 6-D Quickhull's workspace grows with about the cube of
+/// the point count (3 contacts x 64 edges, 192 points: ~100 MB measured), so more is
+/// refused up front by [`check_hull_size`] rather than allocated (~500 MB at this limit).
+pub const MAX_HULL_POINTS: usize = 320;
+
+/// Refuses, before any hull is built, a spatial L1 wrench hull of more than
+/// [`MAX_HULL_POINTS`] points (`fingers x cone_edges`) for the measures in `which`.
+///
+/// # Errors
+/// [`GraspError::ResourceLimit`] naming `cone_edges`, the finger count and the limit.
+pub fn check_hull_size(
+    fingers: usize,
+    dim: Dim,
+    params: &MeasureParams,
+    which: &[Measure],
+) -> Result<()> {
+    let hull = which.iter().any(|m| {
+        matches!(
+            m,
+            Measure::ForceClosure | Measure::EpsilonL1 | Measure::GwsVolume
+        )
+    });
+    let points = fingers.saturating_mul(params.cone_edges);
+    if hull && dim == Dim::Spatial && points > MAX_HULL_POINTS {
+        return Err(GraspError::ResourceLimit(format!(
+            "cone_edges = {} on {fingers} contacts makes a wrench hull of {points} points, more \
+             than the limit MAX_HULL_POINTS = {MAX_HULL_POINTS}; use fewer cone edges",
+            params.cone_edges
+        )));
+    }
+    Ok(())
+}
+
 /// Largest torque scale (1/m) the measures take (`torque_scale`); the default is
 /// `1 / characteristic_length`, at most this for any region within
 /// [`crate::model::geometry::MAX_COORDINATE`] of the origin beyond 1 nm.
@@ -504,6 +538,7 @@ pub fn evaluate_observed(
     observer: &dyn Observer,
 ) -> Result<Vec<Vec<f64>>> {
     params.validate()?;
+    check_hull_size(fingers, dim, params, which)?;
     if fingers < 2 {
         return Err(problem_err!(
             "a grasp needs at least 2 contacts, got {fingers}"

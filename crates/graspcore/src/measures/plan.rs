@@ -198,6 +198,7 @@ impl MeasuredTask {
             .centre([0.0; 3])
             .contact(problem.contact());
         p.validate()?;
+        super::check_hull_size(problem.fingers(), problem.dim(), &p, &self.wanted())?;
         Ok(p)
     }
 }
@@ -675,7 +676,9 @@ fn pass1<K: Kernel>(
     end: u64,
     progress: &Progress,
 ) -> Result<MeasuredBounds> {
-    let parts: Vec<Result<MeasuredBounds>> = (0..chunks(end - start))
+    // An ordered reduce (memory independent of the chunk count): the left operand holds
+    // the earlier chunks, so the first failing chunk's error wins.
+    (0..chunks(end - start))
         .into_par_iter()
         .map(|c| {
             if progress.stopped() {
@@ -686,12 +689,13 @@ fn pass1<K: Kernel>(
             progress.finish(b - a);
             out
         })
-        .collect();
-    let mut total = MeasuredBounds::default();
-    for p in parts {
-        total = total.merge(&p?);
-    }
-    Ok(total)
+        .reduce(
+            || Ok(MeasuredBounds::default()),
+            |x, y| match (x, y) {
+                (Ok(x), Ok(y)) => Ok(x.merge(&y)),
+                (Err(e), _) | (Ok(_), Err(e)) => Err(e),
+            },
+        )
 }
 
 /// Pass 2 over `start..end` in parallel chunks: the merged top `k` and the number scored.
@@ -703,26 +707,31 @@ fn pass2<K: Kernel>(
     k: usize,
     progress: &Progress,
 ) -> Result<(Vec<(f64, u64)>, u64)> {
-    let parts: Vec<Result<(TopK, u64)>> = (0..chunks(end - start))
+    // An ordered reduce of exact top-k merges (memory independent of the chunk count); the
+    // first failing chunk's error wins.
+    (0..chunks(end - start))
         .into_par_iter()
         .map(|c| {
             if progress.stopped() {
-                return Ok((TopK::new(k), 0));
+                return Ok((Vec::new(), 0));
             }
             let (a, b) = chunk_range(c, end - start);
-            let out = ev.top_of(scorer, start + a, start + b, k);
+            let out = ev
+                .top_of(scorer, start + a, start + b, k)
+                .map(|(t, n)| (TopK::merge(vec![t], k), n));
             progress.finish(b - a);
             out
         })
-        .collect();
-    let mut lists = Vec::with_capacity(parts.len());
-    let mut scored = 0;
-    for p in parts {
-        let (t, n) = p?;
-        lists.push(t);
-        scored += n;
-    }
-    Ok((TopK::merge(lists, k), scored))
+        .reduce(
+            || Ok((Vec::new(), 0)),
+            |x, y| match (x, y) {
+                (Ok((mut a, n)), Ok((b, m))) => {
+                    a.extend(b);
+                    Ok((merge_top(a, k), n + m))
+                }
+                (Err(e), _) | (Ok(_), Err(e)) => Err(e),
+            },
+        )
 }
 
 fn interrupted(progress: &Progress) -> Result<()> {
