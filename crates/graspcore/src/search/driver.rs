@@ -23,7 +23,7 @@ use crate::search::cells::range_cells;
 use crate::search::pass1::pruned_bounds;
 use crate::search::pass2::pruned_top;
 use crate::search::progress::{Observer, Progress, Silent};
-use crate::search::topk::TopK;
+use crate::search::topk::{merge_top, TopK};
 use rayon::prelude::*;
 
 /// Candidates per chunk: the unit of parallel work, progress and cancellation.
@@ -409,23 +409,25 @@ pub(crate) fn range_top<K: Kernel>(
         let cells = range_cells(&kern.sampled().counts, start, end);
         return pruned_top(kern, scorer, cells, k, progress);
     }
-    let lists: Vec<(TopK, u64)> = (0..chunks(end - start))
+    // A reduce of exact top-k merges: memory independent of the chunk count.
+    (0..chunks(end - start))
         .into_par_iter()
         .map(|c| {
             if progress.stopped() {
-                return (TopK::new(k), 0);
+                return (Vec::new(), 0);
             }
             let (a, b) = chunk_range(c, end - start);
-            let out = top_of_range(kern, scorer, start + a, start + b, k);
+            let (top, scored) = top_of_range(kern, scorer, start + a, start + b, k);
             progress.finish(b - a);
-            out
+            (TopK::merge(vec![top], k), scored)
         })
-        .collect();
-    let scored = lists.iter().map(|l| l.1).sum();
-    (
-        TopK::merge(lists.into_iter().map(|l| l.0).collect(), k),
-        scored,
-    )
+        .reduce(
+            || (Vec::new(), 0),
+            |(mut a, n), (b, m)| {
+                a.extend(b);
+                (merge_top(a, k), n + m)
+            },
+        )
 }
 
 fn plan_best<K: Kernel>(
