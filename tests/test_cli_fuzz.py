@@ -18,13 +18,10 @@ import sys
 import textwrap
 import tomllib
 
-import pytest
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
 
-pytest.importorskip("hypothesis")
-from hypothesis import HealthCheck, assume, given, settings  # noqa: E402
-from hypothesis import strategies as st  # noqa: E402
-
-from test_properties import TOML_VALUES, VALID  # noqa: E402
+from test_properties import TOML_VALUES, VALID
 
 SIM = VALID.replace('[search]\ntop = 5\nkeep = "best"\nthreads = 2\n', "") + textwrap.dedent("""
     [simulation]

@@ -34,14 +34,10 @@ test_taskfile_mutated_values               150       a valid document with one v
 Sizes are kept where no example can allocate much or run long in this process: at most 4
 fingers, sampling parameters 1..4 (patches n**2 or 1 + 3n(n-1) samples), |coordinates| <=
 1e12 m, threads <= 4, cone edges <= 16, sample counts in task files <= 6. What lies beyond
-is excluded for now because the core does not yet refuse it (issue 15; the core's own limits
-are being added): coordinates near 1e155 hang the search (SIGINT ignored), and a spatial
-contact at 1e200 m hangs ``evaluate``; huge sample counts
-abort the process for the frictionless and soft-finger contact models and in
-``Region.points`` (so ``Problem.positions_of``); ``threads`` in the thousands runs for
-minutes; ints above 2**63 for ``top``/``threads``/``max_all_bytes`` and negative
-``max_all_bytes`` raise ``OverflowError`` from the binding. The one huge-count property runs
-in a subprocess under a memory limit and a timeout.
+(coordinates past ``MAX_COORDINATE``, huge sample counts, thousands of threads, ints the
+binding cannot hold) is refused by the core's limits (docs/guarantees.md) and covered by the
+regression tests of ``tests/test_hostile_core.py``; the one huge-count property here runs in
+a subprocess under a memory limit and a timeout.
 """
 
 from __future__ import annotations
@@ -54,10 +50,8 @@ import warnings
 
 import numpy as np
 import pytest
-
-hypothesis = pytest.importorskip("hypothesis")
-from hypothesis import HealthCheck, assume, given, settings  # noqa: E402
-from hypothesis import strategies as st  # noqa: E402
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
 
 import graspidx as gi  # noqa: E402
 from graspidx import taskfile  # noqa: E402
