@@ -282,6 +282,11 @@ SIGINT_CALLS = {
         call = lambda: gi.evaluate_measures(p, pos, normals=nrm, threads=1,
                                             measures=["epsilon_l1", "gws_volume"])
     """,
+    "plan_many": """
+        p = gi.Problem(SEED, samples=300)
+        task = gi.Task((1.0, 1.0, 1.0, 1.0, 1.0), measures={"polygon_area": 1.0})
+        call = lambda: gi.plan_many([p] * 4, task, threads=2)
+    """,
     "simulate": """
         grasp = np.array([[-0.02, -0.006], [0.02, -0.04], [-0.006, -0.24]])
         call = lambda: _core.simulate(grasp, duration=1000.0, speed=0.0)

@@ -30,9 +30,10 @@ from __future__ import annotations
 
 import math
 import os
+import threading
 import time
 from collections.abc import Callable, Sequence
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import ThreadPoolExecutor, as_completed
 from dataclasses import dataclass
 from typing import Any
 
@@ -348,12 +349,21 @@ class BatchItem:
                 f"composite={best.composite:.6f})")
 
 
-def _plan_one(problem: Problem, task: Task, top: int, threads: int | None) -> tuple:
+def _plan_one(problem: Problem, task: Task, top: int, threads: int | None,
+              cancel: threading.Event | None = None) -> tuple:
     """One problem of a batch, local or on a worker: ``("ok", result)`` or ``("error", exc)``
-    (errors come back as values: a deterministic error is not worth a Dask retry)."""
+    (errors come back as values: a deterministic error is not worth a Dask retry). A local
+    batch passes ``cancel``: once it is set, the plan stops at its next progress report
+    (Ctrl-C reaches only the main thread, so the pool's plans are stopped this way)."""
+
+    def stop_when_cancelled(done: int, total: int) -> None:
+        if cancel is not None and cancel.is_set():
+            raise KeyboardInterrupt
+
     try:
         problem, task = checked(problem, task)
-        return ("ok", plan_local(problem, task, top=top, threads=threads))
+        return ("ok", plan_local(problem, task, top=top, threads=threads,
+                                 progress=None if cancel is None else stop_when_cancelled))
     except Exception as exc:  # noqa: BLE001 - reported per problem, not fatal to the batch
         return ("error", exc)
 
@@ -410,18 +420,25 @@ def plan_many(
     if client is None:
         workers = threads if threads is not None else (os.cpu_count() or 1)
         items: list[BatchItem | None] = [None] * n
-        with ThreadPoolExecutor(max_workers=min(workers, n)) as pool:
+        cancel = threading.Event()
+        pool = ThreadPoolExecutor(max_workers=min(workers, n))
+        try:
             futures = {
-                pool.submit(_plan_one, p, t, top, None): i
+                pool.submit(_plan_one, p, t, top, None, cancel): i
                 for i, (p, t) in enumerate(zip(problems, task_list, strict=True))
             }
-            from concurrent.futures import as_completed
-
             for done, fut in enumerate(as_completed(futures), start=1):
                 i = futures[fut]
                 items[i] = _item(i, fut.result())
                 if progress is not None:
                     progress(done, n)
+        except BaseException:
+            # Ctrl-C (or a progress callback that raised): the running plans stop at their
+            # next progress report, the queued ones never start.
+            cancel.set()
+            pool.shutdown(wait=True, cancel_futures=True)
+            raise
+        pool.shutdown(wait=True)
         return [it for it in items if it is not None]
 
     dd = _check_client(client)
