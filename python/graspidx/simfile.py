@@ -113,13 +113,7 @@ def from_dict(doc: dict) -> SimulationFile:
 
 def load_simulation(path: str | os.PathLike) -> SimulationFile:
     """Reads a task file for ``graspidx simulate``."""
-    try:
-        with open(path, "rb") as fh:
-            text = fh.read().decode("utf-8")
-    except OSError as exc:
-        raise TaskFileError(f"cannot read task file {os.fspath(path)!r}: {exc.strerror}") from exc
-    except UnicodeDecodeError as exc:
-        raise TaskFileError(f"{os.fspath(path)}: not a valid UTF-8 TOML file: {exc}") from exc
+    text = taskfile.read_text(path)
     try:
         return from_dict(taskfile.parse_toml(text))
     except TaskFileError as exc:

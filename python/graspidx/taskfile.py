@@ -311,15 +311,21 @@ def loads(text: str) -> TaskFile:
     return from_dict(parse_toml(text))
 
 
-def load(path: str | os.PathLike) -> TaskFile:
-    """Reads a task file."""
+def read_text(path: str | os.PathLike) -> str:
+    """A task file's text (the ``plan`` and the ``simulate`` files alike); an unreadable or
+    non-UTF-8 file is a :class:`TaskFileError` naming it."""
     try:
         with open(path, "rb") as fh:
-            text = fh.read().decode("utf-8")
+            return fh.read().decode("utf-8")
     except OSError as exc:
         raise TaskFileError(f"cannot read task file {os.fspath(path)!r}: {exc.strerror}") from exc
     except UnicodeDecodeError as exc:
         raise TaskFileError(f"task file {os.fspath(path)!r} is not UTF-8") from exc
+
+
+def load(path: str | os.PathLike) -> TaskFile:
+    """Reads a task file."""
+    text = read_text(path)
     try:
         return loads(text)
     except TaskFileError as exc:
