@@ -23,11 +23,11 @@ def show(value: object) -> str:
 
 
 def _check_int(name: str, value: object, minimum: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise InvalidArgumentError(f"{name} must be an int, got {show(value)}")
-    if value < minimum:
-        raise InvalidArgumentError(f"{name} must be at least {minimum}, got {value}")
-    return int(value)
+    """``value`` as an int (:func:`as_int`) of at least ``minimum``."""
+    n = as_int(name, value)
+    if n < minimum:
+        raise InvalidArgumentError(f"{name} must be at least {minimum}, got {n}")
+    return n
 
 
 def as_int(name: str, value: object, error: type[GraspError] = InvalidArgumentError) -> int:

@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from . import _core
-from ._checks import show
+from ._checks import as_float, show
 from ._names import INDEX_NAMES, MEASURE_NAMES
 from .exceptions import InvalidTaskError
 
@@ -96,11 +96,12 @@ class Task:
         if name is not None and not isinstance(name, str):
             raise InvalidTaskError(f"name must be a string or None, got {show(name)}")
         pairs = _measure_pairs(measures)
-        friction = _real("friction", friction)
+        friction = as_float("friction", friction, InvalidTaskError)
         if (isinstance(cone_edges, bool) or not isinstance(cone_edges, numbers.Integral)
                 or not 0 <= cone_edges < 2**63):
             raise InvalidTaskError(f"cone_edges must be an integer >= 3, got {cone_edges!r}")
-        scale = None if torque_scale is None else _real("torque_scale", torque_scale)
+        scale = (None if torque_scale is None
+                 else as_float("torque_scale", torque_scale, InvalidTaskError))
         if isinstance(require_force_closure, np_bool):
             require_force_closure = bool(require_force_closure)
         if not isinstance(require_force_closure, bool):
@@ -194,13 +195,6 @@ def _weights(weights: object) -> tuple[float, ...]:
     return tuple(float(w) for w in items)
 
 
-def _real(name: str, value: object) -> float:
-    """``value`` as a float; a bool or a non-number is refused (a type conversion)."""
-    if isinstance(value, (bool, np_bool)) or not isinstance(value, numbers.Real):
-        raise InvalidTaskError(f"{name} must be a number, got {show(value)}")
-    return float(value)
-
-
 def _measure_pairs(measures: Mapping[str, float] | None) -> tuple[tuple[str, float], ...]:
     """``(name, weight)`` pairs in :data:`MEASURE_NAMES` order (unknown names last, for the
     core to refuse)."""
@@ -214,6 +208,6 @@ def _measure_pairs(measures: Mapping[str, float] | None) -> tuple[tuple[str, flo
     for name, w in measures.items():
         if not isinstance(name, str):
             raise InvalidTaskError(f"measure names must be strings, got {name!r}")
-        pairs.append((name, _real(f"the weight of measure {name}", w)))
+        pairs.append((name, as_float(f"the weight of measure {name}", w, InvalidTaskError)))
     order = {n: i for i, n in enumerate(MEASURE_NAMES)}
     return tuple(sorted(pairs, key=lambda p: order.get(p[0], len(order))))
