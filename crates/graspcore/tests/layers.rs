@@ -37,6 +37,7 @@ const FOLDER_LAYERS: &[(&str, &[&str])] = &[
     (
         "kernel",
         &[
+            "order",
             "blocks",
             "sampled",
             "rows",

@@ -1,7 +1,8 @@
 //! The pruned search and the bracketed exhaustive one against the plan built from every
 //! candidate's exact raw indices (`Keep::All`): the same plan, bit for bit, on random
 //! problems of every dimension, contact model, region kind and finger count, including
-//! regions that overlap (coinciding contacts) and ranges cut at arbitrary points.
+//! regions that overlap (coinciding contacts), point sets in no particular order, symmetric
+//! shapes whose candidates tie, and ranges cut at arbitrary points.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop)]
 
@@ -32,6 +33,30 @@ fn region(rng: &mut Rng, dim: Dim, model: ContactModel) -> Region {
         n[0] += 0.3; // never zero
         n
     };
+    if rng.next() < 0.25 {
+        // A point cloud in no particular order (a patch of a surface, as from a mesh),
+        // some points repeated, with unit normals.
+        let k = 3 + rng.pick(6);
+        let centre = point(rng, dim, 0.08);
+        let mut points: Vec<Point> = Vec::with_capacity(k);
+        let mut normals = Vec::with_capacity(k);
+        for _ in 0..k {
+            let p = if !points.is_empty() && rng.next() < 0.15 {
+                points[rng.pick(points.len())]
+            } else {
+                let d = point(rng, dim, 0.02);
+                [centre[0] + d[0], centre[1] + d[1], centre[2] + d[2]]
+            };
+            points.push(p);
+            let n = normal(rng);
+            let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+            normals.push([n[0] / len, n[1] / len, n[2] / len]);
+        }
+        return Region::Points {
+            points,
+            normals: Some(normals),
+        };
+    }
     if dim == Dim::Spatial && rng.next() < 0.3 {
         // A disc or rectangle in a random plane, its axes perpendicular.
         let u = normal(rng);
@@ -119,6 +144,80 @@ fn random_problem(rng: &mut Rng, t: usize) -> (Problem, Task) {
     (problem, Task::new(&w).unwrap())
 }
 
+/// Rectangle patches centred on the faces of an axis-aligned box, or point sets on a
+/// sphere with radial normals: symmetric shapes whose candidates tie exactly, on the bounds
+/// and in the top list.
+fn symmetric_problem(rng: &mut Rng, t: usize) -> (Problem, Task) {
+    let model = [
+        ContactModel::PointFriction,
+        ContactModel::Frictionless,
+        ContactModel::SoftFinger,
+    ][t % 3];
+    let nf = 3 + rng.pick(2);
+    let faces: [(Point, Point, Point); 4] = [
+        ([0.04, 0.0, 0.0], [0.0, 0.02, 0.0], [0.0, 0.0, 0.02]),
+        ([-0.04, 0.0, 0.0], [0.0, 0.02, 0.0], [0.0, 0.0, 0.02]),
+        ([0.0, 0.03, 0.0], [0.02, 0.0, 0.0], [0.0, 0.0, 0.02]),
+        ([0.0, -0.03, 0.0], [0.02, 0.0, 0.0], [0.0, 0.0, 0.02]),
+    ];
+    let regions: Vec<Region> = if t.is_multiple_of(2) {
+        faces[..nf]
+            .iter()
+            .map(|&(centre, u, v)| {
+                Region::Patch(Patch {
+                    centre,
+                    u,
+                    v,
+                    shape: PatchShape::Rectangle,
+                    normal: None,
+                })
+            })
+            .collect()
+    } else {
+        // Shuffled points of a 3 x 3 grid on each face of a sphere-like cube, radial normals.
+        faces[..nf]
+            .iter()
+            .map(|&(c, u, v)| {
+                let mut points = Vec::new();
+                for a in [-1.0, 0.0, 1.0] {
+                    for b in [-1.0, 0.0, 1.0] {
+                        points.push([
+                            c[0] + a * u[0] + b * v[0],
+                            c[1] + a * u[1] + b * v[1],
+                            c[2] + a * u[2] + b * v[2],
+                        ]);
+                    }
+                }
+                for i in (1..points.len()).rev() {
+                    points.swap(i, rng.pick(i + 1));
+                }
+                let normals = points
+                    .iter()
+                    .map(|p: &Point| {
+                        let l = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+                        [-p[0] / l, -p[1] / l, -p[2] / l]
+                    })
+                    .collect();
+                Region::Points {
+                    points,
+                    normals: Some(normals),
+                }
+            })
+            .collect()
+    };
+    let n = if nf == 3 { 5 } else { 3 };
+    let problem = Problem::new(Dim::Spatial, regions, vec![n; nf])
+        .unwrap()
+        .with_contact(model)
+        .unwrap();
+    let w = [
+        [1.0; 5],
+        [0.0, 1.0, 2.0, 1.0, 0.5],
+        [1.0, 0.0, 0.0, 1.0, 1.0],
+    ][rng.pick(3)];
+    (problem, Task::new(&w).unwrap())
+}
+
 fn run(problem: &Problem, task: &Task, prune: bool, top: usize) -> Option<Plan> {
     let options = SearchOptions::default().top(top).prune(prune);
     plan(problem, task, &options, &Silent).ok()
@@ -174,6 +273,7 @@ fn pruned_plan_equals_exhaustive_plan() {
             (Some(a), Some(b), Some(c)) => {
                 same(&a, &b, &format!("problem {t}, exhaustive"));
                 same(&a, &c, &format!("problem {t}, pruned"));
+                check_reported(&problem, &c, &format!("problem {t}"));
                 compared += 1;
             }
             (None, None, None) => {}
@@ -186,6 +286,42 @@ fn pruned_plan_equals_exhaustive_plan() {
         }
     }
     assert!(compared > 200, "only {compared} problems compared");
+}
+
+/// Every reported candidate is the one its index names: its samples are the user's
+/// digits of the index (finger 1 slowest), its positions those samples of the regions.
+fn check_reported(problem: &Problem, plan: &Plan, what: &str) {
+    let counts = problem.sample_counts();
+    for c in &plan.top {
+        let mut index = c.index;
+        for f in (0..counts.len()).rev() {
+            assert_eq!(
+                c.samples[f] as u64,
+                index % counts[f] as u64,
+                "{what}: samples"
+            );
+            index /= counts[f] as u64;
+        }
+        for (f, region) in problem.regions().iter().enumerate() {
+            let pts = region.sample(problem.samples()[f]).unwrap();
+            assert_eq!(c.positions[f], pts[c.samples[f]], "{what}: positions");
+        }
+    }
+}
+
+#[test]
+fn symmetric_and_unordered_problems_agree() {
+    let mut rng = Rng(0x9e3779b97f4a7c15);
+    for t in 0..24 {
+        let (problem, task) = symmetric_problem(&mut rng, t);
+        let top = [1, 7, 30][t % 3];
+        let all = run_all(&problem, &task, top).unwrap();
+        for (prune, what) in [(false, "exhaustive"), (true, "pruned")] {
+            let plan = run(&problem, &task, prune, top).unwrap();
+            same(&all, &plan, &format!("symmetric problem {t}, {what}"));
+            check_reported(&problem, &plan, &format!("symmetric problem {t}"));
+        }
+    }
 }
 
 #[test]

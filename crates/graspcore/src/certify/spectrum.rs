@@ -576,10 +576,15 @@ impl<const N: usize> Sym<N> {
         }
 
         // Smallest: inverse iteration on the factor of A for an upper bound, then tests of
-        // A - tau I below it.
+        // A - tau I below it. A matrix singular to working precision (rank-deficient
+        // mappings) has no factor: inverse iteration on A + 4 delta I then finds its null
+        // direction, whose Rayleigh quotient bounds lambda_min from above as well as any
+        // vector's does (the bound holds whatever the vector), and the lower bound stays 0.
         let min_diag = (0..n).map(|i| self.at(i, i)).fold(f64::INFINITY, f64::min);
         let (mut min_lo, mut min_hi) = (0.0, min_diag + delta);
-        if self.ldl_padded(0.0, 1.0, &mut l, &mut inv) {
+        if self.ldl_padded(0.0, 1.0, &mut l, &mut inv)
+            || self.ldl_padded(-4.0 * delta, 1.0, &mut l, &mut inv)
+        {
             let mut x = [0.0; N];
             for (i, v) in x[..n].iter_mut().enumerate() {
                 *v = if warm_start {

@@ -8,6 +8,7 @@ use crate::certify::spectrum::{
 };
 use crate::model::contact::ContactModel;
 use crate::model::geometry::{Dim, Point};
+use crate::model::indices::structural_rank;
 use crate::model::jacobian::{grasp_matrix_model, stiffness_matrix_model};
 
 /// Per finger, per sample: the blocks of `G` and `B`, row-major, and the tables their Gram
@@ -24,6 +25,9 @@ pub(crate) struct Blocks {
     pub(crate) t: usize,
     /// Rows of `B`.
     pub(crate) rows: usize,
+    /// One per [`Mapping`]: whether every candidate's matrix of that kind is
+    /// [`crate::model::indices::structurally_singular`] (then the index is constant, docs/performance.md, section 9).
+    singular: [bool; 2],
 }
 
 impl std::fmt::Debug for Blocks {
@@ -81,13 +85,54 @@ impl Blocks {
             m,
             t,
             rows,
+            singular: [false; 2],
         };
+        // (Not for planar point contacts: their kernels' closed forms decide there.)
+        if !(dim == Dim::Planar && contact == ContactModel::PointFriction) {
+            blocks.singular = [Mapping::Grasp, Mapping::Stiffness]
+                .map(|kind| blocks.union_rank(kind, counts) < blocks.dims(kind, counts.len()).0);
+        }
         // One budget for both mappings' pair tables, `G`'s first.
         let grasp = GramTable::new(&blocks, Mapping::Grasp, counts, max_pairs);
         let left = max_pairs - grasp.pair_entries();
         let stiffness = GramTable::new(&blocks, Mapping::Stiffness, counts, left);
         blocks.grams = [grasp, stiffness];
         blocks
+    }
+
+    /// The [`structural_rank`] of the union of every candidate's pattern of nonzero entries
+    /// of this kind: finger `f`'s block row `a` (a row of `G`, a column of `B`) may be
+    /// nonzero where it is at some sample. Every candidate's matrix has a pattern within
+    /// that union, hence a rank at most this.
+    fn union_rank(&self, kind: Mapping, counts: &[usize]) -> usize {
+        let q0 = self.q0(kind);
+        let mut lines = Vec::with_capacity(self.m * counts.len());
+        for (f, &n) in counts.iter().enumerate() {
+            for a in 0..self.m {
+                let mut mask = 0u64;
+                for j in 0..n {
+                    for c in 0..q0 {
+                        if self.n_at(kind, f, j, a, c) != 0.0 {
+                            mask |= 1 << c;
+                        }
+                    }
+                }
+                lines.push(mask);
+            }
+        }
+        if lines.len() > 64 || q0 > 64 {
+            return self.dims(kind, counts.len()).0; // nothing known
+        }
+        structural_rank(&lines)
+    }
+
+    /// Whether every candidate's matrix of this kind is
+    /// [`crate::model::indices::structurally_singular`], by the
+    /// union of their patterns ([`Blocks::union_rank`]): its smallest singular value is then
+    /// 0 for every candidate, and the index constant.
+    #[inline]
+    pub(crate) fn structurally_singular(&self, kind: Mapping) -> bool {
+        self.singular[kind as usize]
     }
 
     /// Entries of the pair tables built, both mappings.

@@ -362,6 +362,8 @@ impl<'a> GenericKernel<'a> {
         if self.closed_form() {
             let (xs, ys) = Self::xy(p);
             planar::grasp_indices(&xs[..p.len()], &ys[..p.len()])
+        } else if self.blocks.structurally_singular(Mapping::Grasp) {
+            force_and_task(0.0, 1.0)
         } else {
             let g = grasp_matrix_model(p, n, self.s.dim, self.s.contact);
             let (lo, hi) = singular_extremes(g);
@@ -375,6 +377,8 @@ impl<'a> GenericKernel<'a> {
         if self.closed_form() {
             let (xs, ys) = Self::xy(p);
             planar_stiffness(&xs[..p.len()], &ys[..p.len()])
+        } else if self.blocks.structurally_singular(Mapping::Stiffness) {
+            0.0
         } else {
             let b = stiffness_matrix_model(p, n, self.s.dim, self.s.contact);
             let (lo, hi) = singular_extremes(b);
@@ -382,7 +386,7 @@ impl<'a> GenericKernel<'a> {
         }
     }
 
-    /// Whether `force_ratio` and `task_isotropy` certainly lie strictly inside `bounds`:
+    /// Whether `force_ratio` and `task_isotropy` certainly cannot move `bounds` ([`Bounds::cannot_move`]):
     /// one Gram matrix of `G`, a single-factorization test, then its brackets
     /// ([`Blocks::decide`]).
     #[inline]
@@ -400,15 +404,14 @@ impl<'a> GenericKernel<'a> {
             Some((Decision::Certain, _)) => true,
             Some((Decision::Brackets(g), cut)) => {
                 let [force, task] = grasp_intervals(g, cut);
-                bounds.strictly_contains(2, force.0, force.1)
-                    && bounds.strictly_contains(3, task.0, task.1)
+                bounds.cannot_move(2, force.0, force.1) && bounds.cannot_move(3, task.0, task.1)
             }
             None => false,
         }
     }
 
     /// What the stiffness mapping's singular values must satisfy for `stiffness_isotropy`
-    /// to lie strictly inside `bounds`.
+    /// to certainly leave `bounds` unchanged (the test is strict: it implies [`Bounds::cannot_move`]).
     #[inline]
     fn stiffness_need(bounds: &Bounds) -> SingularLimits {
         SingularLimits {
@@ -420,7 +423,7 @@ impl<'a> GenericKernel<'a> {
         }
     }
 
-    /// Whether `stiffness_isotropy` certainly lies strictly inside `bounds`, as
+    /// Whether `stiffness_isotropy` certainly cannot move `bounds`, as
     /// [`GenericKernel::grasp_inside`].
     #[inline]
     fn stiffness_inside(&self, digits: &[usize], bounds: &Bounds) -> bool {
@@ -429,7 +432,7 @@ impl<'a> GenericKernel<'a> {
             Some((Decision::Certain, _)) => true,
             Some((Decision::Brackets(b), cut)) => {
                 let si = ratio_interval(b, cut);
-                bounds.strictly_contains(4, si.0, si.1)
+                bounds.cannot_move(4, si.0, si.1)
             }
             None => false,
         }
@@ -475,7 +478,7 @@ impl<'a> GenericKernel<'a> {
     }
 
     /// [`Kernel::include_some`], with `stiffness_settled(bounds)` the test that the
-    /// stiffness isotropy is strictly inside `bounds` (it may compute more than asked; the
+    /// stiffness isotropy cannot move `bounds` (it may compute more than asked; the
     /// exact value otherwise).
     #[inline(always)]
     fn include_with(
@@ -495,7 +498,7 @@ impl<'a> GenericKernel<'a> {
             let (v, err) = self.stability_bracket(&p[..nf]);
             if err == 0.0 {
                 bounds.include_one(0, v);
-            } else if !bounds.strictly_contains(0, v - err, v + err) {
+            } else if !bounds.cannot_move(0, v - err, v + err) {
                 bounds.include_one(0, self.stability_of(&p[..nf]));
             }
         }
@@ -504,14 +507,17 @@ impl<'a> GenericKernel<'a> {
         // the bounds.
         let normals = self.normals(digits);
         let (p, n) = (&p[..nf], normals.as_ref().map(|n| &n[..nf]));
+        let singular = |kind| self.blocks.structurally_singular(kind);
         if (wanted[idx::FORCE_RATIO] || wanted[idx::TASK_ISOTROPY])
-            && !self.grasp_inside(digits, bounds)
+            && (singular(Mapping::Grasp) || !self.grasp_inside(digits, bounds))
         {
             let (force, task) = self.exact_grasp(p, n);
             bounds.include_one(2, force);
             bounds.include_one(3, task);
         }
-        if wanted[idx::STIFFNESS_ISOTROPY] && !stiffness_settled(bounds) {
+        if wanted[idx::STIFFNESS_ISOTROPY]
+            && (singular(Mapping::Stiffness) || !stiffness_settled(bounds))
+        {
             bounds.include_one(4, self.exact_stiffness(p, n));
         }
         true
@@ -579,6 +585,7 @@ impl Kernel for GenericKernel<'_> {
         let nf = lo.len();
         // Rows of one candidate share nothing.
         let rows = wanted[idx::STIFFNESS_ISOTROPY]
+            && !self.blocks.structurally_singular(Mapping::Stiffness)
             && hi[nf - 1] - lo[nf - 1] >= 2
             && rows::applies(self.blocks, Mapping::Stiffness, nf);
         if !rows {
@@ -636,7 +643,19 @@ impl Kernel for GenericKernel<'_> {
         }
         // The Jacobian terms: certainly at most the threshold by a single-factorization
         // test, or bounded from above by the brackets of the same Gram matrix.
-        if scorer.used(2) || scorer.used(3) {
+        // A structurally singular mapping's terms are known exactly (its indices are
+        // constant).
+        if self.blocks.structurally_singular(Mapping::Grasp) {
+            let (force, task) = force_and_task(0.0, 1.0);
+            for (k, v) in [(2, force), (3, task)] {
+                if scorer.used(k) {
+                    best = best.min(scorer.weighted(k, scorer.normalize_one(k, v)));
+                }
+            }
+            if best <= threshold {
+                return Scored::Below;
+            }
+        } else if scorer.used(2) || scorer.used(3) {
             let force_t = scorer.cutoff(2, threshold);
             let sigma = force_t.map_or(0.0, |f| (1.0 / f) * (1.0 - 1e-15));
             let ratio = scorer.cutoff(3, threshold).unwrap_or(0.0);
@@ -647,7 +666,14 @@ impl Kernel for GenericKernel<'_> {
                 }
             }
         }
-        if scorer.used(4) {
+        if self.blocks.structurally_singular(Mapping::Stiffness) {
+            if scorer.used(4) {
+                best = best.min(scorer.weighted(4, scorer.normalize_one(4, 0.0)));
+            }
+            if best <= threshold {
+                return Scored::Below;
+            }
+        } else if scorer.used(4) {
             let ratio = scorer.cutoff(4, threshold).unwrap_or(0.0);
             if let Some(ub) = self.term_bound(Mapping::Stiffness, digits, scorer, 0.0, ratio) {
                 best = best.min(ub);
@@ -749,7 +775,7 @@ impl<const NF: usize> Kernel for PlanarKernel<'_, NF> {
         let skip = !wanted[idx::STABILITY]
             || (NF == 3 && {
                 let (v, err) = approx_triangle_stability(&x, &y);
-                bounds.strictly_contains(0, v - err, v + err)
+                bounds.cannot_move(0, v - err, v + err)
             });
         if !skip {
             bounds.include_one(0, planar_stability(&x, &y));
@@ -759,7 +785,7 @@ impl<const NF: usize> Kernel for PlanarKernel<'_, NF> {
             match planar::stiffness_secular(&x, &y) {
                 Some(sec) => {
                     let (lo, hi) = sec.bounds();
-                    if !bounds.strictly_contains(4, lo, hi) {
+                    if !bounds.cannot_move(4, lo, hi) {
                         bounds.include_one(4, sec.solve());
                     }
                 }

@@ -4,8 +4,9 @@
 
 use crate::error::Result;
 use crate::kernel::blocks::Blocks;
+use crate::kernel::order::SearchOrder;
 use crate::model::contact::ContactModel;
-use crate::model::geometry::{distance, Dim, Point};
+use crate::model::geometry::{distance, Dim, Point, Region};
 use crate::model::indices::uncertainty_term;
 use crate::model::problem::{Problem, MAX_FINGERS};
 
@@ -22,6 +23,10 @@ pub struct Sampled {
     pub(crate) normals: Option<Vec<Vec<Point>>>,
     pub(crate) uncertainty: Vec<Vec<f64>>,
     pub(crate) close_pairs: Vec<(usize, usize)>,
+    /// The order the search visits each finger's samples in: `points`, `normals` and
+    /// `uncertainty` are stored in it, sample indices and flat indices at this type's
+    /// boundary ([`Sampled::decode`], [`Sampled::user_index`], ...) are the user's.
+    pub(crate) order: SearchOrder,
     /// The per-sample blocks of `G` and `B`, built once when first needed (the kernel and
     /// both passes' cell bounds share them).
     pub(crate) blocks: std::sync::OnceLock<Blocks>,
@@ -38,7 +43,7 @@ impl Sampled {
     /// As [`crate::model::geometry::Region::sample`].
     pub fn new(problem: &Problem) -> Result<Self> {
         let mut points = Vec::with_capacity(problem.fingers());
-        let mut uncertainty = Vec::with_capacity(problem.fingers());
+        let mut uncertainty: Vec<Vec<f64>> = Vec::with_capacity(problem.fingers());
         let planar = problem.dim() == Dim::Planar;
         let mut normals = Vec::new();
         for (i, (region, &n)) in problem.regions().iter().zip(problem.samples()).enumerate() {
@@ -55,6 +60,21 @@ impl Sampled {
                     .collect(),
             );
             points.push(pts);
+        }
+        // Point sets and patches in the search order (segments and polylines keep theirs).
+        let mut order = SearchOrder::identity(problem.fingers());
+        for (f, region) in problem.regions().iter().enumerate() {
+            if !matches!(region, Region::Points { .. } | Region::Patch(_)) {
+                continue;
+            }
+            if let Some(perm) = order.reorder(f, &points[f]) {
+                let permute = |v: &mut Vec<Point>| *v = perm.iter().map(|&u| v[u]).collect();
+                permute(&mut points[f]);
+                if let Some(ns) = normals.get_mut(f) {
+                    permute(ns);
+                }
+                uncertainty[f] = perm.iter().map(|&u| uncertainty[f][u]).collect();
+            }
         }
         // Only regions whose bounding boxes touch can produce coinciding contacts.
         let boxes: Vec<_> = problem.regions().iter().map(|r| r.bounding_box()).collect();
@@ -74,6 +94,7 @@ impl Sampled {
             normals: problem.contact().needs_normals().then_some(normals),
             uncertainty,
             close_pairs,
+            order,
             blocks: std::sync::OnceLock::new(),
         })
     }
@@ -101,27 +122,49 @@ impl Sampled {
         self.dim
     }
 
-    /// Writes the per-finger sample indices of flat candidate `index` into `digits`
-    /// (finger 1 slowest).
+    /// Writes the digits (per-finger sample indices in the search order) of the user's flat
+    /// candidate `index` (finger 1 slowest) into `digits`.
     #[inline]
     pub fn decode(&self, mut index: u64, digits: &mut [usize]) {
         for f in (0..self.counts.len()).rev() {
             let n = self.counts[f] as u64;
-            digits[f] = (index % n) as usize;
+            digits[f] = self.order.search(f, (index % n) as usize);
             index /= n;
         }
     }
 
-    /// Steps `digits` to the next candidate.
+    /// Steps `digits` to the candidate of the next flat index (the user's order).
     #[inline]
     pub fn advance(&self, digits: &mut [usize]) {
         for f in (0..self.counts.len()).rev() {
-            digits[f] += 1;
-            if digits[f] < self.counts[f] {
+            let u = self.order.user(f, digits[f]) + 1;
+            if u < self.counts[f] {
+                digits[f] = self.order.search(f, u);
                 return;
             }
-            digits[f] = 0;
+            digits[f] = self.order.search(f, 0);
         }
+    }
+
+    /// The user's flat index of the candidate with these digits (finger 1 slowest).
+    #[inline]
+    pub fn user_index(&self, digits: &[usize]) -> u64 {
+        digits
+            .iter()
+            .zip(&self.counts)
+            .enumerate()
+            .fold(0, |acc, (f, (&d, &n))| {
+                acc * n as u64 + self.order.user(f, d) as u64
+            })
+    }
+
+    /// The user's per-finger sample indices of the candidate with these digits.
+    pub fn user_samples(&self, digits: &[usize]) -> Vec<usize> {
+        digits
+            .iter()
+            .enumerate()
+            .map(|(f, &d)| self.order.user(f, d))
+            .collect()
     }
 
     /// Contact positions of the candidate with these sample indices.

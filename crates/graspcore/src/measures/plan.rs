@@ -493,7 +493,8 @@ fn setup(problem: &Problem, task: &MeasuredTask) -> Result<Setup> {
                     if planar { " in the plane" } else { "" }
                 ));
             }
-            tables.push(t);
+            // In the search order of the samples, as every per-sample table of `sampled`.
+            tables.push((0..t.len()).map(|j| t[sampled.order.user(i, j)]).collect());
         }
         Some(tables)
     } else {
@@ -641,7 +642,7 @@ impl<K: Kernel> Eval<'_, K> {
                 index,
                 composite: scorer.composite(&normalized, &mnorm),
                 positions: s.positions(&digits),
-                samples: digits,
+                samples: s.user_samples(&digits),
                 raw,
                 normalized,
             },

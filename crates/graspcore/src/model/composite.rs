@@ -5,7 +5,7 @@
 //! [`Task`] turns raw indices into normalized ones and the composite.
 
 use crate::error::{GraspError, Result};
-use crate::model::indices::{idx, Direction, Raw, DIRECTIONS, N_INDICES};
+use crate::model::indices::{idx, Direction, Raw, CEILINGS, DIRECTIONS, N_INDICES};
 use crate::model::problem::Task;
 
 /// An index whose spread over the candidate set is at most this fraction of its magnitude
@@ -81,11 +81,17 @@ impl Bounds {
         }
     }
 
-    /// Whether every value in `[lo, hi]` lies strictly inside index `k`'s bounds, so that
-    /// including it could not change them.
+    /// Whether including any value of index `k` in `[lo, hi]` certainly leaves the bounds'
+    /// bits unchanged: the interval lies within them, after clamping it to the values the
+    /// index can take (`+0.0` to [`CEILINGS`]`[k]`: a bound at 0 or at the ceiling cannot
+    /// move). A value equal to a bound leaves it as it is: no index is ever `-0.0`, so
+    /// equal values have equal bits. An unknown (NaN) end settles nothing.
     #[inline]
-    pub fn strictly_contains(&self, k: usize, lo: f64, hi: f64) -> bool {
-        lo > self.min[k] && hi < self.max[k]
+    pub fn cannot_move(&self, k: usize, lo: f64, hi: f64) -> bool {
+        !lo.is_nan()
+            && !hi.is_nan()
+            && lo.max(0.0) >= self.min[k]
+            && hi.min(CEILINGS[k]) <= self.max[k]
     }
 
     /// The bounds of the union of two sets. Exact and order-independent.
@@ -295,5 +301,26 @@ mod tests {
         let b = Bounds::default();
         assert!(Scorer::new(b, &task(&[1.0, 0.0, 0.0, 0.0, 0.0]), 2).is_err());
         assert!(!Scorer::new(b, &task(&[1.0; 5]), 2).unwrap().used(0));
+    }
+
+    #[test]
+    fn cannot_move_clamps_to_the_range_of_each_index() {
+        let mut b = Bounds::default();
+        // Empty bounds: anything moves them.
+        assert!(!b.cannot_move(3, 0.5, 0.5));
+        b.include(&[0.2, 0.1, 2.0, 0.0, 0.3]);
+        b.include(&[0.4, 0.5, 5.0, 1.0, 0.6]);
+        // Within, ends included: equal values leave the bits as they are.
+        assert!(b.cannot_move(0, 0.2, 0.4));
+        assert!(!b.cannot_move(0, 0.19, 0.4));
+        assert!(!b.cannot_move(0, 0.2, 0.41));
+        // The isotropies lie in [0, 1]: a bracket reaching past 0 or 1 cannot pass bounds
+        // already there.
+        assert!(b.cannot_move(3, -1e-3, 1.0 + 1e-3));
+        assert!(!b.cannot_move(4, -1e-3, 0.5));
+        // The force ratio has no ceiling.
+        assert!(!b.cannot_move(2, 2.0, f64::INFINITY));
+        assert!(!b.cannot_move(1, f64::NAN, 0.2));
+        assert!(!b.cannot_move(1, 0.2, f64::NAN));
     }
 }

@@ -30,6 +30,12 @@ pub mod idx {
     pub const STIFFNESS_ISOTROPY: usize = 4;
 }
 
+/// The largest value each raw index can take as the kernels compute it (the isotropies are
+/// ratios `sigma_min / sigma_max`, at most 1); every index is at least `+0.0` (never
+/// `-0.0`), so a bound at 0 or at its ceiling is one no value can pass
+/// ([`crate::model::composite::Bounds::cannot_move`]).
+pub const CEILINGS: [f64; N_INDICES] = [f64::INFINITY, f64::INFINITY, f64::INFINITY, 1.0, 1.0];
+
 /// Names of the raw indices, in their fixed order.
 pub const INDEX_NAMES: [&str; N_INDICES] = [
     "stability",
@@ -144,13 +150,71 @@ pub fn uncertainty_term(p: &Point, centre: &Point, half_extent: f64, mode: Uncer
     }
 }
 
+/// The structural rank of a matrix given by its pattern of nonzero entries: `lines[i]` has
+/// bit `j` set when entry `(i, j)` (or `(j, i)`: the rank is the transpose's) may be nonzero,
+/// at most 64 of either. It is the size of a largest set of nonzero entries no two of which
+/// share a row or a column (a maximum bipartite matching, by augmenting paths), and bounds
+/// the rank of every real matrix with that pattern from above: a pattern whose structural
+/// rank is below `min(rows, cols)` admits no nonsingular square submatrix of that size.
+pub fn structural_rank(lines: &[u64]) -> usize {
+    // matched[j]: the line matched to column j.
+    let mut matched = [usize::MAX; 64];
+    fn augment(i: usize, lines: &[u64], seen: &mut u64, matched: &mut [usize; 64]) -> bool {
+        let mut free = lines[i] & !*seen;
+        while free != 0 {
+            let j = free.trailing_zeros() as usize;
+            free &= free - 1;
+            *seen |= 1 << j;
+            if matched[j] == usize::MAX || augment(matched[j], lines, seen, matched) {
+                matched[j] = i;
+                return true;
+            }
+        }
+        false
+    }
+    (0..lines.len())
+        .filter(|&i| augment(i, lines, &mut 0, &mut matched))
+        .count()
+}
+
+/// Whether `m`'s pattern of nonzero entries alone makes it rank-deficient
+/// ([`structural_rank`] below `min(rows, cols)`): then its smallest singular value is
+/// exactly 0, whatever its other entries. `false` (nothing known) for a matrix with more
+/// than 64 rows and columns.
+pub fn structurally_singular(m: &DMatrix<f64>) -> bool {
+    let (r, c) = m.shape();
+    let lines: Vec<u64> = if r <= 64 {
+        (0..c)
+            .map(|j| {
+                (0..r)
+                    .filter(|&i| m[(i, j)] != 0.0)
+                    .fold(0, |a, i| a | 1 << i)
+            })
+            .collect()
+    } else if c <= 64 {
+        (0..r)
+            .map(|i| {
+                (0..c)
+                    .filter(|&j| m[(i, j)] != 0.0)
+                    .fold(0, |a, j| a | 1 << j)
+            })
+            .collect()
+    } else {
+        return false;
+    };
+    structural_rank(&lines) < r.min(c)
+}
+
 /// The smallest and largest of the `min(rows, cols)` singular values of `m`.
 ///
 /// A smallest value at or below `max(rows, cols) * eps * largest` is rounding noise of an
 /// exactly rank-deficient matrix (e.g. collinear spatial contacts) and is returned as 0,
-/// the cut-off `numpy.linalg.matrix_rank` uses.
+/// the cut-off `numpy.linalg.matrix_rank` uses; so is the smallest value of a
+/// [`structurally_singular`] matrix (exactly 0, whatever the rounding of its SVD), e.g. the
+/// stiffness mapping of soft fingers whose torsion axes repeat.
 pub fn singular_extremes(m: DMatrix<f64>) -> (f64, f64) {
     let cut = m.nrows().max(m.ncols()) as f64 * f64::EPSILON;
+    let structural_zero = structurally_singular(&m);
     let s = m.singular_values();
     let mut lo = f64::INFINITY;
     let mut hi = 0.0_f64;
@@ -158,7 +222,7 @@ pub fn singular_extremes(m: DMatrix<f64>) -> (f64, f64) {
         lo = lo.min(v);
         hi = hi.max(v);
     }
-    if lo <= cut * hi {
+    if structural_zero || lo <= cut * hi {
         lo = 0.0;
     }
     (lo, hi)
@@ -257,5 +321,36 @@ mod tests {
         ];
         assert!(stability(&pts).abs() < 1e-14);
         assert!(stability(&pts[..2]).is_nan());
+    }
+
+    #[test]
+    fn structural_rank_is_a_maximum_matching() {
+        // A diagonal: full rank; a repeated single column: rank 1.
+        assert_eq!(structural_rank(&[0b001, 0b010, 0b100]), 3);
+        assert_eq!(structural_rank(&[0b1, 0b1, 0b1]), 1);
+        // Greedy matching of line 0 to column 0 must be undone: 0 -> {0,1}, 1 -> {0}.
+        assert_eq!(structural_rank(&[0b11, 0b01]), 2);
+        // Three lines confined to two columns.
+        assert_eq!(structural_rank(&[0b0110, 0b0100, 0b0010, 0b1001]), 3);
+        assert_eq!(structural_rank(&[]), 0);
+        assert_eq!(structural_rank(&[0, 0]), 0);
+    }
+
+    #[test]
+    fn structurally_singular_matrices_have_lowest_singular_value_zero() {
+        // The two upper rows share their only nonzero column: rank <= 2 whatever the values.
+        let m = DMatrix::from_row_slice(3, 3, &[1.0, 0.0, 0.0, 2.5, 0.0, 0.0, 0.3, 0.7, 0.9]);
+        assert!(structurally_singular(&m));
+        assert!(structurally_singular(&m.transpose()));
+        assert_eq!(singular_extremes(m).0, 0.0);
+        // A full pattern is not, though this one's rank is 1 (only the pattern counts).
+        let ones = DMatrix::from_element(3, 4, 1.0);
+        assert!(!structurally_singular(&ones));
+        // A wide matrix: rank at most its rows.
+        let wide = DMatrix::from_row_slice(2, 4, &[0.0, 1.0, 0.0, 0.0, 0.0, 3.0, 0.0, 0.0]);
+        assert!(structurally_singular(&wide));
+        let eye = DMatrix::<f64>::identity(5, 5);
+        assert!(!structurally_singular(&eye));
+        assert_eq!(singular_extremes(eye), (1.0, 1.0));
     }
 }

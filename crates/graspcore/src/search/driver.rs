@@ -276,7 +276,7 @@ pub(crate) fn candidate_of<K: Kernel>(kern: &K, scorer: &Scorer, index: u64) -> 
     Candidate {
         index,
         composite: scorer.composite(&normalized),
-        samples: digits,
+        samples: s.user_samples(&digits),
         positions,
         raw,
         normalized,

@@ -16,10 +16,10 @@ use crate::model::composite::{Bounds, Scorer};
 use crate::model::geometry::distance;
 use crate::model::indices::idx;
 use crate::model::indices::{
-    stability_constants, vertex_angle, Direction, Raw, DIRECTIONS, N_INDICES,
+    force_and_task, stability_constants, vertex_angle, Direction, Raw, DIRECTIONS, N_INDICES,
 };
 use crate::model::problem::MAX_FINGERS;
-use crate::search::cells::{strides, Cell};
+use crate::search::cells::Cell;
 
 /// Absolute margin on the stability index (degrees of rounding are far below it).
 pub(crate) const ANGLE_MARGIN: f64 = 1e-10;
@@ -57,7 +57,6 @@ pub(crate) struct CellBounds<'a> {
     pub(crate) s: &'a Sampled,
     pub(crate) nf: usize,
     pub(crate) blocks: &'a Blocks,
-    pub(crate) strides: [u64; MAX_FINGERS],
     /// Whether the relative bounds apply to `B` ([`relative`]); if not, Weyl's alone.
     pub(crate) b_relative: bool,
     /// A stiffness isotropy no cell interval with a larger upper end can help with (the
@@ -78,7 +77,6 @@ pub(crate) fn sq_diff(a: &[f64], b: &[f64]) -> f64 {
 impl<'a> CellBounds<'a> {
     pub(crate) fn new(s: &'a Sampled) -> Self {
         let nf = s.fingers();
-        let strides = strides(&s.counts);
         let blocks = s.blocks();
         CellBounds {
             s,
@@ -86,7 +84,6 @@ impl<'a> CellBounds<'a> {
             b_relative: relative_bounds::applies(blocks, Mapping::Stiffness, nf),
             long_rows: false,
             blocks,
-            strides,
             stiffness_cap: f64::INFINITY,
         }
     }
@@ -200,7 +197,10 @@ impl<'a> CellBounds<'a> {
         // r / (||B||_F + r): above the cap, it cannot settle anything, and its brackets
         // (several factorizations) are not worth computing.
         let rb = rb2.sqrt();
-        let b_unknown = !self.b_relative && rb >= self.stiffness_cap * (b_mid2.sqrt() + rb);
+        let singular = |kind| self.blocks.structurally_singular(kind);
+        let b_unknown = !singular(Mapping::Stiffness)
+            && !self.b_relative
+            && rb >= self.stiffness_cap * (b_mid2.sqrt() + rb);
         let split = split.map(|s| s.0);
         if matches!(omit, Omit::WhenSplit) && b_unknown {
             return CellInfo {
@@ -244,17 +244,28 @@ impl<'a> CellBounds<'a> {
             }
             None => (SingularBrackets::UNKNOWN, 0.0),
         };
-        let (g, cut_g) = widened(Mapping::Grasp, rg2.sqrt());
-        let (b, cut_b) = if b_unknown {
-            (SingularBrackets::UNKNOWN, 0.0)
+        // A structurally singular mapping's indices are the same exact constants for every
+        // candidate (the kernels' too).
+        if singular(Mapping::Grasp) {
+            let (force, task) = force_and_task(0.0, 1.0);
+            (lo[idx::FORCE_RATIO], hi[idx::FORCE_RATIO]) = (force, force);
+            (lo[idx::TASK_ISOTROPY], hi[idx::TASK_ISOTROPY]) = (task, task);
         } else {
-            widened(Mapping::Stiffness, rb)
+            let (g, cut_g) = widened(Mapping::Grasp, rg2.sqrt());
+            [
+                (lo[idx::FORCE_RATIO], hi[idx::FORCE_RATIO]),
+                (lo[idx::TASK_ISOTROPY], hi[idx::TASK_ISOTROPY]),
+            ] = grasp_intervals(g, cut_g);
+        }
+        (lo[idx::STIFFNESS_ISOTROPY], hi[idx::STIFFNESS_ISOTROPY]) = if singular(Mapping::Stiffness)
+        {
+            (0.0, 0.0)
+        } else if b_unknown {
+            ratio_interval(SingularBrackets::UNKNOWN, 0.0)
+        } else {
+            let (b, cut_b) = widened(Mapping::Stiffness, rb);
+            ratio_interval(b, cut_b)
         };
-        [
-            (lo[idx::FORCE_RATIO], hi[idx::FORCE_RATIO]),
-            (lo[idx::TASK_ISOTROPY], hi[idx::TASK_ISOTROPY]),
-        ] = grasp_intervals(g, cut_g);
-        (lo[idx::STIFFNESS_ISOTROPY], hi[idx::STIFFNESS_ISOTROPY]) = ratio_interval(b, cut_b);
         CellInfo {
             lo,
             hi,
@@ -292,14 +303,10 @@ impl<'a> CellBounds<'a> {
         ((lo / max - ANGLE_MARGIN).max(0.0), hi / max + ANGLE_MARGIN)
     }
 
-    /// The flat index of the candidate with these sample indices (finger 1 slowest).
+    /// The user's flat index of the candidate with these digits ([`Sampled::user_index`]).
     #[inline]
     pub(crate) fn index(&self, digits: &[usize]) -> u64 {
-        digits
-            .iter()
-            .zip(&self.strides)
-            .map(|(&d, &s)| d as u64 * s)
-            .sum()
+        self.s.user_index(digits)
     }
 
     /// Calls `f(digits)` for every candidate of the cell in index order.
@@ -312,7 +319,7 @@ impl<'a> CellBounds<'a> {
 /// `bounds` (stability is never wanted for fewer than three fingers: it is undefined).
 pub(crate) fn wanted(info: &CellInfo, bounds: &Bounds, nf: usize) -> [bool; N_INDICES] {
     std::array::from_fn(|k| {
-        !((k == idx::STABILITY && nf < 3) || bounds.strictly_contains(k, info.lo[k], info.hi[k]))
+        !((k == idx::STABILITY && nf < 3) || bounds.cannot_move(k, info.lo[k], info.hi[k]))
     })
 }
 
@@ -462,6 +469,7 @@ mod tests {
                     normals: None,
                     uncertainty: vec![vec![0.0; 3], vec![0.0; 4], vec![0.0; 5]],
                     close_pairs: Vec::new(),
+                    order: crate::kernel::order::SearchOrder::identity(3),
                     blocks: Default::default(),
                 };
                 let cb = CellBounds::new(&s);

@@ -1,5 +1,5 @@
 //! Pass 1 over cells ([`pruned_bounds`]): the raw-index bounds and the excluded count,
-//! skipping every cell whose intervals lie strictly inside the running bounds.
+//! skipping every cell whose intervals cannot move the running bounds.
 
 use crate::kernel::candidates::Kernel;
 use crate::model::composite::Bounds;
