@@ -9,12 +9,22 @@ Usage::
     python benches/bench_plan.py            # full run (well under 3 minutes on 2 cores)
     python benches/bench_plan.py --quick    # small problems, a few seconds
     python benches/bench_plan.py --billion  # 1e9 planar candidates, bounded memory, progress
+    python benches/bench_plan.py --real     # the "real objects" table (patches, point
+                                            # clouds, soft fingers, symmetric shapes)
 
 The NumPy reference is timed on the first ``--numpy-limit`` candidates of the large
 problems and its rate extrapolated to the whole problem (marked ``*`` in the table).
 Before timing, both implementations must return the same best index on small problems.
 ``graspidx`` rows are the default pruned search; ``no-prune`` visits every candidate
 (``prune=False``; same plan, bit for bit).
+
+The real-objects table (``--real``) plans problems like users' objects with
+``gi.Task.preset("equal")`` on 2 threads: rectangle patches on a box (axis-aligned normals:
+a symmetric shape whose candidates tie), unordered point clouds on a sphere and on a mesh
+(``trimesh.creation.capsule``, when trimesh is installed), with point contacts, soft fingers
+and frictionless contacts. Each row is graspidx against the NumPy reference's
+``plan_numpy_problem`` on the same problem (same contact model) in the same run, and checks
+that ``prune=False`` gives the same optimum and bounds bit for bit.
 """
 
 from __future__ import annotations
@@ -63,7 +73,144 @@ def maxrss_bytes() -> int:
 
 
 # --------------------------------------------------------------------------- worker
+def _sphere_caps(k: int, seed: int = 7, radius: float = 0.04) -> list:
+    """Four caps of ``k`` random points each on a sphere, inward normals, in no order."""
+    import graspidx as gi
+
+    rng = np.random.default_rng(seed)
+    regions = []
+    for axis in ([1, 0, 0], [-1, 0.2, 0], [0, 1, 0.3], [0, -0.8, -1]):
+        c = np.asarray(axis, dtype=float)
+        c /= np.linalg.norm(c)
+        pts: list = []
+        while len(pts) < k:
+            d = rng.normal(size=3)
+            d /= np.linalg.norm(d)
+            if d @ c > 0.9:
+                pts.append(radius * d)
+        p = np.array(pts)
+        regions.append(gi.Points(p, normals=-p / radius))
+    return regions
+
+
+def _mesh_caps(k: int, seed: int = 11) -> list:
+    """Four patches of ``k`` points sampled from the surface of a capsule mesh (radius
+    3 cm, 6 cm long), each with its face's inward normal: a mesh-like point cloud."""
+    import trimesh
+
+    import graspidx as gi
+
+    mesh = trimesh.creation.capsule(height=0.06, radius=0.03, count=[24, 24])
+    pts, faces = trimesh.sample.sample_surface(mesh, 40 * k, seed=seed)
+    normals = -mesh.face_normals[faces]
+    regions = []
+    for axis in ([1, 0, 0.2], [-1, 0.1, -0.3], [0, 1, 0.8], [0.1, -1, -0.6]):
+        c = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
+        d = pts / np.linalg.norm(pts, axis=1)[:, None]
+        pick = np.argsort(-(d @ c), kind="stable")[:k]
+        rng = np.random.default_rng(seed)
+        pick = rng.permutation(pick)  # no particular order
+        regions.append(gi.Points(pts[pick], normals=normals[pick]))
+    return regions
+
+
+def real_problem(name: str):
+    """The problems of the real-objects table, by name: ``(problem, weights)``."""
+    import graspidx as gi
+
+    kind, _, contact = name.rpartition(" ")
+    contact = {"point": "point_friction", "soft": "soft_finger",
+               "frictionless": "frictionless"}[contact]
+    if kind.startswith("box"):
+        fingers, samples = {"box 4f n5": (4, 5), "box 4f n6": (4, 6), "box 3f n12": (3, 12),
+                            "box 3f n10": (3, 10)}[kind]
+        problem, _ = gi.scenarios.box_grasp(fingers, samples=samples, contact=contact)
+    elif kind.startswith("sphere"):
+        k = int(kind.split("x")[1])
+        problem = gi.Problem(_sphere_caps(k), samples=1, contact=contact)
+    elif kind.startswith("capsule"):
+        k = int(kind.split("x")[1])
+        problem = gi.Problem(_mesh_caps(k), samples=1, contact=contact)
+    else:
+        raise KeyError(name)
+    return problem, gi.Task.preset("equal").weights
+
+
+REAL = [
+    "box 4f n5 point", "box 4f n6 point", "box 4f n6 soft", "box 4f n6 frictionless",
+    "box 3f n12 point", "box 3f n10 soft",
+    "sphere 4x30 point", "sphere 4x30 soft", "sphere 4x30 frictionless",
+    "sphere 4x56 point",
+    "capsule 4x30 point", "capsule 4x30 soft",
+]
+
+
+def real_worker(spec: dict) -> dict:
+    problem, weights = real_problem(spec["real"])
+    repeat = spec.get("repeat", 1)
+    if spec["impl"] == "numpy":
+        from numpy_reference import plan_numpy_problem
+
+        limit = spec.get("limit")
+        plan_numpy_problem(problem, weights, limit=1000)  # warm-up
+        base = maxrss_bytes()
+        times = []
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            best, comp, _ = plan_numpy_problem(problem, weights, limit=limit)
+            times.append(time.perf_counter() - t0)
+        timed = problem.count if limit is None else min(limit, problem.count)
+        return dict(seconds=min(times), timed=timed, best=best, composite=comp,
+                    peak=maxrss_bytes() - base)
+    import graspidx as gi
+
+    task = gi.Task(weights=weights)
+    gi.plan(problem, task, keep="best", threads=2, progress=False)  # warm-up
+    base = maxrss_bytes()
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        res = gi.plan(problem, task, keep="best", top=10, threads=spec.get("threads"),
+                      prune=spec.get("prune", True))
+        times.append(time.perf_counter() - t0)
+    return dict(seconds=min(times), timed=res.count, best=res.best.index,
+                composite=res.best.composite, bounds=np.asarray(res.bounds).tolist(),
+                top=[g.index for g in res.top()], peak=maxrss_bytes() - base)
+
+
+def real_table(limit: int, repeat: int, names: list[str]) -> None:
+    """The real-objects table: graspidx (pruned, and prune=False checked bit-identical)
+    against the NumPy reference, 2 threads, one run."""
+    header = (f"{'problem':26s} {'candidates':>11s} {'numpy/s':>9s} {'gi/s':>9s} "
+              f"{'gi/numpy':>9s} {'no-prune/s':>10s} {'ratio':>7s} {'same':>5s}")
+    print(header)
+    print("-" * len(header))
+    for name in names:
+        try:
+            np_res = run(dict(impl="numpy", real=name, limit=limit, repeat=min(repeat, 2)))
+        except RuntimeError as err:
+            if "No module named 'trimesh'" in str(err):
+                print(f"{name:26s} (skipped: needs trimesh)")
+                continue
+            raise
+        np_rate = np_res["timed"] / np_res["seconds"]
+        fast = run(dict(impl="graspidx", real=name, threads=2, repeat=repeat))
+        full = run(dict(impl="graspidx", real=name, threads=2, repeat=1, prune=False))
+        same = all(fast[k] == full[k] for k in ("best", "composite", "bounds", "top"))
+        rate, rate_full = fast["timed"] / fast["seconds"], full["timed"] / full["seconds"]
+        print(f"{name:26s} {fast['timed']:>11d} {np_rate:9.3g} {rate:9.3g} "
+              f"{rate / np_rate:8.1f}x {rate_full:10.3g} {rate_full / np_rate:6.1f}x "
+              f"{'yes' if same else 'NO':>5s}", flush=True)
+        if not same:
+            raise SystemExit(f"{name}: prune=False differs from the pruned plan")
+    print(f"numpy/s: the NumPy reference (same problem and contact model) on the first {limit} "
+          "candidates; gi/s: graspidx, pruned (the default), best of several runs; "
+          "no-prune: prune=False, once, compared with the pruned plan bit for bit (same).")
+
+
 def worker(spec: dict) -> dict:
+    if "real" in spec:
+        return real_worker(spec)
     segs, weights = PROBLEMS[spec["problem"]]
     samples = spec["samples"]
     repeat = spec.get("repeat", 1)
@@ -141,10 +288,20 @@ def main() -> None:
     ap.add_argument("--billion", action="store_true",
                     help="only the scale run: 1001^3 ~ 1e9 planar candidates, keep='best', "
                          "with the progress bar (several minutes)")
+    ap.add_argument("--real", nargs="*", metavar="NAME",
+                    help="only the real-objects table (or the rows named: "
+                         + ", ".join(REAL) + ")")
     ap.add_argument("--worker", help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.worker:
         print(json.dumps(worker(json.loads(args.worker))))
+        return
+    if args.real is not None:
+        import graspidx as gi
+
+        print(f"graspidx {getattr(gi, '__version__', '?')}, numpy {np.__version__}, "
+              f"python {sys.version.split()[0]}, 2 threads")
+        real_table(args.numpy_limit or 100_000, 1 if args.quick else 3, args.real or REAL)
         return
     if args.billion:
         r = run(dict(impl="graspidx", problem="seed peg-in-hole 3f", samples=1001,

@@ -1,5 +1,6 @@
 """Pruned search (the default) against prune=False and keep="all": the same plan, bit for
-bit, through the Python API; and the argument check."""
+bit, through the Python API (segments, patches on a symmetric box, unordered point clouds,
+every contact model); and the argument check."""
 
 import numpy as np
 import pytest
@@ -25,6 +26,40 @@ CASES = [
     ("box 3 fingers, frictionless",
      lambda: scenarios.box_grasp(3, samples=4, contact="frictionless")),
     ("four-finger hybrid", lambda: (scenarios.four_finger_hybrid()[0], gi.Task.preset("hybrid"))),
+]
+
+
+def _cloud(seed, contact, fingers=3, k=12):
+    """Unordered random point clouds on a sphere, inward normals (the k-d search order)."""
+    rng = np.random.default_rng(seed)
+    regions = []
+    for f in range(fingers):
+        axis = np.array([np.cos(2.1 * f + seed), np.sin(2.1 * f + seed), 0.3 * (f - 1)])
+        axis /= np.linalg.norm(axis)
+        pts = []
+        while len(pts) < k:
+            d = rng.normal(size=3)
+            d /= np.linalg.norm(d)
+            if d @ axis > 0.85:
+                pts.append(0.04 * d)
+        pts = np.array(pts)
+        if f == 1:
+            pts[3] = pts[7]  # a repeated point: exact ties
+        regions.append(gi.Points(pts, normals=-pts / 0.04))
+    weights = rng.choice([0.0, 0.5, 1.0, 2.0], 5)
+    weights[1 + seed % 4] = 1.0
+    return gi.Problem(regions, samples=1, contact=contact), gi.Task(tuple(map(float, weights)))
+
+
+CASES += [
+    (f"point cloud {seed}, {contact}", lambda seed=seed, contact=contact: _cloud(seed, contact))
+    for seed in range(4) for contact in ("point_friction", "soft_finger", "frictionless")
+] + [
+    ("box 4 fingers, point, equal",
+     lambda: (scenarios.box_grasp(4, samples=3)[0], gi.Task.preset("equal"))),
+    ("box 3 fingers, soft, equal",
+     lambda: (scenarios.box_grasp(3, samples=5, contact="soft_finger")[0],
+              gi.Task.preset("equal"))),
 ]
 
 
