@@ -73,24 +73,28 @@ def maxrss_bytes() -> int:
 
 
 # --------------------------------------------------------------------------- worker
-def _sphere_caps(k: int, seed: int = 7, radius: float = 0.04) -> list:
-    """Four caps of ``k`` random points each on a sphere, inward normals, in no order."""
+def sphere_cap(rng: np.random.Generator, axis, k: int, radius: float = 0.04):
+    """``k`` random points of the sphere of ``radius`` within ~25 degrees of ``axis``, inward
+    normals, in no particular order (also the point clouds of tests/test_numpy_reference.py)."""
     import graspidx as gi
 
+    c = np.asarray(axis, dtype=float)
+    c /= np.linalg.norm(c)
+    pts: list = []
+    while len(pts) < k:
+        d = rng.normal(size=3)
+        d /= np.linalg.norm(d)
+        if d @ c > 0.9:
+            pts.append(radius * d)
+    p = np.array(pts)
+    return gi.Points(p, normals=-p / radius)
+
+
+def _sphere_caps(k: int, seed: int = 7) -> list:
+    """Four caps of ``k`` random points each on a sphere (:func:`sphere_cap`)."""
     rng = np.random.default_rng(seed)
-    regions = []
-    for axis in ([1, 0, 0], [-1, 0.2, 0], [0, 1, 0.3], [0, -0.8, -1]):
-        c = np.asarray(axis, dtype=float)
-        c /= np.linalg.norm(c)
-        pts: list = []
-        while len(pts) < k:
-            d = rng.normal(size=3)
-            d /= np.linalg.norm(d)
-            if d @ c > 0.9:
-                pts.append(radius * d)
-        p = np.array(pts)
-        regions.append(gi.Points(p, normals=-p / radius))
-    return regions
+    return [sphere_cap(rng, axis, k)
+            for axis in ([1, 0, 0], [-1, 0.2, 0], [0, 1, 0.3], [0, -0.8, -1])]
 
 
 def _mesh_caps(k: int, seed: int = 11) -> list:

@@ -19,27 +19,13 @@ from graspidx import scenarios
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "benches"))
 import numpy_reference as ref  # noqa: E402
-
-
-def _cap(rng: np.random.Generator, axis: list[float], k: int, radius: float = 0.04) -> gi.Points:
-    """``k`` random points of the sphere within ~25 degrees of ``axis``, inward normals, in
-    no particular order."""
-    c = np.asarray(axis, dtype=float)
-    c /= np.linalg.norm(c)
-    pts: list[np.ndarray] = []
-    while len(pts) < k:
-        d = rng.normal(size=3)
-        d /= np.linalg.norm(d)
-        if d @ c > 0.9:
-            pts.append(radius * d)
-    p = np.array(pts)
-    return gi.Points(p, normals=-p / radius)
+from bench_plan import sphere_cap  # noqa: E402
 
 
 def _caps(contact: str) -> gi.Problem:
     rng = np.random.default_rng(3)
     axes = ([1, 0, 0], [-1, 0.2, 0], [0, 1, 0.3])
-    return gi.Problem([_cap(rng, a, 9) for a in axes], samples=1, contact=contact)
+    return gi.Problem([sphere_cap(rng, a, 9) for a in axes], samples=1, contact=contact)
 
 
 def _discs(contact: str) -> gi.Problem:
