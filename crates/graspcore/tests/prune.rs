@@ -372,3 +372,97 @@ fn ranges_cut_anywhere_agree() {
         assert_eq!(all, want, "problem {t}");
     }
 }
+
+/// Caps of `n` random points on a circle (planar) or sphere of radius `r` around `centre`,
+/// one per finger around the directions `dirs`, radial inward normals.
+fn radial_caps(
+    rng: &mut Rng,
+    dim: Dim,
+    centre: Point,
+    r: f64,
+    dirs: &[Point],
+    n: usize,
+) -> Vec<Region> {
+    dirs.iter()
+        .map(|d| {
+            let mut points = Vec::new();
+            let mut normals = Vec::new();
+            for _ in 0..n {
+                let mut u = [0.0; 3];
+                for a in 0..3 {
+                    u[a] = d[a] + rng.uniform(-0.3, 0.3);
+                }
+                if dim == Dim::Planar {
+                    u[2] = 0.0;
+                }
+                let l = (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt();
+                let u = [u[0] / l, u[1] / l, u[2] / l];
+                points.push([
+                    centre[0] + r * u[0],
+                    centre[1] + r * u[1],
+                    centre[2] + r * u[2],
+                ]);
+                normals.push([-u[0], -u[1], -u[2]]);
+            }
+            Region::Points {
+                points,
+                normals: Some(normals),
+            }
+        })
+        .collect()
+}
+
+/// Frictionless contacts with radial normals on a sphere (and a circle) centred at the
+/// object's origin: every moment is rounding noise, `G` is singular by its pattern of
+/// non-negligible entries for every candidate, the force ratio infinite and every composite
+/// exactly 0; the top list is then the first candidates by index, and the pruned search
+/// finds it without scoring them all. Off the origin the lines still meet at the centre,
+/// `G` is singular in exact arithmetic but not by its pattern: each candidate is decided by
+/// the rank cut-off on its own, and the plans agree all the same.
+#[test]
+fn frictionless_radial_contacts_all_tie() {
+    let mut rng = Rng(0x5deece66d);
+    let spatial: [Point; 4] = [
+        [1.0, 0.2, 0.1],
+        [-1.0, -0.1, 0.2],
+        [0.1, 1.0, -0.2],
+        [-0.2, -0.3, -1.0],
+    ];
+    let planar: [Point; 4] = [
+        [1.0, 0.1, 0.0],
+        [-0.1, 1.0, 0.0],
+        [-1.0, -0.2, 0.0],
+        [0.2, -1.0, 0.0],
+    ];
+    for (dim, dirs, n) in [(Dim::Spatial, &spatial, 9), (Dim::Planar, &planar, 11)] {
+        for centre in [
+            [0.0; 3],
+            [0.01, -0.02, if dim == Dim::Spatial { 0.015 } else { 0.0 }],
+        ] {
+            let regions = radial_caps(&mut rng, dim, centre, 0.04, dirs, n);
+            let problem = Problem::new(dim, regions, vec![n; 4])
+                .unwrap()
+                .with_contact(ContactModel::Frictionless)
+                .unwrap();
+            let task = Task::new(&[1.0; 5]).unwrap();
+            let top = 12;
+            let all = run_all(&problem, &task, top).unwrap();
+            let tie = centre == [0.0; 3];
+            if tie {
+                assert!(all.top.iter().all(|c| c.composite == 0.0), "{dim:?}: all 0");
+                let first: Vec<u64> = (0..top as u64).collect();
+                let got: Vec<u64> = all.top.iter().map(|c| c.index).collect();
+                assert_eq!(got, first, "{dim:?}: the first indices");
+            }
+            for (prune, what) in [(false, "exhaustive"), (true, "pruned")] {
+                let plan = run(&problem, &task, prune, top).unwrap();
+                same(
+                    &all,
+                    &plan,
+                    &format!("{dim:?} radial caps at {centre:?}, {what}"),
+                );
+                check_reported(&problem, &plan, &format!("{dim:?} radial caps"));
+            }
+        }
+    }
+}

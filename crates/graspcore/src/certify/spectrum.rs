@@ -71,10 +71,10 @@ pub(crate) struct SingularBrackets {
 /// above the kernels' own rounding, which agree with the SVD reference to ~1e-14.
 pub(crate) const MARGIN: f64 = 1e-12;
 
-/// The kernels' rank cut-off factor for a `rows x cols` matrix: a smallest singular value
-/// at or below `cut * largest` is taken as 0 ([`crate::model::indices::singular_extremes`]).
+/// The kernels' rank cut-off factor for a `rows x cols` matrix
+/// ([`crate::model::indices::rank_cut_off`]).
 pub(crate) fn cut_off(rows: usize, cols: usize) -> f64 {
-    rows.max(cols) as f64 * f64::EPSILON
+    crate::model::indices::rank_cut_off(rows, cols)
 }
 
 impl SingularBrackets {

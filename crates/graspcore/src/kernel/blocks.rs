@@ -8,7 +8,7 @@ use crate::certify::spectrum::{
 };
 use crate::model::contact::ContactModel;
 use crate::model::geometry::{Dim, Point};
-use crate::model::indices::structural_rank;
+use crate::model::indices::{negligible_level, structural_rank};
 use crate::model::jacobian::{grasp_matrix_model, stiffness_matrix_model};
 
 /// Per finger, per sample: the blocks of `G` and `B`, row-major, and the tables their Gram
@@ -100,19 +100,36 @@ impl Blocks {
         blocks
     }
 
-    /// The [`structural_rank`] of the union of every candidate's pattern of nonzero entries
-    /// of this kind: finger `f`'s block row `a` (a row of `G`, a column of `B`) may be
-    /// nonzero where it is at some sample. Every candidate's matrix has a pattern within
-    /// that union, hence a rank at most this.
+    /// The [`structural_rank`] of the union of every candidate's pattern of entries above
+    /// the [`negligible_level`]: finger `f`'s block row `a` (a row of `G`, a column of `B`)
+    /// may be above it where it is, at some sample, above half that level times the
+    /// smallest largest entry any candidate can have (the largest over fingers of the
+    /// smallest over samples of the block's largest entry; the half covers rounding).
+    /// Every candidate's pattern lies within that union, hence its structural rank is at
+    /// most this.
     fn union_rank(&self, kind: Mapping, counts: &[usize]) -> usize {
         let q0 = self.q0(kind);
+        let block_max = |f: usize, j: usize| {
+            (0..self.m)
+                .flat_map(|a| (0..q0).map(move |c| (a, c)))
+                .map(|(a, c)| self.n_at(kind, f, j, a, c).abs())
+                .fold(0.0f64, f64::max)
+        };
+        let smallest_max = (0..counts.len())
+            .map(|f| {
+                (0..counts[f])
+                    .map(|j| block_max(f, j))
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .fold(0.0f64, f64::max);
+        let level = 0.5 * negligible_level(self.m * counts.len(), q0) * smallest_max;
         let mut lines = Vec::with_capacity(self.m * counts.len());
         for (f, &n) in counts.iter().enumerate() {
             for a in 0..self.m {
                 let mut mask = 0u64;
                 for j in 0..n {
                     for c in 0..q0 {
-                        if self.n_at(kind, f, j, a, c) != 0.0 {
+                        if self.n_at(kind, f, j, a, c).abs() > level {
                             mask |= 1 << c;
                         }
                     }

@@ -177,27 +177,42 @@ pub fn structural_rank(lines: &[u64]) -> usize {
         .count()
 }
 
-/// Whether `m`'s pattern of nonzero entries alone makes it rank-deficient
-/// ([`structural_rank`] below `min(rows, cols)`): then its smallest singular value is
-/// exactly 0, whatever its other entries. `false` (nothing known) for a matrix with more
-/// than 64 rows and columns.
+/// The rank cut-off factor for a `rows x cols` matrix: a smallest singular value at or
+/// below `cut * largest` is rounding noise of an exactly rank-deficient matrix and counts
+/// as 0 (the cut-off `numpy.linalg.matrix_rank` uses).
+#[inline]
+pub fn rank_cut_off(rows: usize, cols: usize) -> f64 {
+    rows.max(cols) as f64 * f64::EPSILON
+}
+
+/// The level, relative to a `rows x cols` matrix's largest entry, at or below which an entry
+/// is negligible for [`structurally_singular`]: `cut / (2 sqrt(rows cols))` with `cut` the
+/// [`rank_cut_off`]. All of them together have a norm of at most `cut / 2` times the
+/// largest singular value (docs/performance.md, section 9).
+#[inline]
+pub fn negligible_level(rows: usize, cols: usize) -> f64 {
+    rank_cut_off(rows, cols) / (2.0 * ((rows * cols) as f64).sqrt())
+}
+
+/// Whether `m`'s pattern of entries above the [`negligible_level`] (times its largest entry)
+/// alone makes it rank-deficient ([`structural_rank`] below `min(rows, cols)`). Then `m` is
+/// a matrix of that rank plus the negligible entries, so by Weyl's inequality its smallest
+/// singular value is at most half the rank cut-off times its largest: it counts as 0. With
+/// exact zeros only (axis-aligned torsion axes) the value is exactly 0; with rounding noise
+/// (radial normals on a sphere centred at the origin: every moment `p x n` is noise) it is
+/// noise below the cut-off. `false` (nothing known) for a matrix with more than 64 rows and
+/// columns.
 pub fn structurally_singular(m: &DMatrix<f64>) -> bool {
     let (r, c) = m.shape();
+    let level = negligible_level(r, c) * m.amax();
+    let big = |i: usize, j: usize| m[(i, j)].abs() > level;
     let lines: Vec<u64> = if r <= 64 {
         (0..c)
-            .map(|j| {
-                (0..r)
-                    .filter(|&i| m[(i, j)] != 0.0)
-                    .fold(0, |a, i| a | 1 << i)
-            })
+            .map(|j| (0..r).filter(|&i| big(i, j)).fold(0, |a, i| a | 1 << i))
             .collect()
     } else if c <= 64 {
         (0..r)
-            .map(|i| {
-                (0..c)
-                    .filter(|&j| m[(i, j)] != 0.0)
-                    .fold(0, |a, j| a | 1 << j)
-            })
+            .map(|i| (0..c).filter(|&j| big(i, j)).fold(0, |a, j| a | 1 << j))
             .collect()
     } else {
         return false;
@@ -207,13 +222,13 @@ pub fn structurally_singular(m: &DMatrix<f64>) -> bool {
 
 /// The smallest and largest of the `min(rows, cols)` singular values of `m`.
 ///
-/// A smallest value at or below `max(rows, cols) * eps * largest` is rounding noise of an
-/// exactly rank-deficient matrix (e.g. collinear spatial contacts) and is returned as 0,
-/// the cut-off `numpy.linalg.matrix_rank` uses; so is the smallest value of a
-/// [`structurally_singular`] matrix (exactly 0, whatever the rounding of its SVD), e.g. the
-/// stiffness mapping of soft fingers whose torsion axes repeat.
+/// A smallest value at or below the [`rank_cut_off`] times the largest is rounding noise of
+/// an exactly rank-deficient matrix (e.g. collinear spatial contacts) and is returned as 0;
+/// so is the smallest value of a [`structurally_singular`] matrix, e.g. the stiffness
+/// mapping of soft fingers whose torsion axes repeat, or the grasp matrix of frictionless
+/// contacts with radial normals on a sphere.
 pub fn singular_extremes(m: DMatrix<f64>) -> (f64, f64) {
-    let cut = m.nrows().max(m.ncols()) as f64 * f64::EPSILON;
+    let cut = rank_cut_off(m.nrows(), m.ncols());
     let structural_zero = structurally_singular(&m);
     let s = m.singular_values();
     let mut lo = f64::INFINITY;
@@ -352,5 +367,43 @@ mod tests {
         let eye = DMatrix::<f64>::identity(5, 5);
         assert!(!structurally_singular(&eye));
         assert_eq!(singular_extremes(eye), (1.0, 1.0));
+    }
+
+    /// Entries at or below the negligible level count as zeros, and what they leave is
+    /// within half the cut-off: frictionless contacts on a sphere centred at the origin
+    /// (radial normals, every moment rounding noise) have a rank-3 pattern of 4 columns.
+    #[test]
+    fn negligible_entries_count_as_zeros() {
+        let dirs: [[f64; 3]; 4] = [
+            [0.3, -0.5, 0.81],
+            [-0.7, 0.2, -0.4],
+            [0.1, 0.9, 0.35],
+            [0.6, 0.45, -0.66],
+        ];
+        let mut positions = Vec::new();
+        let mut normals = Vec::new();
+        for d in dirs {
+            let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+            let u = [d[0] / len, d[1] / len, d[2] / len];
+            positions.push([0.04 * u[0], 0.04 * u[1], 0.04 * u[2]]);
+            normals.push([-u[0], -u[1], -u[2]]);
+        }
+        let g = grasp_matrix_model(
+            &positions,
+            Some(&normals),
+            Dim::Spatial,
+            ContactModel::Frictionless,
+        );
+        assert!(structurally_singular(&g));
+        let s = g.singular_values();
+        let cut = rank_cut_off(g.nrows(), g.ncols());
+        assert!(s.min() <= cut / 2.0 * s.max());
+        assert_eq!(singular_extremes(g.clone()).0, 0.0);
+        // Entries just above the level are not negligible: the same pattern, full rank.
+        let level = negligible_level(2, 2);
+        let m = DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, 1.5 * level]);
+        assert!(!structurally_singular(&m));
+        let m = DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, level]);
+        assert!(structurally_singular(&m));
     }
 }

@@ -218,6 +218,16 @@ impl<'a> CellBounds<'a> {
         let n = nf as f64;
         lo[idx::UNCERTAINTY] = (ulo / n) * (1.0 - 1e-15);
         hi[idx::UNCERTAINTY] = (uhi / n) * (1.0 + 1e-15);
+        // A structurally singular mapping's indices are the same exact constants for every
+        // candidate (the kernels' too): as cheap as the others.
+        if singular(Mapping::Grasp) {
+            let (force, task) = force_and_task(0.0, 1.0);
+            (lo[idx::FORCE_RATIO], hi[idx::FORCE_RATIO]) = (force, force);
+            (lo[idx::TASK_ISOTROPY], hi[idx::TASK_ISOTROPY]) = (task, task);
+        }
+        if singular(Mapping::Stiffness) {
+            (lo[idx::STIFFNESS_ISOTROPY], hi[idx::STIFFNESS_ISOTROPY]) = (0.0, 0.0);
+        }
         if let Omit::WhenBelow(scorer, threshold, brackets) = omit {
             let cheap = CellInfo {
                 lo,
@@ -244,28 +254,21 @@ impl<'a> CellBounds<'a> {
             }
             None => (SingularBrackets::UNKNOWN, 0.0),
         };
-        // A structurally singular mapping's indices are the same exact constants for every
-        // candidate (the kernels' too).
-        if singular(Mapping::Grasp) {
-            let (force, task) = force_and_task(0.0, 1.0);
-            (lo[idx::FORCE_RATIO], hi[idx::FORCE_RATIO]) = (force, force);
-            (lo[idx::TASK_ISOTROPY], hi[idx::TASK_ISOTROPY]) = (task, task);
-        } else {
+        if !singular(Mapping::Grasp) {
             let (g, cut_g) = widened(Mapping::Grasp, rg2.sqrt());
             [
                 (lo[idx::FORCE_RATIO], hi[idx::FORCE_RATIO]),
                 (lo[idx::TASK_ISOTROPY], hi[idx::TASK_ISOTROPY]),
             ] = grasp_intervals(g, cut_g);
         }
-        (lo[idx::STIFFNESS_ISOTROPY], hi[idx::STIFFNESS_ISOTROPY]) = if singular(Mapping::Stiffness)
-        {
-            (0.0, 0.0)
-        } else if b_unknown {
-            ratio_interval(SingularBrackets::UNKNOWN, 0.0)
-        } else {
-            let (b, cut_b) = widened(Mapping::Stiffness, rb);
-            ratio_interval(b, cut_b)
-        };
+        if !singular(Mapping::Stiffness) {
+            (lo[idx::STIFFNESS_ISOTROPY], hi[idx::STIFFNESS_ISOTROPY]) = if b_unknown {
+                ratio_interval(SingularBrackets::UNKNOWN, 0.0)
+            } else {
+                let (b, cut_b) = widened(Mapping::Stiffness, rb);
+                ratio_interval(b, cut_b)
+            };
+        }
         CellInfo {
             lo,
             hi,
@@ -321,6 +324,27 @@ pub(crate) fn wanted(info: &CellInfo, bounds: &Bounds, nf: usize) -> [bool; N_IN
     std::array::from_fn(|k| {
         !((k == idx::STABILITY && nf < 3) || bounds.cannot_move(k, info.lo[k], info.hi[k]))
     })
+}
+
+/// Whether every candidate of the cell has a composite of exactly 0: some index in use is
+/// certainly non-finite there (a structurally singular `G`'s infinite force ratio), and a
+/// non-finite value normalizes to exactly 0, the weighted minimum's floor. No margin: the
+/// composite's own arithmetic gives 0 ([`Scorer::normalize_one`]).
+pub(crate) fn certainly_zero(info: &CellInfo, scorer: &Scorer) -> bool {
+    (0..N_INDICES).any(|k| scorer.used(k) && info.lo[k] == f64::INFINITY)
+}
+
+/// The user's flat index ([`Sampled::user_index`]) of the cell's candidate that comes
+/// first in the user's order: each finger's lowest user sample in its range.
+pub(crate) fn first_index(s: &Sampled, cell: &Cell) -> u64 {
+    let nf = s.fingers();
+    let mut digits = [0usize; MAX_FINGERS];
+    for (f, d) in digits[..nf].iter_mut().enumerate() {
+        *d = (cell.lo[f]..cell.hi[f])
+            .min_by_key(|&j| s.order.user(f, j))
+            .unwrap_or(cell.lo[f]);
+    }
+    s.user_index(&digits[..nf])
 }
 
 /// The largest composite any candidate of the cell can have.

@@ -5,7 +5,7 @@ use crate::kernel::candidates::{Kernel, Scored};
 use crate::model::composite::Scorer;
 use crate::model::indices::idx;
 use crate::search::cells::{Cell, LEAF};
-use crate::search::intervals::{best_possible, CellBounds, CellInfo};
+use crate::search::intervals::{best_possible, certainly_zero, first_index, CellBounds, CellInfo};
 use crate::search::policy::BracketPolicy;
 use crate::search::progress::Progress;
 use crate::search::shared::SharedF64;
@@ -38,6 +38,7 @@ pub(crate) fn pruned_top<K: Kernel>(
     let threshold = SharedF64::new(seeds.threshold());
     let payoff = BracketPolicy::new();
     let cb = &cb;
+    let seeds = &seeds;
     // Each unit's top k, merged as they finish (exact: any grouping merges to the same
     // list), with the number scored.
     let (top, scored) = map_units(
@@ -51,6 +52,16 @@ pub(crate) fn pruned_top<K: Kernel>(
             let mut top = TopK::new(k);
             let mut excluded = 0;
             let mut stack: Vec<(Cell, Option<CellInfo>)> = vec![(*unit, None)];
+            // A cell whose every composite is exactly 0 ([`certainly_zero`]) adds nothing
+            // to a full top list whose last entry beats 0: a positive score, or 0 at an
+            // index before the cell's first ([`first_index`]). Exact, no margin: the
+            // tie-break by index is the list's own.
+            let beaten_ties = |info: &CellInfo, cell: &Cell, top: &TopK| {
+                certainly_zero(info, scorer)
+                    && top.last().is_some_and(|(score, index)| {
+                        score > 0.0 || (score == 0.0 && index < first_index(cb.s, cell))
+                    })
+            };
             while let Some((cell, info)) = stack.pop() {
                 if progress.stopped() {
                     break;
@@ -68,9 +79,17 @@ pub(crate) fn pruned_top<K: Kernel>(
                         pending.add(vol);
                         continue;
                     }
+                    if !info.coincide
+                        && (beaten_ties(&info, &cell, &top) || beaten_ties(&info, &cell, seeds))
+                    {
+                        pending.add(vol);
+                        continue;
+                    }
                     if let Some(f) = info.split {
                         let (a, b) = cell.halves(f);
-                        // Bound the halves now and visit the more promising one first.
+                        // Bound the halves now and visit the more promising one first
+                        // (of two equals, the one holding the user's earlier candidates:
+                        // ties enter by index).
                         let (va, vb) = (a.volume(nf), b.volume(nf));
                         let (ia, ib) = (
                             cb.bound_below(&a, scorer, t, payoff.worth(va)),
@@ -78,7 +97,10 @@ pub(crate) fn pruned_top<K: Kernel>(
                         );
                         payoff.tried(&ia, va);
                         payoff.tried(&ib, vb);
-                        if best_possible(&ia, scorer) >= best_possible(&ib, scorer) {
+                        let (ba, bb) = (best_possible(&ia, scorer), best_possible(&ib, scorer));
+                        let a_first =
+                            ba > bb || (ba == bb && first_index(cb.s, &a) <= first_index(cb.s, &b));
+                        if a_first {
                             stack.push((b, Some(ib)));
                             stack.push((a, Some(ia)));
                         } else {
@@ -116,7 +138,7 @@ pub(crate) fn pruned_top<K: Kernel>(
             (top, x + y)
         },
     );
-    let seeds = TopK::merge(vec![seeds], k);
+    let seeds = TopK::merge(vec![seeds.clone()], k);
     (merge_top(seeds.into_iter().chain(top).collect(), k), scored)
 }
 

@@ -45,6 +45,14 @@ impl TopK {
         }
     }
 
+    /// The k-th best `(score, index)` once full: a candidate enters only if it beats it.
+    #[inline]
+    pub(crate) fn last(&self) -> Option<(f64, u64)> {
+        (self.items.len() == self.k)
+            .then(|| self.items.last().copied())
+            .flatten()
+    }
+
     pub(crate) fn merge(lists: Vec<TopK>, k: usize) -> Vec<(f64, u64)> {
         merge_top(lists.into_iter().flat_map(|t| t.items).collect(), k)
     }
