@@ -423,6 +423,8 @@ impl GramTable {
             match (q, stride) {
                 (3, 3) => return self.fill_rows::<3>(digits, out),
                 (6, 6) => return self.fill_rows::<6>(digits, out),
+                // The stiffness mapping of four or more soft fingers (15 rows).
+                (15, 15) => return self.fill_rows::<15>(digits, out),
                 _ => {}
             }
             for (f, &j) in digits.iter().enumerate() {
