@@ -6,7 +6,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 python3 -m venv .venv
 .venv/bin/pip install --quiet --upgrade pip
-.venv/bin/pip install --quiet "maturin>=1.7,<2" "numpy>=1.23" "matplotlib>=3.6" "scipy>=1.9" "pytest>=7" "mpmath>=1.3" "dask[distributed]>=2023.1" \
+.venv/bin/pip install --quiet "maturin>=1.7,<2" "numpy>=1.23" "matplotlib>=3.6" "scipy>=1.9" "pytest>=7" "mpmath>=1.3" "dask[distributed]>=2023.1" "trimesh>=4" \
     "mypy==2.4.1" "ruff==0.17.7" "hypothesis==6.173.3"
 echo "== cargo fmt --check"
 cargo fmt --all --check

@@ -25,6 +25,7 @@ LAYERS: list[tuple[str, ...]] = [
     ("_core",),  # the native module (only its stub, _core.pyi, is in the tree)
     ("progress", "_names", "_checks"),
     ("problem", "tasks"),
+    ("mesh",),
     ("results",),
     ("scenarios",),
     ("measures",),

@@ -29,6 +29,7 @@ from .exceptions import (
     TooManyCandidatesError,
 )
 from .measures import MEASURE_NAMES, evaluate_measures
+from .mesh import Mesh, Outline
 from .planning import evaluate, plan
 from .problem import (
     CONTACT_MODELS,
@@ -58,6 +59,8 @@ __all__ = [
     "Polyline",
     "Patch",
     "Points",
+    "Mesh",
+    "Outline",
     "CONTACT_MODELS",
     "Task",
     "Result",

@@ -22,11 +22,12 @@ def show(value: object) -> str:
     return _REPR.repr(value)
 
 
-def _check_int(name: str, value: object, minimum: int) -> int:
+def _check_int(name: str, value: object, minimum: int,
+               error: type[GraspError] = InvalidArgumentError) -> int:
     """``value`` as an int (:func:`as_int`) of at least ``minimum``."""
-    n = as_int(name, value)
+    n = as_int(name, value, error)
     if n < minimum:
-        raise InvalidArgumentError(f"{name} must be at least {minimum}, got {n}")
+        raise error(f"{name} must be at least {minimum}, got {n}")
     return n
 
 
@@ -46,6 +47,15 @@ def as_float(name: str, value: object, error: type[GraspError] = InvalidArgument
         return float(value)
     except (OverflowError, ValueError, TypeError) as exc:  # an int too large for a float
         raise error(f"{name} must be a number that fits a float, got {show(value)}") from exc
+
+
+def as_positive(name: str, value: object,
+                error: type[GraspError] = InvalidArgumentError) -> float:
+    """``value`` as a finite float (:func:`as_float`) greater than 0."""
+    x = as_float(name, value, error)
+    if not (np.isfinite(x) and x > 0):
+        raise error(f"{name} must be a finite number > 0, got {show(value)}")
+    return x
 
 
 def _has_bool(value: Any, depth: int) -> bool:

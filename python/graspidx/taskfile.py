@@ -16,6 +16,16 @@ end = [-0.03, -0.03]
 # kind = "polyline": points = [[x, y], ...]
 # kind = "patch": shape = "rectangle" | "disc", centre, u, v (half-axes), normal (optional)
 # kind = "points": points = [[x, y, z], ...], normals = [[...], ...] (optional)
+# With an [object] mesh (below), regions on the mesh (docs/meshes.md):
+# kind = "mesh_patch": centre = [x, y, z], radius, samples (points), seed
+# kind = "mesh_faces": normal = [x, y, z], angle (degrees, default 10), samples, seed
+# kind = "mesh_section": origin, normal (the plane; default [0, 0, 0], [0, 0, 1]), outline
+#                        (0: the largest), start, end (arc-length fractions): a planar polyline
+
+# [object]                    # optional: the object as a mesh
+# mesh = "mug.stl"            # STL, OBJ or PLY, relative to the task file
+# scale = 1.0                 # e.g. 0.001 for a file in millimetres
+# origin = "centroid"         # or "bbox", "file", [x, y, z] (file axes, metres)
 
 [task]
 weights = [1.0, 1.5, 1.0, 1.0, 1.0]   # or: preset = "hybrid"
@@ -40,7 +50,8 @@ import tomllib
 from dataclasses import dataclass, field
 from typing import Any, Literal, overload
 
-from .exceptions import GraspError, TaskFileError
+from .exceptions import GraspError, MissingDependencyError, TaskFileError
+from .mesh import ORIGINS, Mesh
 from .problem import Patch, Points, Polyline, Problem, Region, Segment
 from .tasks import Task
 
@@ -52,7 +63,14 @@ _REGION_KEYS = {
     "polyline": {"kind", "points", "samples"},
     "patch": {"kind", "shape", "centre", "u", "v", "normal", "samples"},
     "points": {"kind", "points", "normals", "samples"},
+    "mesh_patch": {"kind", "centre", "radius", "samples", "seed"},
+    "mesh_faces": {"kind", "normal", "angle", "samples", "seed"},
+    "mesh_section": {"kind", "origin", "normal", "outline", "start", "end", "samples"},
 }
+_MESH_KINDS = ("mesh_patch", "mesh_faces", "mesh_section")
+_OBJECT_KEYS = {"mesh", "scale", "origin"}
+#: Points per mesh region when neither the region nor [problem] gives ``samples``.
+DEFAULT_SAMPLES = 11
 _TASK_KEYS = {"weights", "preset", "measures", "friction", "cone_edges", "torque_scale",
               "require_force_closure"}
 _SEARCH_KEYS = {"top", "keep", "threads"}
@@ -103,6 +121,8 @@ class TaskFile:
     problem: Problem
     task: Task
     search: dict[str, Any] = field(default_factory=dict)
+    #: The ``[object]`` mesh, if the file has one.
+    mesh: Mesh | None = None
 
 
 def _table(doc: dict, key: str, required: bool = True) -> dict:
@@ -169,7 +189,113 @@ def _point_list(table: dict[str, Any], name: str, key: str,
     return [_numbers(p, f"{key}.{name}[{j}]") for j, p in enumerate(value)]
 
 
-def _region(i: int, table: Any) -> tuple[Region, int | None]:
+def _number(table: dict[str, Any], name: str, key: str, default: float | None = None,
+            low: float | None = None, high: float | None = None, positive: bool = False) -> float:
+    """``table[name]`` as a number (``default`` when absent; missing when that is None), in
+    ``[low, high]`` or ``> 0``."""
+    if name not in table:
+        if default is None:
+            raise TaskFileError(f"{key}.{name} is missing")
+        return default
+    v = table[name]
+    ok = isinstance(v, (int, float)) and not isinstance(v, bool)
+    if ok and positive:
+        ok = v > 0 and v != float("inf")
+    if ok and low is not None and high is not None:
+        ok = low <= v <= high
+    if not ok:
+        want = ("a number > 0" if positive else f"a number in [{low:g}, {high:g}]"
+                if low is not None and high is not None else "a number")
+        raise TaskFileError(f"{key}.{name} must be {want}, got {_show(v)}")
+    return float(v)
+
+
+def _integer(table: dict[str, Any], name: str, key: str, default: int) -> int:
+    """``table[name]`` as an integer >= 0 (``default`` when absent)."""
+    v = table.get(name, default)
+    if isinstance(v, bool) or not isinstance(v, int) or v < 0:
+        raise TaskFileError(f"{key}.{name} must be an integer >= 0, got {_show(v)}")
+    return v
+
+
+def _vector3(table: dict[str, Any], name: str, key: str,
+             default: list[float] | None = None) -> list[float]:
+    if name not in table and default is not None:
+        return default
+    v = _vector(table, name, key)
+    if len(v) != 3:
+        raise TaskFileError(f"{key}.{name} must have 3 numbers, got {len(v)}")
+    return v
+
+
+def _object(doc: dict[str, Any], base: str | None) -> Mesh | None:
+    """The ``[object]`` table's mesh (None without one); ``base``: the directory relative
+    mesh paths are in (None: the current directory)."""
+    t = _table(doc, "object", required=False)
+    _unknown(t, _OBJECT_KEYS, "[object]")
+    if not t:
+        return None
+    name = t.get("mesh")
+    if name is None:
+        raise TaskFileError("object.mesh is missing")
+    if not isinstance(name, str) or not name:
+        raise TaskFileError(f"object.mesh must be a file name (a string), got {_show(name)}")
+    scale = _number(t, "scale", "object", default=1.0, positive=True)
+    origin: Any = t.get("origin", "centroid")
+    if isinstance(origin, str):
+        if origin not in ORIGINS:
+            raise TaskFileError(
+                f'object.origin must be "centroid", "bbox", "file" or 3 numbers, got '
+                f"{_show(origin)}"
+            )
+    else:
+        origin = _vector3(t, "origin", "object")
+    path = name if base is None or os.path.isabs(name) else os.path.join(base, name)
+    try:
+        return Mesh.load(path, scale=scale, origin=origin)
+    except MissingDependencyError:
+        raise
+    except GraspError as exc:
+        raise TaskFileError(f"object.mesh: {exc}") from exc
+
+
+def _mesh_region(kind: str, table: dict[str, Any], key: str, mesh: Mesh,
+                 n: int) -> Region:
+    """A region of kind ``mesh_patch``, ``mesh_faces`` or ``mesh_section`` on ``mesh``."""
+    if kind == "mesh_patch":
+        centre = _vector3(table, "centre", key)
+        radius = _number(table, "radius", key, positive=True)
+        return mesh.patch(centre, radius, n, seed=_integer(table, "seed", key, 0))
+    if kind == "mesh_faces":
+        normal = _vector3(table, "normal", key)
+        angle = _number(table, "angle", key, default=10.0, low=0.0, high=180.0)
+        mask = mesh.facing(normal, angle)
+        if not mask.any():
+            raise TaskFileError(
+                f"{key}: no face's outward normal is within {angle:g} degrees of {normal}"
+            )
+        return mesh.faces_region(mask, n, seed=_integer(table, "seed", key, 0))
+    origin = _vector3(table, "origin", key, [0.0, 0.0, 0.0])
+    normal = _vector3(table, "normal", key, [0.0, 0.0, 1.0])
+    start = _number(table, "start", key, default=0.0, low=0.0, high=1.0)
+    end = _number(table, "end", key, default=1.0, low=0.0, high=1.0)
+    if start == end:
+        raise TaskFileError(f"{key}.end must differ from {key}.start, got {end} for both")
+    outlines = mesh.section(origin, normal)
+    if not outlines:
+        raise TaskFileError(f"{key}: the plane through {origin} with normal {normal} does not "
+                            "cut the mesh")
+    which = _integer(table, "outline", key, 0)
+    if which >= len(outlines):
+        raise TaskFileError(
+            f"{key}.outline must be below {len(outlines)} (the section has {len(outlines)} "
+            f"outline{'s' if len(outlines) > 1 else ''}), got {which}"
+        )
+    return outlines[which].part(start, end)
+
+
+def _region(i: int, table: Any, mesh: Mesh | None = None,
+            default_n: int = DEFAULT_SAMPLES) -> tuple[Region, int | None]:
     key = f"problem.regions[{i}]"
     if not isinstance(table, dict):
         raise TaskFileError(f"{key} must be a table")
@@ -182,9 +308,15 @@ def _region(i: int, table: Any) -> tuple[Region, int | None]:
     n = table.get("samples")
     if n is not None and (isinstance(n, bool) or not isinstance(n, int)):
         raise TaskFileError(f"{key}.samples must be an integer, got {_show(n)}")
+    if kind in _MESH_KINDS and mesh is None:
+        raise TaskFileError(f"{key}.kind: a {kind} region needs an [object] mesh")
     try:
-        if kind == "segment":
-            region: Region = Segment(_vector(table, "start", key), _vector(table, "end", key),
+        if kind in _MESH_KINDS:
+            assert mesh is not None
+            count = default_n if n is None or kind == "mesh_section" else n
+            region: Region = _mesh_region(kind, table, key, mesh, count)
+        elif kind == "segment":
+            region = Segment(_vector(table, "start", key), _vector(table, "end", key),
                                      _vector(table, "normal", key, required=False))
         elif kind == "polyline":
             region = Polyline(_point_list(table, "points", key))
@@ -249,16 +381,28 @@ def _task_extras(t: dict) -> dict[str, Any]:
     return out
 
 
-def from_dict(doc: dict) -> TaskFile:
-    """A :class:`TaskFile` from parsed TOML."""
-    _unknown(doc, {"problem", "task", "search"}, "top level")
+def _default_count(samples: Any, i: int) -> int:
+    """The points of mesh region ``i`` when it gives no ``samples``: [problem] ``samples``
+    (its entry ``i`` for a list)."""
+    if isinstance(samples, list):
+        samples = samples[i] if i < len(samples) else DEFAULT_SAMPLES
+    if isinstance(samples, bool) or not isinstance(samples, int):
+        return DEFAULT_SAMPLES
+    return samples
+
+
+def from_dict(doc: dict, base: str | os.PathLike | None = None) -> TaskFile:
+    """A :class:`TaskFile` from parsed TOML; ``base`` is the directory an ``[object]`` mesh
+    path is relative to (default: the current directory)."""
+    _unknown(doc, {"problem", "task", "search", "object"}, "top level")
     p = _table(doc, "problem")
     _unknown(p, _PROBLEM_KEYS, "[problem]")
     raw_regions = p.get("regions")
     if not isinstance(raw_regions, list) or not raw_regions:
         raise TaskFileError("problem.regions must be a list of [[problem.regions]] tables")
-    parsed = [_region(i, r) for i, r in enumerate(raw_regions)]
     samples: Any = p.get("samples", 11)
+    mesh = _object(doc, None if base is None else os.fspath(base))
+    parsed = [_region(i, r, mesh, _default_count(samples, i)) for i, r in enumerate(raw_regions)]
     if isinstance(samples, bool) or not isinstance(samples, (int, list)):
         raise TaskFileError(f"problem.samples must be an integer or a list, got {_show(samples)}")
     if isinstance(samples, int):
@@ -303,12 +447,12 @@ def from_dict(doc: dict) -> TaskFile:
 
     s = _table(doc, "search", required=False)
     _unknown(s, _SEARCH_KEYS, "[search]")
-    return TaskFile(problem=problem, task=task, search=_search(s))
+    return TaskFile(problem=problem, task=task, search=_search(s), mesh=mesh)
 
 
-def loads(text: str) -> TaskFile:
-    """Parses a task file's text."""
-    return from_dict(parse_toml(text))
+def loads(text: str, base: str | os.PathLike | None = None) -> TaskFile:
+    """Parses a task file's text (``base``: as :func:`from_dict`)."""
+    return from_dict(parse_toml(text), base)
 
 
 def read_text(path: str | os.PathLike) -> str:
@@ -327,7 +471,7 @@ def load(path: str | os.PathLike) -> TaskFile:
     """Reads a task file."""
     text = read_text(path)
     try:
-        return loads(text)
+        return loads(text, os.path.dirname(os.path.abspath(path)))
     except TaskFileError as exc:
         raise TaskFileError(f"{os.fspath(path)}: {exc}") from exc
 
