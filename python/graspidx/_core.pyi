@@ -74,9 +74,12 @@ MAX_SAMPLES: int
 __version__: str
 
 #: One region as the Python layer sends it (``convert::RegionSpec``): a kind (``"segment"``,
-#: ``"polyline"``, ``"rectangle"``, ``"disc"`` or ``"points"``), its defining points and its
-#: normals (or None). Stub-only (private: not in the module).
-_RegionSpec: TypeAlias = tuple[str, list[list[float]], list[list[float]] | None]
+#: ``"polyline"``, ``"rectangle"``, ``"disc"`` or ``"points"``), its defining points, its
+#: normals (or None) and a point set's uncertainty reference ``(centre, half_extent)`` (or
+#: None). Stub-only (private: not in the module).
+_RegionSpec: TypeAlias = tuple[
+    str, list[list[float]], list[list[float]] | None, tuple[list[float], float] | None
+]
 
 @final
 class Problem:

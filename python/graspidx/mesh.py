@@ -800,9 +800,8 @@ class Mesh:
         reach into it (so a wall's other side, or a handle across a gap, is not part of it).
         The first point is ``q`` itself.
 
-        The region is a :class:`~graspidx.Points` set, whose centre for the uncertainty index
-        is the points' centroid and whose half-extent the largest distance from there to a
-        point (about ``q`` and ``radius`` for a patch that is not cut off by an edge)."""
+        The region is a :class:`~graspidx.Points` set whose centre for the uncertainty index
+        is ``q`` and whose half-extent is ``radius``."""
         c = _vector3(centre, "centre")
         r = as_positive("radius", radius, InvalidProblemError)
         n = self._count(n)
@@ -830,7 +829,8 @@ class Mesh:
             piece = np.array([face0])
         tri, parent = self._ball_triangles(self._tri[piece], q, r)
         normals = self._normals[piece][parent]
-        return self._spread(tri, normals, n, seed, start=(q, self._normals[face0]), ball=(q, r))
+        spread = self._spread(tri, normals, n, seed, start=(q, self._normals[face0]), ball=(q, r))
+        return Points(spread.coords, spread.normal_vectors, centre=q, half_extent=r)
 
     @staticmethod
     def _ball_triangles(tri: np.ndarray, q: np.ndarray, r: float) -> tuple[np.ndarray, np.ndarray]:

@@ -10,7 +10,7 @@ import numpy as np
 import numpy.typing as npt
 
 from . import _core
-from ._checks import as_int, numeric_array, show
+from ._checks import as_float, as_int, numeric_array, show
 from .exceptions import GraspWarning, InvalidProblemError
 
 __all__ = ["Segment", "Polyline", "Patch", "Points", "Region", "Problem", "CONTACT_MODELS"]
@@ -20,9 +20,12 @@ COINCIDENCE_TOLERANCE: float = _core.COINCIDENCE_TOLERANCE
 #: The most fingers a problem may have.
 MAX_FINGERS: int = _core.MAX_FINGERS
 
-#: A region as the native core takes it: a kind, its defining points and its normals (or
-#: None); the ``RegionSpec`` of ``graspidx._core``.
-RegionSpec: TypeAlias = tuple[str, list[list[float]], list[list[float]] | None]
+#: A region as the native core takes it: a kind, its defining points, its normals (or
+#: None) and a point set's uncertainty reference ``(centre, half_extent)`` (or None); the
+#: ``RegionSpec`` of ``graspidx._core``.
+RegionSpec: TypeAlias = tuple[
+    str, list[list[float]], list[list[float]] | None, tuple[list[float], float] | None
+]
 
 
 def _point(value: object, what: str) -> np.ndarray:
@@ -62,7 +65,7 @@ class _Region:
         raise NotImplementedError
 
     def spec(self) -> RegionSpec:
-        """The form the native core takes: kind, defining points, normals."""
+        """The form the native core takes: kind, defining points, normals, reference."""
         raise NotImplementedError
 
     def points(self, n: int) -> np.ndarray:
@@ -129,7 +132,7 @@ class Segment(_Region):
 
     def spec(self) -> RegionSpec:
         n = None if self.normal is None else [self.normal.tolist()]
-        return ("segment", [self.start.tolist(), self.end.tolist()], n)
+        return ("segment", [self.start.tolist(), self.end.tolist()], n, None)
 
     def to_dict(self) -> dict[str, Any]:
         """A plain dict (the TOML form)."""
@@ -164,7 +167,7 @@ class Polyline(_Region):
         return int(self.vertices.shape[1])
 
     def spec(self) -> RegionSpec:
-        return ("polyline", self.vertices.tolist(), None)
+        return ("polyline", self.vertices.tolist(), None, None)
 
     def to_dict(self) -> dict[str, Any]:
         return {"kind": "polyline", "points": self.vertices.tolist()}
@@ -218,7 +221,7 @@ class Patch(_Region):
 
     def spec(self) -> RegionSpec:
         n = None if self.normal is None else [self.normal.tolist()]
-        return (self.shape, [self.centre.tolist(), self.u.tolist(), self.v.tolist()], n)
+        return (self.shape, [self.centre.tolist(), self.u.tolist(), self.v.tolist()], n, None)
 
     def to_dict(self) -> dict[str, Any]:
         d = {"kind": "patch", "shape": self.shape, "centre": self.centre.tolist(),
@@ -240,11 +243,23 @@ class Points(_Region):
     """An explicit set of candidate contact points ``(k, dim)`` (e.g. sampled from a mesh),
     with optional inward normals ``(k, dim)``. Every point is a sample, whatever the
     problem's sample count. Normals that are not unit length are normalized with a
-    :class:`GraspWarning`; a zero normal is an error."""
+    :class:`GraspWarning`; a zero normal is an error.
+
+    ``centre`` and ``half_extent`` (both or neither) set the region's centre ``c_i`` and
+    half-extent ``h_i`` for the uncertainty index (a mesh patch: the surface point it grew
+    from and its radius); without them they are the points' centroid and the largest
+    distance from it."""
 
     kind = "points"
 
-    def __init__(self, points: npt.ArrayLike, normals: npt.ArrayLike | None = None) -> None:
+    def __init__(
+        self,
+        points: npt.ArrayLike,
+        normals: npt.ArrayLike | None = None,
+        *,
+        centre: npt.ArrayLike | None = None,
+        half_extent: float | None = None,
+    ) -> None:
         pts = _points(points, "points")
         self.coords = pts
         self.normal_vectors = None
@@ -267,31 +282,70 @@ class Points(_Region):
                 ns = ns / lengths[:, None]
                 ns.setflags(write=False)
             self.normal_vectors = ns
+        self.reference: tuple[np.ndarray, float] | None = None
+        if (centre is None) != (half_extent is None):
+            raise InvalidProblemError(
+                "a point set takes centre and half_extent together (or neither), got "
+                f"centre={show(centre)}, half_extent={show(half_extent)}"
+            )
+        if centre is not None:
+            c = _normal(centre, "centre", self.dim)
+            h = as_float("half_extent", half_extent, InvalidProblemError)
+            self.reference = (c, h)
         _core.check_region(self.dim, self.spec())
 
     @property
     def dim(self) -> int:
         return int(self.coords.shape[1])
 
+    @property
+    def centre(self) -> np.ndarray:
+        """The centre ``c_i`` of the uncertainty index: the given one, else the centroid."""
+        if self.reference is not None:
+            return self.reference[0]
+        return np.asarray(self.coords.mean(axis=0))
+
+    @property
+    def half_extent(self) -> float:
+        """The half-extent ``h_i``: the given one, else the largest distance from the
+        centroid, metres."""
+        if self.reference is not None:
+            return self.reference[1]
+        return float(np.linalg.norm(self.coords - self.centre, axis=1).max())
+
     def sample_count(self, n: int) -> int:
         return int(self.coords.shape[0])
 
     def spec(self) -> RegionSpec:
         n = None if self.normal_vectors is None else self.normal_vectors.tolist()
-        return ("points", self.coords.tolist(), n)
+        ref = None if self.reference is None else (self.reference[0].tolist(), self.reference[1])
+        return ("points", self.coords.tolist(), n, ref)
 
     def to_dict(self) -> dict[str, Any]:
-        d = {"kind": "points", "points": self.coords.tolist()}
+        d: dict[str, Any] = {"kind": "points", "points": self.coords.tolist()}
         if self.normal_vectors is not None:
             d["normals"] = self.normal_vectors.tolist()
+        if self.reference is not None:
+            d["centre"] = self.reference[0].tolist()
+            d["half_extent"] = self.reference[1]
         return d
 
     def __repr__(self) -> str:
         return f"Points({self.coords.shape[0]} points)"
 
     def __reduce__(self) -> tuple[Any, ...]:
-        return (Points, (self.coords.tolist(),
-                         None if self.normal_vectors is None else self.normal_vectors.tolist()))
+        ref = self.reference
+        return (_points_from, (self.coords.tolist(),
+                               None if self.normal_vectors is None
+                               else self.normal_vectors.tolist(),
+                               None if ref is None else ref[0].tolist(),
+                               None if ref is None else ref[1]))
+
+
+def _points_from(points: Any, normals: Any, centre: Any = None,
+                 half_extent: Any = None) -> Points:
+    """Unpickles a :class:`Points` (its keyword-only reference)."""
+    return Points(points, normals, centre=centre, half_extent=half_extent)
 
 
 Region: TypeAlias = Segment | Polyline | Patch | Points

@@ -15,7 +15,9 @@ end = [-0.03, -0.03]
 
 # kind = "polyline": points = [[x, y], ...]
 # kind = "patch": shape = "rectangle" | "disc", centre, u, v (half-axes), normal (optional)
-# kind = "points": points = [[x, y, z], ...], normals = [[...], ...] (optional)
+# kind = "points": points = [[x, y, z], ...], normals = [[...], ...] (optional),
+#                 centre = [x, y, z] and half_extent (optional, together: the uncertainty
+#                 index's reference; else the centroid and the largest distance from it)
 # With an [object] mesh (below), regions on the mesh (docs/meshes.md):
 # kind = "mesh_patch": centre = [x, y, z], radius, samples (points), seed
 # kind = "mesh_faces": normal = [x, y, z], angle (degrees, default 10), samples, seed
@@ -62,7 +64,7 @@ _REGION_KEYS = {
     "segment": {"kind", "start", "end", "normal", "samples"},
     "polyline": {"kind", "points", "samples"},
     "patch": {"kind", "shape", "centre", "u", "v", "normal", "samples"},
-    "points": {"kind", "points", "normals", "samples"},
+    "points": {"kind", "points", "normals", "centre", "half_extent", "samples"},
     "mesh_patch": {"kind", "centre", "radius", "samples", "seed"},
     "mesh_faces": {"kind", "normal", "angle", "samples", "seed"},
     "mesh_section": {"kind", "origin", "normal", "outline", "start", "end", "samples"},
@@ -330,8 +332,12 @@ def _region(i: int, table: Any, mesh: Mesh | None = None,
                            _vector(table, "v", key), shape,
                            _vector(table, "normal", key, required=False))
         else:
+            centre = _vector(table, "centre", key, required=False)
+            extent = (_number(table, "half_extent", key, positive=True)
+                      if "half_extent" in table or centre is not None else None)
             region = Points(_point_list(table, "points", key),
-                            _point_list(table, "normals", key, required=False))
+                            _point_list(table, "normals", key, required=False),
+                            centre=centre, half_extent=extent)
     except TaskFileError:
         raise
     except GraspError as exc:

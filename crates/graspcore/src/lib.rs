@@ -28,7 +28,7 @@ pub mod search;
 
 pub use error::{GraspError, Result};
 pub use model::composite::{Bounds, Scorer};
-pub use model::geometry::{Dim, Patch, PatchShape, Point, Region, Segment};
+pub use model::geometry::{Dim, Patch, PatchShape, Point, Reference, Region, Segment};
 pub use model::indices::{
     idx, Direction, Raw, UncertaintyMode, DIRECTIONS, INDEX_NAMES, N_INDICES,
 };

@@ -57,6 +57,7 @@ fn region(dim: Dim) -> impl Strategy<Value = Region> {
     let pts = prop::collection::vec(point(dim), 0..4).prop_map(|p| Region::Points {
         points: p,
         normals: None,
+        reference: None,
     });
     let patch = (point(dim), point(dim), point(dim), any::<bool>()).prop_map(|(c, u, v, d)| {
         Region::Patch(Patch {

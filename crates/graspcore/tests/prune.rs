@@ -55,6 +55,7 @@ fn region(rng: &mut Rng, dim: Dim, model: ContactModel) -> Region {
         return Region::Points {
             points,
             normals: Some(normals),
+            reference: None,
         };
     }
     if dim == Dim::Spatial && rng.next() < 0.3 {
@@ -201,6 +202,7 @@ fn symmetric_problem(rng: &mut Rng, t: usize) -> (Problem, Task) {
                 Region::Points {
                     points,
                     normals: Some(normals),
+                    reference: None,
                 }
             })
             .collect()
@@ -407,6 +409,7 @@ fn radial_caps(
             Region::Points {
                 points,
                 normals: Some(normals),
+                reference: None,
             }
         })
         .collect()

@@ -2,15 +2,22 @@
 
 use crate::error::{problem, to_py};
 use graspcore::{
-    ContactModel, Dim, Patch, PatchShape, Point, Problem, Region, Segment, UncertaintyMode,
+    ContactModel, Dim, Patch, PatchShape, Point, Problem, Reference, Region, Segment,
+    UncertaintyMode,
 };
 use pyo3::prelude::*;
 
-/// One region as the Python layer sends it: a kind, its defining points and its normals.
-/// `segment`: `[start, end]`, normals `[n]` or none; `polyline`: its vertices;
+/// One region as the Python layer sends it: a kind, its defining points, its normals and
+/// the uncertainty reference `(centre, half_extent)` of a point set (none for the other
+/// kinds). `segment`: `[start, end]`, normals `[n]` or none; `polyline`: its vertices;
 /// `rectangle` / `disc`: `[centre, u, v]`, normals `[n]` or none; `points`: the points,
 /// normals one per point or none.
-pub type RegionSpec = (String, Vec<Vec<f64>>, Option<Vec<Vec<f64>>>);
+pub type RegionSpec = (
+    String,
+    Vec<Vec<f64>>,
+    Option<Vec<Vec<f64>>>,
+    Option<(Vec<f64>, f64)>,
+);
 
 fn point(py: Python<'_>, dim: Dim, v: &[f64], what: &str) -> PyResult<Point> {
     if v.len() != dim.coords() {
@@ -58,7 +65,13 @@ fn one_normal(
 
 /// Builds a core region from its Python form.
 pub fn region(py: Python<'_>, dim: Dim, i: usize, spec: &RegionSpec) -> PyResult<Region> {
-    let (kind, pts, normals) = spec;
+    let (kind, pts, normals, reference) = spec;
+    if reference.is_some() && kind != "points" {
+        return Err(problem(
+            py,
+            format!("region {i}: only a point set takes a centre and half-extent"),
+        ));
+    }
     let what = |s: &str| format!("region {i} {s}");
     let need = |n: usize| -> PyResult<()> {
         if pts.len() == n {
@@ -105,6 +118,13 @@ pub fn region(py: Python<'_>, dim: Dim, i: usize, spec: &RegionSpec) -> PyResult
             normals: match normals {
                 None => None,
                 Some(ns) => Some(points(py, dim, ns, &what("normal"))?),
+            },
+            reference: match reference {
+                None => None,
+                Some((c, h)) => Some(Reference {
+                    centre: point(py, dim, c, &what("centre"))?,
+                    half_extent: *h,
+                }),
             },
         }),
         other => Err(problem(

@@ -254,6 +254,7 @@ mod tests {
                     return Region::Points {
                         points,
                         normals: Some(normals),
+                        reference: None,
                     };
                 }
                 let a = [0.05 * rnd(), 0.05 * rnd(), 0.05 * rnd() * z];

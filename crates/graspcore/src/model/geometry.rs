@@ -109,7 +109,20 @@ pub enum Region {
         points: Vec<Point>,
         /// One unit normal per point, if given.
         normals: Option<Vec<Point>>,
+        /// The centre and half-extent of the uncertainty index, if given (a mesh patch:
+        /// the surface point it was grown from and its radius); else the centroid and the
+        /// largest distance from it.
+        reference: Option<Reference>,
     },
+}
+
+/// A point set's own centre `c_i` and half-extent `h_i` for the uncertainty index.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Reference {
+    /// The centre `c_i`.
+    pub centre: Point,
+    /// The half-extent `h_i` (positive).
+    pub half_extent: f64,
 }
 
 fn sub(a: &Point, b: &Point) -> Point {
@@ -323,9 +336,22 @@ impl Region {
                     }
                 }
             }
-            Region::Points { points, normals } => {
+            Region::Points {
+                points,
+                normals,
+                reference,
+            } => {
                 if points.is_empty() {
                     return Err(problem_err!("a point set needs at least one point"));
+                }
+                if let Some(r) = reference {
+                    check_point(&r.centre, "point set centre")?;
+                    if !(r.half_extent.is_finite() && r.half_extent > 0.0) {
+                        return Err(problem_err!(
+                            "a point set's half-extent must be finite and positive, got {}",
+                            r.half_extent
+                        ));
+                    }
                 }
                 for (i, p) in points.iter().enumerate() {
                     check_point(p, &format!("point {i}"))?;
@@ -481,12 +507,16 @@ impl Region {
     }
 
     /// The centre `c_i` of the region: the midpoint of a segment, the arc-length midpoint of a
-    /// polyline, the centre of a patch, the centroid of a point set.
+    /// polyline, the centre of a patch, a point set's [`Reference`] centre or else its
+    /// centroid.
     pub fn centre(&self) -> Point {
         match self {
             Region::Segment(s) => add_scaled(&s.start, &sub(&s.end, &s.start), 0.5),
             Region::Polyline(pts) => polyline_at(pts, 0.5 * polyline_length(pts)),
             Region::Patch(p) => p.centre,
+            Region::Points {
+                reference: Some(r), ..
+            } => r.centre,
             Region::Points { points, .. } => {
                 let mut c = [0.0; 3];
                 for p in points {
@@ -500,10 +530,14 @@ impl Region {
         }
     }
 
-    /// The half-extent `h_i`: the largest distance from the centre to a point of the region.
+    /// The half-extent `h_i`: the largest distance from the centre to a point of the region
+    /// (a point set's [`Reference`] half-extent where it has one).
     pub fn half_extent(&self) -> f64 {
         let c = self.centre();
         match self {
+            Region::Points {
+                reference: Some(r), ..
+            } => r.half_extent,
             Region::Segment(s) => 0.5 * distance(&s.start, &s.end),
             Region::Polyline(pts) => pts.iter().map(|p| distance(p, &c)).fold(0.0, f64::max),
             Region::Patch(p) => match p.shape {

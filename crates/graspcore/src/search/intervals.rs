@@ -421,6 +421,7 @@ mod tests {
                             })
                             .collect(),
                     ),
+                    reference: None,
                 },
                 Region::Segment(
                     Segment::new([-0.018, 0.05, -0.03], [0.024, 0.05, 0.029])
