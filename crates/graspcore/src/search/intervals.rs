@@ -109,8 +109,9 @@ impl<'a> CellBounds<'a> {
     }
 
     /// [`CellBounds::bound`] for pass 2 at the running `threshold`: where the cheap
-    /// intervals (stability, uncertainty) already put every composite of the cell below
-    /// it (and no contacts can coincide), or where `brackets` is false, only those; the
+    /// intervals (stability, uncertainty, structurally constant indices) already put every
+    /// composite of the cell below it (and no contacts can coincide) or at exactly 0
+    /// ([`certainly_zero`]), or where `brackets` is false, only those; the
     /// others are NaN (unknown, which [`best_possible`] leaves out). The threshold only
     /// rises: such a cell stays pruned.
     pub(crate) fn bound_below(
@@ -236,7 +237,11 @@ impl<'a> CellBounds<'a> {
                 split,
                 bracketed: false,
             };
-            if !brackets || (!coincide && best_possible(&cheap, scorer) < threshold) {
+            // (Nor where every composite is exactly 0: no bracket can lower it further.)
+            if !brackets
+                || (!coincide && best_possible(&cheap, scorer) < threshold)
+                || certainly_zero(&cheap, scorer)
+            {
                 return cheap;
             }
         }

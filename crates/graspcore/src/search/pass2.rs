@@ -68,6 +68,18 @@ pub(crate) fn pruned_top<K: Kernel>(
                 }
                 let vol = cell.volume(nf);
                 let t = threshold.get().max(top.threshold());
+                // A leaf bounded when its parent was split: the same tests, no new bounds.
+                if let Some(info) = info.as_ref().filter(|i| vol <= LEAF && !i.coincide) {
+                    if best_possible(info, scorer) < t {
+                        payoff.pruned(info, vol);
+                        pending.add(vol);
+                        continue;
+                    }
+                    if beaten_ties(info, &cell, &top) || beaten_ties(info, &cell, seeds) {
+                        pending.add(vol);
+                        continue;
+                    }
+                }
                 if vol > LEAF {
                     let info = info.unwrap_or_else(|| {
                         let info = cb.bound_below(&cell, scorer, t, payoff.worth(vol));
