@@ -8,8 +8,10 @@ use crate::certify::spectrum::{
 };
 use crate::model::contact::ContactModel;
 use crate::model::geometry::{Dim, Point};
-use crate::model::indices::{negligible_level, structural_rank};
+use crate::model::indices::{line_key, negligible_level, structural_rank};
 use crate::model::jacobian::{grasp_matrix_model, stiffness_matrix_model};
+use crate::model::problem::MAX_FINGERS;
+use std::collections::HashMap;
 
 /// Per finger, per sample: the blocks of `G` and `B`, row-major, and the tables their Gram
 /// matrices are assembled from.
@@ -28,7 +30,14 @@ pub(crate) struct Blocks {
     /// One per [`Mapping`]: whether every candidate's matrix of that kind is
     /// [`crate::model::indices::structurally_singular`] (then the index is constant, docs/performance.md, section 9).
     singular: [bool; 2],
+    /// One per [`Mapping`], per finger: the [`line_key`] class of each sample's block rows
+    /// (`j * m + a`), [`ZERO_LINE`] for a zero row; empty when no class is held by two
+    /// rows of different fingers or of one block (then no candidate has repeated lines).
+    line_class: [Vec<Vec<u32>>; 2],
 }
+
+/// The class of a zero row ([`Blocks::repeated_lines`] leaves it out).
+const ZERO_LINE: u32 = u32::MAX;
 
 impl std::fmt::Debug for Blocks {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -86,7 +95,10 @@ impl Blocks {
             t,
             rows,
             singular: [false; 2],
+            line_class: [Vec::new(), Vec::new()],
         };
+        blocks.line_class =
+            [Mapping::Grasp, Mapping::Stiffness].map(|kind| blocks.classes(kind, counts));
         // (Not for planar point contacts: their kernels' closed forms decide there.)
         if !(dim == Dim::Planar && contact == ContactModel::PointFriction) {
             blocks.singular = [Mapping::Grasp, Mapping::Stiffness]
@@ -141,6 +153,95 @@ impl Blocks {
             return self.dims(kind, counts.len()).0; // nothing known
         }
         structural_rank(&lines)
+    }
+
+    /// The [`line_key`] classes of every block row of this kind (see `line_class`), or none
+    /// when no candidate can have enough repeated or zero rows to be singular by them.
+    fn classes(&self, kind: Mapping, counts: &[usize]) -> Vec<Vec<u32>> {
+        let (q0, m, nf) = (self.q0(kind), self.m, counts.len());
+        let mut ids: HashMap<Vec<u64>, u32> = HashMap::new();
+        let classes: Vec<Vec<u32>> = (0..nf)
+            .map(|f| {
+                (0..counts[f] * m)
+                    .map(|line| {
+                        let values = (0..q0).map(|c| self.n_at(kind, f, line / m, line % m, c));
+                        match line_key(values) {
+                            None => ZERO_LINE,
+                            Some(key) => {
+                                let next = ids.len() as u32;
+                                *ids.entry(key).or_insert(next)
+                            }
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
+        // Which classes occur at two places a candidate can hold together: two fingers, or
+        // one block twice.
+        let mut holder = vec![(usize::MAX, usize::MAX); ids.len()];
+        let mut shared = vec![false; ids.len()];
+        for (f, row) in classes.iter().enumerate() {
+            for (line, &id) in row.iter().enumerate() {
+                if id == ZERO_LINE {
+                    continue;
+                }
+                let (h, j) = (&mut holder[id as usize], line / m);
+                if h.0 == usize::MAX {
+                    *h = (f, j);
+                } else if h.0 != f || h.1 == j {
+                    shared[id as usize] = true;
+                }
+            }
+        }
+        // A candidate's lines that are zero or have a twin, at most.
+        let most: usize = classes
+            .iter()
+            .zip(counts)
+            .map(|(row, &n)| {
+                (0..n)
+                    .map(|j| {
+                        row[j * m..(j + 1) * m]
+                            .iter()
+                            .filter(|&&id| id == ZERO_LINE || shared[id as usize])
+                            .count()
+                    })
+                    .max()
+                    .unwrap_or(0)
+            })
+            .sum();
+        // Singular by them needs `lines - distinct > lines - min(rows, cols)`.
+        if most > m * nf - self.dims(kind, nf).0 {
+            classes
+        } else {
+            Vec::new()
+        }
+    }
+
+    /// Whether the candidate's matrix of this kind has [`repeated_lines`] by its rows of
+    /// `N` (rows of `G`, columns of `B`): fewer distinct nonzero ones up to sign than its
+    /// smaller dimension. Then its smallest singular value is exactly 0 and
+    /// [`crate::model::indices::singular_extremes`] says so without its SVD.
+    #[inline]
+    pub(crate) fn repeated_lines(&self, kind: Mapping, digits: &[usize]) -> bool {
+        let classes = &self.line_class[kind as usize];
+        if classes.is_empty() {
+            return false;
+        }
+        let m = self.m;
+        let mut ids = [0u32; MAX_FINGERS * 4];
+        let mut n = 0;
+        for (f, &j) in digits.iter().enumerate() {
+            for &id in &classes[f][j * m..(j + 1) * m] {
+                if id != ZERO_LINE {
+                    ids[n] = id;
+                    n += 1;
+                }
+            }
+        }
+        let ids = &mut ids[..n];
+        ids.sort_unstable();
+        let distinct = 1 + ids.windows(2).filter(|w| w[0] != w[1]).count();
+        (if n == 0 { 0 } else { distinct }) < self.dims(kind, digits.len()).0
     }
 
     /// Whether every candidate's matrix of this kind is
@@ -542,6 +643,66 @@ mod tests {
     use crate::kernel::sampled::Sampled;
     use crate::model::geometry::{Dim, Region, Segment};
     use crate::model::problem::Problem;
+
+    /// The per-candidate test of repeated lines is the dense one's, on every candidate of
+    /// box faces whose samples line up across opposite faces (frictionless and point
+    /// contacts: repeated rows of `G`, repeated columns of `B`), and finds some.
+    #[test]
+    fn repeated_lines_agree_with_the_dense_matrices() {
+        use crate::kernel::sampled::each_digits;
+        use crate::model::contact::ContactModel;
+        use crate::model::geometry::{Patch, PatchShape};
+        use crate::model::indices::repeated_lines;
+        let face = |c: [f64; 3], u: [f64; 3], v: [f64; 3]| {
+            Region::Patch(Patch {
+                centre: c,
+                u,
+                v,
+                shape: PatchShape::Rectangle,
+                normal: None,
+            })
+        };
+        let regions = vec![
+            face([0.04, 0.0, 0.0], [0.0, 0.02, 0.0], [0.0, 0.0, 0.02]),
+            face([-0.04, 0.0, 0.0], [0.0, 0.02, 0.0], [0.0, 0.0, 0.02]),
+            face([0.0, 0.03, 0.0], [0.02, 0.0, 0.0], [0.0, 0.0, 0.02]),
+            face([0.0, -0.03, 0.0], [0.02, 0.0, 0.0], [0.0, 0.0, 0.02]),
+        ];
+        for contact in [ContactModel::Frictionless, ContactModel::PointFriction] {
+            let problem = Problem::new(Dim::Spatial, regions.clone(), vec![3; 4])
+                .unwrap()
+                .with_contact(contact)
+                .unwrap();
+            let s = Sampled::new(&problem).unwrap();
+            let blocks = s.blocks();
+            let mut found = [0; 2];
+            each_digits(&[0; 4], &s.counts, |d| {
+                let p = s.positions(d);
+                let n: Option<Vec<Point>> = s
+                    .normals
+                    .as_ref()
+                    .map(|all| (0..4).map(|f| all[f][d[f]]).collect());
+                let n = n.as_deref();
+                let dense = [
+                    grasp_matrix_model(&p, n, Dim::Spatial, contact),
+                    stiffness_matrix_model(&p, n, Dim::Spatial, contact),
+                ];
+                for (k, kind) in [Mapping::Grasp, Mapping::Stiffness].into_iter().enumerate() {
+                    let fast = blocks.repeated_lines(kind, d);
+                    // The fast test may only ever be a subset of the dense one.
+                    assert!(
+                        !fast || repeated_lines(&dense[k]),
+                        "{contact:?} {kind:?} {d:?}"
+                    );
+                    found[k] += usize::from(fast);
+                }
+            });
+            match contact {
+                ContactModel::Frictionless => assert!(found[0] > 0 && found[1] > 0),
+                _ => assert!(found[1] > 0, "{found:?}"),
+            }
+        }
+    }
 
     /// Without pair tables (beyond the cap) the Gram matrices are the tabled ones to the
     /// bit: the same products summed in the same order.

@@ -356,13 +356,22 @@ impl<'a> GenericKernel<'a> {
         (self.stability_of(p), 0.0)
     }
 
+    /// Whether the candidate's matrix of this kind is singular for a reason that fixes its
+    /// index exactly: structurally for every candidate (docs/performance.md, section 9), or
+    /// by [`Blocks::repeated_lines`] for this one; the same rules as
+    /// [`singular_extremes`], without its SVD.
+    #[inline]
+    fn singular_at(&self, kind: Mapping, digits: &[usize]) -> bool {
+        self.blocks.structurally_singular(kind) || self.blocks.repeated_lines(kind, digits)
+    }
+
     /// The exact `(force_ratio, task_isotropy)` ([`Kernel::raw`]'s).
     #[inline]
-    fn exact_grasp(&self, p: &[Point], n: Option<&[Point]>) -> (f64, f64) {
+    fn exact_grasp(&self, digits: &[usize], p: &[Point], n: Option<&[Point]>) -> (f64, f64) {
         if self.closed_form() {
             let (xs, ys) = Self::xy(p);
             planar::grasp_indices(&xs[..p.len()], &ys[..p.len()])
-        } else if self.blocks.structurally_singular(Mapping::Grasp) {
+        } else if self.singular_at(Mapping::Grasp, digits) {
             force_and_task(0.0, 1.0)
         } else {
             let g = grasp_matrix_model(p, n, self.s.dim, self.s.contact);
@@ -373,11 +382,11 @@ impl<'a> GenericKernel<'a> {
 
     /// The exact `stiffness_isotropy` ([`Kernel::raw`]'s).
     #[inline]
-    fn exact_stiffness(&self, p: &[Point], n: Option<&[Point]>) -> f64 {
+    fn exact_stiffness(&self, digits: &[usize], p: &[Point], n: Option<&[Point]>) -> f64 {
         if self.closed_form() {
             let (xs, ys) = Self::xy(p);
             planar_stiffness(&xs[..p.len()], &ys[..p.len()])
-        } else if self.blocks.structurally_singular(Mapping::Stiffness) {
+        } else if self.singular_at(Mapping::Stiffness, digits) {
             0.0
         } else {
             let b = stiffness_matrix_model(p, n, self.s.dim, self.s.contact);
@@ -507,18 +516,18 @@ impl<'a> GenericKernel<'a> {
         // the bounds.
         let normals = self.normals(digits);
         let (p, n) = (&p[..nf], normals.as_ref().map(|n| &n[..nf]));
-        let singular = |kind| self.blocks.structurally_singular(kind);
+        let singular = |kind| self.singular_at(kind, digits);
         if (wanted[idx::FORCE_RATIO] || wanted[idx::TASK_ISOTROPY])
             && (singular(Mapping::Grasp) || !self.grasp_inside(digits, bounds))
         {
-            let (force, task) = self.exact_grasp(p, n);
+            let (force, task) = self.exact_grasp(digits, p, n);
             bounds.include_one(2, force);
             bounds.include_one(3, task);
         }
         if wanted[idx::STIFFNESS_ISOTROPY]
             && (singular(Mapping::Stiffness) || !stiffness_settled(bounds))
         {
-            bounds.include_one(4, self.exact_stiffness(p, n));
+            bounds.include_one(4, self.exact_stiffness(digits, p, n));
         }
         true
     }
@@ -607,13 +616,13 @@ impl Kernel for GenericKernel<'_> {
         let unc = self.gather(digits, &mut p)?;
         let normals = self.normals(digits);
         let (p, n) = (&p[..nf], normals.as_ref().map(|n| &n[..nf]));
-        let (force, task) = self.exact_grasp(p, n);
+        let (force, task) = self.exact_grasp(digits, p, n);
         Some([
             self.stability_of(p),
             unc,
             force,
             task,
-            self.exact_stiffness(p, n),
+            self.exact_stiffness(digits, p, n),
         ])
     }
 
@@ -645,7 +654,7 @@ impl Kernel for GenericKernel<'_> {
         // test, or bounded from above by the brackets of the same Gram matrix.
         // A structurally singular mapping's terms are known exactly (its indices are
         // constant).
-        if self.blocks.structurally_singular(Mapping::Grasp) {
+        if self.singular_at(Mapping::Grasp, digits) {
             let (force, task) = force_and_task(0.0, 1.0);
             for (k, v) in [(2, force), (3, task)] {
                 if scorer.used(k) {
@@ -666,7 +675,7 @@ impl Kernel for GenericKernel<'_> {
                 }
             }
         }
-        if self.blocks.structurally_singular(Mapping::Stiffness) {
+        if self.singular_at(Mapping::Stiffness, digits) {
             if scorer.used(4) {
                 best = best.min(scorer.weighted(4, scorer.normalize_one(4, 0.0)));
             }

@@ -220,16 +220,55 @@ pub fn structurally_singular(m: &DMatrix<f64>) -> bool {
     structural_rank(&lines) < r.min(c)
 }
 
+/// A line (row or column) of a matrix up to sign, bit for bit: its entries with the sign
+/// that makes the first nonzero one positive, zeros as `+0.0`; `None` for a zero line. Two
+/// lines with the same key are equal or opposite.
+pub fn line_key(values: impl Iterator<Item = f64> + Clone) -> Option<Vec<u64>> {
+    let first = values.clone().find(|&v| v != 0.0)?;
+    let sign = if first < 0.0 { -1.0 } else { 1.0 };
+    Some(
+        values
+            .map(|v| if v == 0.0 { 0 } else { (sign * v).to_bits() })
+            .collect(),
+    )
+}
+
+/// Whether `m` has fewer distinct nonzero rows, or columns, up to sign ([`line_key`]) than
+/// `min(rows, cols)`: its rank is at most that number, so its smallest singular value is
+/// exactly 0, whatever the rounding of its SVD. The case that needs it: two frictionless
+/// contacts on opposite faces of a box along one line of action, whose rows of `G` are
+/// exact opposites.
+pub fn repeated_lines(m: &DMatrix<f64>) -> bool {
+    let (r, c) = m.shape();
+    let distinct = |keys: Vec<Option<Vec<u64>>>| {
+        let mut keys: Vec<Vec<u64>> = keys.into_iter().flatten().collect();
+        keys.sort_unstable();
+        keys.dedup();
+        keys.len()
+    };
+    let rows = distinct(
+        (0..r)
+            .map(|i| line_key((0..c).map(|j| m[(i, j)])))
+            .collect(),
+    );
+    let cols = distinct(
+        (0..c)
+            .map(|j| line_key((0..r).map(|i| m[(i, j)])))
+            .collect(),
+    );
+    rows.min(cols) < r.min(c)
+}
+
 /// The smallest and largest of the `min(rows, cols)` singular values of `m`.
 ///
 /// A smallest value at or below the [`rank_cut_off`] times the largest is rounding noise of
 /// an exactly rank-deficient matrix (e.g. collinear spatial contacts) and is returned as 0;
 /// so is the smallest value of a [`structurally_singular`] matrix, e.g. the stiffness
 /// mapping of soft fingers whose torsion axes repeat, or the grasp matrix of frictionless
-/// contacts with radial normals on a sphere.
+/// contacts with radial normals on a sphere, and of a matrix with [`repeated_lines`].
 pub fn singular_extremes(m: DMatrix<f64>) -> (f64, f64) {
     let cut = rank_cut_off(m.nrows(), m.ncols());
-    let structural_zero = structurally_singular(&m);
+    let structural_zero = structurally_singular(&m) || repeated_lines(&m);
     let s = m.singular_values();
     let mut lo = f64::INFINITY;
     let mut hi = 0.0_f64;
@@ -367,6 +406,28 @@ mod tests {
         let eye = DMatrix::<f64>::identity(5, 5);
         assert!(!structurally_singular(&eye));
         assert_eq!(singular_extremes(eye), (1.0, 1.0));
+    }
+
+    /// Equal or opposite lines bound the rank: two opposite rows of a 2 x 3 matrix, three
+    /// equal columns of a 3 x 3 one; zero lines do not count; distinct lines do not.
+    #[test]
+    fn repeated_lines_bound_the_rank() {
+        let m = DMatrix::from_row_slice(2, 3, &[0.3, -1.7, 2.0, -0.3, 1.7, -2.0]);
+        assert!(repeated_lines(&m));
+        assert_eq!(singular_extremes(m).0, 0.0);
+        let m = DMatrix::from_row_slice(3, 3, &[1.0, 1.0, 1.0, 0.5, 0.5, 0.5, 2.0, 2.0, 2.0]);
+        assert!(repeated_lines(&m));
+        let m = DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, 0.0]);
+        assert!(repeated_lines(&m));
+        // Equal up to a scale is not equal: left to the cut-off.
+        let m = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 4.0]);
+        assert!(!repeated_lines(&m));
+        assert!(!repeated_lines(&DMatrix::<f64>::identity(4, 4)));
+        assert_eq!(
+            line_key([0.0, -2.0, 1.0].into_iter()),
+            line_key([-0.0, 2.0, -1.0].into_iter())
+        );
+        assert_eq!(line_key([0.0, -0.0].into_iter()), None);
     }
 
     /// Entries at or below the negligible level count as zeros, and what they leave is
