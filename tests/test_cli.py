@@ -1,6 +1,7 @@
 """The ``graspidx`` command line."""
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -13,9 +14,9 @@ ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"
 
 
-def run(*args: str) -> subprocess.CompletedProcess:
+def run(*args: str, env: dict[str, str] | None = None) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", "graspidx", *args], capture_output=True,
-                          text=True, timeout=300)
+                          text=True, timeout=300, env=env)
 
 
 def test_plan_default_is_the_seed_peg_in_hole():
@@ -45,6 +46,57 @@ def test_plan_writes_plots(tmp_path):
     for name in ("grasp.png", "composite.png", "radar.png"):
         data = (tmp_path / "plots" / name).read_bytes()
         assert data[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+PNG = b"\x89PNG\r\n\x1a\n"
+
+
+def _no_plotly_env(tmp_path: Path) -> dict[str, str]:
+    """An environment in which ``import plotly`` fails (a package of that name that raises
+    ImportError, first on the path)."""
+    stub = tmp_path / "stub" / "plotly"
+    stub.mkdir(parents=True)
+    (stub / "__init__.py").write_text("raise ImportError('no plotly here (test stub)')\n")
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join(
+        [str(stub.parent), *([env["PYTHONPATH"]] if env.get("PYTHONPATH") else [])])
+    return env
+
+
+def test_plan_spatial_mesh_task_writes_png_and_html(tmp_path):
+    pytest.importorskip("trimesh")
+    pytest.importorskip("plotly")
+    out = run("plan", str(EXAMPLES / "mug_3f.toml"), "--plot", str(tmp_path / "plots"),
+              "--no-progress")
+    assert out.returncode == 0, out.stderr
+    plots = tmp_path / "plots"
+    for name in ("grasp.png", "composite.png", "radar.png"):
+        assert (plots / name).read_bytes()[:8] == PNG
+    page = (plots / "grasp.html").read_text(encoding="utf-8")
+    assert page.lstrip().lower().startswith("<!doctype html>") and "Plotly.newPlot" in page
+    assert "Mesh3d".lower() in page.lower()  # the [object] mesh is drawn
+    assert "grasp.html" in out.stdout and "needs plotly" not in out.stderr
+
+
+def test_plan_spatial_without_plotly_writes_the_png_and_a_note(tmp_path):
+    pytest.importorskip("trimesh")
+    out = run("plan", str(EXAMPLES / "mug_3f.toml"), "--plot", str(tmp_path / "plots"),
+              "--no-progress", env=_no_plotly_env(tmp_path))
+    assert out.returncode == 0, out.stderr
+    assert (tmp_path / "plots" / "grasp.png").read_bytes()[:8] == PNG
+    assert not (tmp_path / "plots" / "grasp.html").exists()
+    notes = [line for line in out.stderr.splitlines() if "grasp.html" in line]
+    assert len(notes) == 1 and "pip install plotly" in notes[0]
+
+
+def test_plan_planar_writes_no_html(tmp_path):
+    pytest.importorskip("trimesh")
+    out = run("plan", str(EXAMPLES / "mug_section.toml"), "--plot", str(tmp_path / "plots"),
+              "--no-progress", env=_no_plotly_env(tmp_path))
+    assert out.returncode == 0, out.stderr
+    assert (tmp_path / "plots" / "grasp.png").read_bytes()[:8] == PNG
+    assert not (tmp_path / "plots" / "grasp.html").exists()
+    assert "plotly" not in out.stderr  # no note: a planar plan has no page
 
 
 def test_reproduce_exit_code_and_json():

@@ -35,8 +35,8 @@ LAYERS: list[tuple[str, ...]] = [
     # The package: the public names of every layer below.
     ("",),
     ("reproduce", "simfile", "compare"),
-    ("plotting._common",),
-    ("plotting.grasp", "plotting.indices", "plotting.simulation"),
+    ("plotting._common", "plotting._spatial"),
+    ("plotting.grasp", "plotting.html", "plotting.indices", "plotting.simulation"),
     ("plotting.report",),
     ("plotting",),
     ("cli._common",),

@@ -60,10 +60,12 @@ def cmd_plan(args: argparse.Namespace) -> int:
     if args.task is None:
         problem, task = peg_in_hole("a")
         search: dict = {}
+        mesh = None
         title = "graspidx plan: the seed's peg-in-hole, Fig. 6(a)"
     else:
         tf = taskfile.load(args.task)
         problem, task, search = tf.problem, tf.task, tf.search
+        mesh = tf.mesh
         title = f"graspidx plan: {args.task}"
     top = args.top if args.top is not None else search.get("top", 5)
     if top < 0:  # how many grasps the command lists (the plan keeps at least 5)
@@ -88,11 +90,17 @@ def cmd_plan(args: argparse.Namespace) -> int:
     else:
         _print_plan(res, title, top)
     if args.plot:
-        from ..plotting import plot_report  # lazy: matplotlib is slow to import
+        # lazy: matplotlib (and plotly) are slow to import
+        from ..plotting import plot_report
+        from ..plotting.html import PLOTLY_HINT, plotly_available
 
-        paths = plot_report(res, args.plot)
+        paths = plot_report(res, args.plot, mesh=mesh)
         if not args.json:
             sys.stdout.write("\nplots: " + ", ".join(str(p) for p in paths) + "\n")
+        if problem.dim == 3 and not plotly_available():
+            # stderr: with --json, stdout is the JSON document alone
+            sys.stderr.write(f"note: grasp.html (the interactive 3-D page) needs plotly, "
+                             f"which is not installed: {PLOTLY_HINT}\n")
     return 0
 
 
@@ -104,7 +112,9 @@ def register(sub: Any) -> None:
     p.add_argument("--top", type=nonnegative_int, default=None,
                    help="how many grasps to list (default 5)")
     p.add_argument("--threads", type=positive_int, default=None, help="worker threads")
-    p.add_argument("--plot", metavar="DIR", help="write grasp, composite and radar plots here")
+    p.add_argument("--plot", metavar="DIR",
+                   help="write grasp, composite and radar plots here (and, for a spatial "
+                        "problem, grasp.html: needs plotly)")
     p.add_argument("--json", action="store_true", help="machine-readable output")
     p.add_argument("--progress", dest="progress", action="store_true", default=None,
                    help="show a progress bar (default: when stderr is a terminal)")

@@ -9,6 +9,10 @@ figure.
 
 - :func:`plot_grasp`: feasible grasp regions, sample points, the contacts and the grasp polygon
   (seed Fig. 8); planar problems in a 2-D axes, spatial ones in a 3-D axes.
+- :func:`grasp_html`: a spatial plan as a self-contained interactive web page (plotly, an
+  optional dependency: ``pip install "graspidx[viz]"``): the mesh, the samples coloured by
+  the best composite they reach, the top grasps selectable; :func:`grasp_figure` is its
+  plotly figure.
 - :func:`plot_composite`: the composite index ``I_G`` over the flat candidate index, with the
   optimum marked (seed Fig. 7); needs a plan made with ``keep="all"``.
 - :func:`plot_radar`: the five normalized indices of several grasps on a radar chart (seed Fig. 9).
@@ -20,6 +24,7 @@ figure.
 Coordinates are in metres, measured from the object frame ``O_o``.
 
 The modules: :mod:`._common` (matplotlib, saving, axes helpers), :mod:`.grasp` (Fig. 8),
+:mod:`.html` (the web page), :mod:`._spatial` (what the 3-D pictures share),
 :mod:`.indices` (Figs. 7 and 9), :mod:`.report` (a plan's figures in a directory) and
 :mod:`.simulation` (a hand-emulator run).
 """
@@ -27,13 +32,18 @@ The modules: :mod:`._common` (matplotlib, saving, axes helpers), :mod:`.grasp` (
 from __future__ import annotations
 
 from ._common import PathLike as PathLike
+from .grasp import GID_CONE as GID_CONE
 from .grasp import GID_CONTACT as GID_CONTACT
+from .grasp import GID_MESH as GID_MESH
+from .grasp import GID_NORMAL as GID_NORMAL
 from .grasp import GID_OBJECT as GID_OBJECT
 from .grasp import GID_ORIGIN as GID_ORIGIN
 from .grasp import GID_POLYGON as GID_POLYGON
 from .grasp import GID_REGION as GID_REGION
 from .grasp import GID_SAMPLES as GID_SAMPLES
+from .grasp import GID_TORSION as GID_TORSION
 from .grasp import plot_grasp
+from .html import grasp_figure, grasp_html
 from .indices import GID_COMPOSITE as GID_COMPOSITE
 from .indices import GID_OPTIMUM as GID_OPTIMUM
 from .indices import GID_RADAR as GID_RADAR
@@ -53,6 +63,7 @@ from .simulation import (
     plot_wall_force,
 )
 
-__all__ = ["plot_grasp", "plot_composite", "plot_radar", "plot_report",
+__all__ = ["plot_grasp", "grasp_html", "grasp_figure", "plot_composite", "plot_radar",
+           "plot_report",
            "plot_trajectory", "plot_wall_force", "plot_motor_currents",
            "plot_simulation_report"]

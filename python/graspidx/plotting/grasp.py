@@ -1,4 +1,5 @@
-"""The seed's Fig. 8: a grasp on its problem's regions (:func:`plot_grasp`)."""
+"""The seed's Fig. 8: a grasp on its problem's regions (:func:`plot_grasp`); for a spatial
+problem in 3-D, with the object's mesh, the contacts' inward normals and friction cones."""
 
 from __future__ import annotations
 
@@ -18,6 +19,15 @@ from ._common import (
     _plot_pts,
     _root_figure,
 )
+from ._spatial import (
+    as_grasp,
+    contact_normals,
+    friction_cone,
+    friction_of,
+    is_result,
+    mesh_arrays,
+    torsion_ring,
+)
 
 if TYPE_CHECKING:
     from mpl_toolkits.mplot3d.axes3d import Axes3D
@@ -31,6 +41,14 @@ GID_CONTACT = "contact-{}"
 GID_POLYGON = "grasp-polygon"
 GID_ORIGIN = "origin"
 GID_OBJECT = "object"
+GID_MESH = "mesh"
+GID_NORMAL = "normal-{}"
+GID_CONE = "cone-{}"
+GID_TORSION = "torsion-{}"
+
+#: Light direction of the mesh's shading (from the viewer's upper left, matplotlib's default
+#: view).
+_LIGHT = np.array([-0.5, -0.7, 0.9]) / np.linalg.norm([-0.5, -0.7, 0.9])
 
 
 def _region_polyline(
@@ -77,13 +95,17 @@ def _problem_dim(problem: Any, samples: list[np.ndarray] | None = None) -> int:
 
 def plot_grasp(
     problem: Any,
-    grasp: Any,
+    grasp: Any = None,
     *,
     ax: Axes | None = None,
     path: PathLike | None = None,
     title: str | None = None,
     show_samples: bool = True,
     box: Any = None,
+    mesh: Any = None,
+    friction: float | None = None,
+    show_normals: bool = True,
+    show_cones: bool = True,
 ) -> Figure:
     """Draw a grasp on its problem: the seed's Fig. 8.
 
@@ -94,10 +116,28 @@ def plot_grasp(
     with equal aspect. Planar problems (``problem.dim == 2``) draw in a 2-D axes, spatial ones
     in a 3-D axes.
 
+    A spatial problem's picture also has, where the contact's region has normals (every mesh
+    region, patch and point set with normals; a spatial segment only when given one):
+
+    * the inward unit normal at each contact, an arrow in the finger's colour that ends at the
+      contact, pointing into the object (``show_normals``);
+    * the friction cone (``show_cones``): apex at the contact, opening outwards round the
+      normal, half-angle ``atan(friction)``: the directions a finger may push from without
+      slipping. None for frictionless contacts (``problem.contact == "frictionless"``); a
+      soft finger's (``"soft_finger"``) also has a ring round the normal for the torsion it
+      transmits;
+    * the object's ``mesh``, if given, as a light translucent shaded surface (one polygon
+      collection: a mesh of 10k faces adds about 0.1-0.4 s to the 0.5 s a picture takes
+      to draw and save).
+
     Args:
-        problem: a :class:`graspidx.Problem`.
+        problem: a :class:`graspidx.Problem`, or a plan result (:class:`graspidx.Result`):
+            then ``grasp`` defaults to ``result.best`` and ``friction`` to
+            ``result.task.friction``.
         grasp: a :class:`graspidx.Grasp` (only ``.positions``, an (nf, dim) array in metres, is
-            required; ``.index`` and ``.composite`` go into the default title).
+            required; ``.index`` and ``.composite`` go into the default title, ``.samples``
+            finds the normals) or an ``(nf, dim)`` array of positions (the normals are then
+            those of the samples at the positions, if they are samples).
         ax: an axes to draw into (a 3-D axes for a spatial problem); a new figure if ``None``.
         path: file to save the figure to, format from the suffix.
         title: the axes title; by default the grasp's flat index and composite index.
@@ -105,14 +145,30 @@ def plot_grasp(
         box: half-sizes ``(hx, hy[, hz])`` of a box-shaped object centred on ``O_o`` to
             outline (a rectangle in the plane, a wire-frame box in space), e.g.
             ``graspidx.scenarios.BOX_HALF`` for :func:`graspidx.scenarios.box_grasp`.
+        mesh: the object (spatial problems): a :class:`graspidx.Mesh`, or anything with
+            ``vertices`` and ``faces`` in the problem's frame ``O_o``.
+        friction: the friction coefficient of the cones (spatial); default: the result's
+            task's, else :class:`graspidx.Task`'s default, 0.5.
+        show_normals: draw the contacts' inward normals (spatial).
+        show_cones: draw the friction cones (and soft fingers' torsion rings; spatial).
 
     Returns:
         The figure drawn on.
 
     Raises:
-        InvalidArgumentError: ``grasp.positions`` does not match the problem, or ``ax`` has the
-            wrong projection for the problem's dimension.
+        InvalidArgumentError: ``grasp.positions`` does not match the problem, ``ax`` has the
+            wrong projection for the problem's dimension, no grasp is given with a problem, a
+            mesh is given for a planar problem, or ``mesh`` or ``friction`` is malformed.
     """
+    result = problem if is_result(problem) else None
+    if result is not None:
+        problem = result.problem
+        if grasp is None:
+            grasp = result.best
+    if grasp is None:
+        raise InvalidArgumentError("plot_grasp needs a grasp (or a plan result as its first "
+                                   "argument)")
+    grasp = as_grasp(grasp)
     samples = [np.asarray(s, float) for s in problem.sample_points()]
     dim = _problem_dim(problem, samples)
     if dim not in (2, 3):
@@ -124,6 +180,11 @@ def plot_grasp(
         raise InvalidArgumentError(
             f"grasp.positions has shape {positions.shape}, expected ({nf}, {dim}) for this problem"
         )
+
+    if mesh is not None and dim != 3:
+        raise InvalidArgumentError("mesh= draws with spatial problems only (this one is planar)")
+    mesh_v, mesh_f = mesh_arrays(mesh) if mesh is not None else (None, None)
+    mu = friction_of(result, friction) if dim == 3 else 0.0
 
     if ax is None:
         fig = Figure(figsize=(6.4, 5.6) if dim == 2 else (7.0, 6.4), layout="constrained")
@@ -149,6 +210,10 @@ def plot_grasp(
             if np.count_nonzero(corners[a] != corners[b]) == 1:  # an edge of the box
                 _plot_pts(ax, corners[[a, b]], "-", lw=1.0, color="0.55", gid=GID_OBJECT,
                           label="_object", zorder=0)
+
+    # The object's mesh, if given.
+    if mesh_v is not None and mesh_f is not None:
+        _draw_mesh(_as_3d(ax), mesh_v, mesh_f)
 
     # Feasible grasp regions, one colour per finger.
     for i, region in enumerate(regions):
@@ -195,6 +260,15 @@ def plot_grasp(
             _as_3d(ax).text(q[0], q[1], q[2], str(i + 1), ha="center", va="center",
                             fontsize=12, fontweight="bold", zorder=5)
 
+    # Inward normals, friction cones and torsion rings at the contacts (spatial).
+    if dim == 3 and (show_normals or show_cones):
+        scene = [closed] + [s.reshape(-1, dim) for s in samples]
+        if mesh_v is not None:
+            scene.append(mesh_v)
+        length = 0.2 * float(np.ptp(np.vstack(scene), axis=0).max() or 1.0)
+        _draw_contact_frames(_as_3d(ax), problem, grasp, positions, length, mu,
+                             show_normals, show_cones)
+
     # Object frame origin O_o.
     origin = np.zeros((1, dim))
     _plot_pts(ax, origin, "+", ls="none", ms=14, mew=2, color="k", label="$O_o$", gid=GID_ORIGIN,
@@ -219,7 +293,10 @@ def plot_grasp(
     ax.set_ylabel("y [m]")
     if dim == 3:
         _as_3d(ax).set_zlabel("z [m]")
-        _equal_3d(_as_3d(ax), np.vstack([closed, origin] + [s.reshape(-1, dim) for s in samples]))
+        shown = [closed, origin] + [s.reshape(-1, dim) for s in samples]
+        if mesh_v is not None:
+            shown.append(mesh_v)
+        _equal_3d(_as_3d(ax), np.vstack(shown))
     else:
         ax.set_aspect("equal", adjustable="datalim")
         ax.grid(True, lw=0.4, alpha=0.5)
@@ -233,7 +310,9 @@ def plot_grasp(
             parts.append(f"$I_G$ = {float(composite):.3f}")
         title = ", ".join(parts) if parts else "grasp"
     ax.set_title(title)
-    ax.legend(loc="best", fontsize=8, framealpha=0.85)
+    # "best" in 3-D would test every polygon of a mesh against the legend: slow, and
+    # meaningless in a projection; the upper left corner is clear at the default view.
+    ax.legend(loc="best" if dim == 2 else "upper left", fontsize=8, framealpha=0.85)
     return _finish(fig, path)
 
 
@@ -249,3 +328,63 @@ def _equal_3d(ax: Axes3D, pts: np.ndarray) -> None:
         ax.set_box_aspect((1, 1, 1))
     except AttributeError:  # pragma: no cover - very old matplotlib
         pass
+
+
+def _draw_mesh(ax: Axes3D, vertices: np.ndarray, faces: np.ndarray) -> None:
+    """The mesh as one translucent polygon collection, each face shaded by how it faces
+    :data:`_LIGHT` (two-sided: the inside of a wall shades like its outside)."""
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: PLC0415
+
+    tri = vertices[faces]
+    normals = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    lengths = np.linalg.norm(normals, axis=1)
+    lit = np.abs(normals @ _LIGHT) / np.where(lengths > 0, lengths, 1.0)
+    shade = 0.62 + 0.3 * lit
+    colours = np.column_stack([shade * 0.80, shade * 0.84, shade * 0.90, np.full(len(tri), 0.22)])
+    coll = Poly3DCollection(tri, facecolors=colours, edgecolors="none", linewidths=0.0,
+                            gid=GID_MESH, label="object", zorder=0)
+    ax.add_collection3d(coll)
+
+
+def _draw_contact_frames(ax: Axes3D, problem: Any, grasp: Any, positions: np.ndarray,
+                         length: float, friction: float, show_normals: bool,
+                         show_cones: bool) -> None:
+    """Each contact's inward normal (an arrow ending at the contact), friction cone (apex at
+    the contact, opening outwards) and, for soft fingers, torsion ring."""
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: PLC0415
+
+    contact = str(getattr(problem, "contact", "point_friction"))
+    normals = contact_normals(problem, grasp, positions)
+    labelled: set[str] = set()
+
+    def label(name: str) -> str:
+        if name in labelled:
+            return "_" + name
+        labelled.add(name)
+        return name
+
+    for i, (p, n) in enumerate(zip(positions, normals, strict=True)):
+        if n is None:
+            continue
+        colour = f"C{i}"
+        if show_normals:
+            tail = p - length * n
+            ax.quiver(tail[0], tail[1], tail[2], n[0], n[1], n[2], length=length,
+                      normalize=False, arrow_length_ratio=0.25, color=colour, lw=2.0,
+                      gid=GID_NORMAL.format(i + 1), label=label("inward normal"), zorder=4)
+        if not show_cones or contact == "frictionless":
+            continue
+        cone = friction_cone(p, n, friction, 0.8 * length)
+        if cone is not None:
+            coll = Poly3DCollection(cone.triangles(), facecolors=colour, edgecolors="none",
+                                    alpha=0.25, gid=GID_CONE.format(i + 1),
+                                    label=label(f"friction cone ($\\mu$ = {friction:g})"),
+                                    zorder=3)
+            ax.add_collection3d(coll)
+            rim = np.vstack([cone.rim, cone.rim[:1]])
+            _plot_pts(ax, rim, "-", lw=0.8, color=colour, alpha=0.7, label="_cone rim",
+                      gid=GID_CONE.format(i + 1) + "-rim", zorder=3)
+        if contact == "soft_finger":
+            ring = torsion_ring(p, n, 0.3 * length)
+            _plot_pts(ax, ring, "-", lw=1.4, color=colour, label=label("torsion (soft finger)"),
+                      gid=GID_TORSION.format(i + 1), zorder=4)

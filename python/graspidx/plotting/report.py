@@ -8,22 +8,33 @@ from typing import Any
 from ..exceptions import InvalidArgumentError
 from ._common import PathLike
 from .grasp import plot_grasp
+from .html import grasp_html, plotly_available
 from .indices import _composite_of, plot_composite, plot_radar
 
 __all__ = ["plot_report"]
 
 
-def plot_report(result: Any, path_dir: PathLike) -> list[Path]:
+def plot_report(result: Any, path_dir: PathLike, *, mesh: Any = None,
+                html: bool | None = None) -> list[Path]:
     """Write the figures of a plan into a directory (what ``graspidx plan --plot DIR`` calls).
 
-    Writes ``grasp.png`` (the optimal grasp, :func:`plot_grasp`), ``composite.png`` (only when
-    the result holds the per-candidate composite index, i.e. ``keep="all"``;
-    :func:`plot_composite`) and ``radar.png`` (the optimum and up to four runners-up from
-    ``result.top(5)``; :func:`plot_radar`). The directory is created if missing.
+    Writes ``grasp.png`` (the optimal grasp, :func:`plot_grasp`; for a spatial problem the
+    3-D picture, with ``mesh`` if given), ``grasp.html`` (spatial problems only: the
+    interactive page of :func:`~graspidx.plotting.grasp_html`, which needs plotly),
+    ``composite.png`` (only when the result holds the per-candidate composite index, i.e.
+    ``keep="all"``; :func:`plot_composite`) and ``radar.png`` (the optimum and up to four
+    runners-up from ``result.top(5)``; :func:`plot_radar`). The directory is created if
+    missing.
 
     Args:
         result: a plan result.
         path_dir: the directory to write into.
+        mesh: the object's mesh (a :class:`graspidx.Mesh`, spatial problems), drawn in
+            ``grasp.png`` and ``grasp.html``.
+        html: whether to write ``grasp.html`` for a spatial problem: ``None`` (default) when
+            plotly is installed, ``True`` always (a
+            :class:`~graspidx.exceptions.MissingDependencyError` without plotly), ``False``
+            never.
 
     Returns:
         The paths written, in the order above.
@@ -32,10 +43,17 @@ def plot_report(result: Any, path_dir: PathLike) -> list[Path]:
     out.mkdir(parents=True, exist_ok=True)
     written: list[Path] = []
     best = result.best
+    spatial = int(result.problem.dim) == 3
 
     target = out / "grasp.png"
-    plot_grasp(result.problem, best, path=target)
+    if spatial:
+        plot_grasp(result, best, path=target, mesh=mesh)
+    else:
+        plot_grasp(result.problem, best, path=target)
     written.append(target)
+
+    if spatial and (html or (html is None and plotly_available())):
+        written.append(grasp_html(result, mesh, out / "grasp.html"))
 
     try:
         _composite_of(result)
