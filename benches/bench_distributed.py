@@ -5,6 +5,9 @@ overhead per chunk.
     python benches/bench_distributed.py --candidates 1e8  # scaled to ~1e8
     python benches/bench_distributed.py --full            # the 1e9 run (peg-in-hole,
                                                           # 1001 samples per finger)
+    python benches/bench_distributed.py --rows            # the cube (4.1e6) and the 1e9
+                                                          # peg: local 2 threads against
+                                                          # 2 workers, in one run
 
 The problem is the seed's peg-in-hole (Fig. 6(a)) with ``round(N ** (1/3))`` samples per
 finger. Every configuration's answer is checked against the local plan (bit-identical top
@@ -66,7 +69,13 @@ def main(argv=None) -> int:
     ap.add_argument("--overhead-candidates", type=float, default=4e6,
                     help="problem size of the overhead fit (default 4e6)")
     ap.add_argument("--json", action="store_true", help="print the figures as JSON too")
+    ap.add_argument("--rows", action="store_true",
+                    help="only the two-row table: a spatial cube (4 segments, 45 samples, "
+                         "4.1e6 candidates) and the 1e9 planar peg-in-hole, the local plan "
+                         "on 2 threads against LocalCluster(n_workers=2, threads_per_worker=1)")
     args = ap.parse_args(argv)
+    if args.rows:
+        return rows_table()
 
     samples = 1001 if args.full else max(2, round(args.candidates ** (1 / 3)))
     problem, task = gi.scenarios.peg_in_hole("a", samples=samples)
@@ -89,7 +98,7 @@ def main(argv=None) -> int:
             if not same(res, local) or res.scored + res.excluded != n:
                 print(f"MISMATCH with {w} workers", file=sys.stderr)
                 return 1
-            chunks = math.ceil(n / gi.distributed.chunk_size(n, w))
+            chunks = math.ceil(n / gi.distributed.wave_chunk(n, w))
             rows.append((f"LocalCluster {w} worker{'s' if w > 1 else ''} ({chunks} chunks)", t))
             if w == 1:
                 overhead = measure_overhead(client, args.overhead_candidates)
@@ -136,10 +145,44 @@ def measure_overhead(client, candidates: float):
     lat = []
     for i in range(200):
         t0 = time.perf_counter()
-        client.submit(_bounds_chunk, native, i, i + 1, 1, pure=False).result()
+        client.submit(_bounds_chunk, native, task._native(), i, i + 1, 1, pure=False).result()
         lat.append(time.perf_counter() - t0)
     return (max(float(slope), 0.0), float(intercept), float(np.median(lat)),
             {"candidates": n, "chunks": ks, "seconds": ts})
+
+
+def rows_table() -> int:
+    """The local plan (2 threads) and ``plan_distributed`` on ``LocalCluster(n_workers=2,
+    threads_per_worker=1)``, in one run: best of three each, answers compared bit for bit."""
+    sys.path.insert(0, str(__import__("pathlib").Path(__file__).parent))
+    from bench_plan import CUBE4, CUBE_W
+
+    cube = gi.Problem([gi.Segment(*s) if len(s) == 2 else gi.Segment(s[0], s[1], normal=s[2])
+                       for s in CUBE4], samples=45)
+    peg, peg_task = gi.scenarios.peg_in_hole("a", samples=1001)
+    problems = [("cube, 4 segments, 45 samples", cube, gi.Task(weights=CUBE_W)),
+                ("peg-in-hole, 1001 samples", peg, peg_task)]
+    cl, client = cluster(2)
+    try:
+        print(f"{'problem':<30}{'candidates':>12}{'local 2 thr (s)':>17}"
+              f"{'2 workers (s)':>15}{'ratio':>8}{'chunks':>8}  same")
+        for name, problem, task in problems:
+            n = problem.count
+            best = lambda f: min(timed(f)[1] for _ in range(3))  # noqa: E731
+            local = gi.plan(problem, task, threads=2)
+            t_local = best(lambda p=problem, t=task: gi.plan(p, t, threads=2))
+            res = plan_distributed(problem, task, client)
+            t_dist = best(lambda p=problem, t=task: plan_distributed(p, t, client))
+            chunk = gi.distributed.wave_chunk(n, 2)
+            ok = same(res, local) and res.scored + res.excluded == n
+            print(f"{name:<30}{n:>12.3g}{t_local:>17.3f}{t_dist:>15.3f}"
+                  f"{t_dist / t_local:>7.2f}x{math.ceil(n / chunk):>8}  {'yes' if ok else 'NO'}")
+            if not ok:
+                return 1
+    finally:
+        client.close()
+        cl.close()
+    return 0
 
 
 if __name__ == "__main__":

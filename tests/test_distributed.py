@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import graspidx as gi
-from graspidx import cli
+from graspidx import _core, cli
 from graspidx.distributed import MIN_CHUNK, chunk_size, plan_distributed
 from graspidx.exceptions import (
     InvalidArgumentError,
@@ -109,6 +109,37 @@ def test_progress_reports_chunks_as_they_finish(cluster):
     done = [d for d, _ in calls]
     assert done == sorted(done) and done[-1] == 2 * problem.count
     assert res.best.index == 1149
+
+
+def test_default_chunks_are_one_wave():
+    # A chunk per worker thread; one chunk below MIN_SHARED candidates per thread.
+    from graspidx.distributed import MIN_SHARED, wave_chunk
+    assert wave_chunk(10**9, 2) == 500_000_000
+    assert wave_chunk(4_100_625, 2) == 2_050_313
+    assert wave_chunk(1331, 2) == 1331
+    assert wave_chunk(MIN_SHARED * 3 - 1, 3) == MIN_SHARED * 3 - 1
+    assert wave_chunk(MIN_SHARED * 3, 3) == MIN_SHARED
+    assert wave_chunk(10**6, 0) == 10**6
+
+
+def test_seeds_and_floor_keep_the_answer(cluster):
+    # The chunks prune against the global seeds (bounds and the top-th best composite): the
+    # answer is the local one for cuts that leave chunks without any top candidate.
+    _, client = cluster
+    problem, task = gi.scenarios.peg_in_hole("a")
+    native, nt = problem._native(), task._native()
+    seeds = _core.seed_summary(native, 64)
+    assert len(seeds["indices"]) == 64 and seeds["bounds"].shape == (2, 5)
+    local = gi.plan(problem, task, top=3)
+    floor = _core.seed_floor(native, nt, {"bounds": local.bounds, "excluded": 0},
+                             [int(i) for i in seeds["indices"]], 3)
+    assert floor <= local.top()[-1].composite
+    for top in (1, 3, 25):
+        assert_same(plan_distributed(problem, task, client, top=top, chunk=37),
+                    gi.plan(problem, task, top=top))
+    with pytest.raises(gi.InvalidArgumentError, match="floor"):
+        _core.top_range(native, nt, {"bounds": local.bounds, "excluded": 0}, 0, 10, 3,
+                        floor=float("nan"))
 
 
 def test_default_chunk_size():

@@ -21,6 +21,8 @@ __all__ = [
     "measures_need_normals",
     "assemble",
     "bounds_range",
+    "seed_floor",
+    "seed_summary",
     "top_range",
     "evaluate",
     "plan",
@@ -158,7 +160,13 @@ def evaluate(
     threads: int | None = None,
 ) -> npt.NDArray[np.float64]: ...
 def bounds_range(
-    problem: Problem, task: Task, start: int, end: int, *, threads: int | None = None
+    problem: Problem,
+    task: Task,
+    start: int,
+    end: int,
+    *,
+    threads: int | None = None,
+    seeds: dict[str, Any] | None = None,
 ) -> dict[str, Any]: ...
 def top_range(
     problem: Problem,
@@ -169,7 +177,12 @@ def top_range(
     top: int,
     *,
     threads: int | None = None,
+    floor: float | None = None,
 ) -> dict[str, Any]: ...
+def seed_summary(problem: Problem, n: int) -> dict[str, Any]: ...
+def seed_floor(
+    problem: Problem, task: Task, summary: dict[str, Any], indices: list[int], top: int
+) -> float: ...
 def assemble(
     problem: Problem,
     task: Task,

@@ -59,8 +59,11 @@ __all__ = [
     "CHUNKS_PER_THREAD",
     "MIN_CHUNK",
     "MIN_MEASURED_CHUNK",
+    "SEEDS",
+    "MIN_SHARED",
     "chunk_size",
     "plan_distributed",
+    "wave_chunk",
     "plan_many",
 ]
 
@@ -77,6 +80,14 @@ MIN_CHUNK = 4_000_000
 MIN_MEASURED_CHUNK = 200_000
 #: Refuse to submit more tasks per pass than this (a chunk size far too small).
 MAX_CHUNKS = 1_000_000
+#: Global seeds of a plan on a cluster: about this many candidates spread over the range,
+#: evaluated on the client, whose bounds and ``top``-th best composite every chunk prunes
+#: against from its start.
+SEEDS = 1024
+
+#: Below this many candidates per worker thread a plan is one chunk (a task's overhead is
+#: then more than its share of the work).
+MIN_SHARED = 100_000
 
 INSTALL_HINT = 'pip install graspidx[distributed]  (or: pip install "dask[distributed]")'
 
@@ -119,6 +130,18 @@ def chunk_size(count: int, threads: int, minimum: int = MIN_CHUNK) -> int:
     return max(1, min(count, max(per, minimum)))
 
 
+def wave_chunk(count: int, threads: int) -> int:
+    """The default chunk of an index task: one wave, a chunk per worker thread (the whole
+    range below :data:`MIN_SHARED` candidates per thread). Every chunk prunes against the
+    global seeds' bounds and floor, so more and smaller chunks only add their overhead and
+    prune less: on 2 workers, 2 chunks of the 1e9 planar plan took the local plan's time,
+    16 chunks 1.5x it (2026-12-20)."""
+    threads = max(1, threads)
+    if count < MIN_SHARED * threads:
+        return max(1, count)
+    return math.ceil(count / threads)
+
+
 def _ranges(count: int, chunk: int) -> list[tuple[int, int]]:
     return [(s, min(s + chunk, count)) for s in range(0, count, chunk)]
 
@@ -127,13 +150,14 @@ def _ranges(count: int, chunk: int) -> list[tuple[int, int]]:
 
 
 def _bounds_chunk(
-    problem: _core.Problem, task: _core.Task, start: int, end: int, threads: int | None
+    problem: _core.Problem, task: _core.Task, start: int, end: int, threads: int | None,
+    seeds: dict | None = None,
 ) -> dict:
-    """Pass 1 of ``start..end`` on a worker: the range's summary (``_core.bounds_range``).
-    A graspidx error is returned, not raised (it is deterministic: retrying it would only
-    repeat it)."""
+    """Pass 1 of ``start..end`` on a worker: the range's summary (``_core.bounds_range``),
+    pruning from the global ``seeds``' bounds when given. A graspidx error is returned, not
+    raised (it is deterministic: retrying it would only repeat it)."""
     try:
-        out = _core.bounds_range(problem, task, start, end, threads=threads)
+        out = _core.bounds_range(problem, task, start, end, threads=threads, seeds=seeds)
     except GraspError as exc:
         return {"start": start, "end": end, "error": exc}
     return {"start": start, "end": end, **out}
@@ -147,10 +171,13 @@ def _top_chunk(
     end: int,
     top: int,
     threads: int | None,
+    floor: float | None = None,
 ) -> dict:
-    """Pass 2 of ``start..end`` on a worker, under the merged pass-1 ``summary``."""
+    """Pass 2 of ``start..end`` on a worker, under the merged pass-1 ``summary``, skipping
+    what is certainly below ``floor`` (the global seeds' ``top``-th best) when given."""
     try:
-        out = _core.top_range(problem, task, summary, start, end, top, threads=threads)
+        out = _core.top_range(problem, task, summary, start, end, top, threads=threads,
+                              floor=floor)
     except GraspError as exc:
         return {"start": start, "end": end, "error": exc}
     return {
@@ -254,9 +281,12 @@ def plan_distributed(
     progress = as_progress(progress)
 
     count = problem.count
+    native, native_task = problem._native(), task._native()
     if chunk is None:
-        chunk = chunk_size(count, _cluster_threads(client),
-                           MIN_MEASURED_CHUNK if task.uses_measures else MIN_CHUNK)
+        if task.uses_measures:
+            chunk = chunk_size(count, _cluster_threads(client), MIN_MEASURED_CHUNK)
+        else:
+            chunk = wave_chunk(count, _cluster_threads(client))
     else:
         chunk = _check_int("chunk", chunk, 1)
     n_chunks = math.ceil(count / chunk)
@@ -265,7 +295,6 @@ def plan_distributed(
             f"chunk={chunk} cuts {count} candidates into {n_chunks} chunks (at most "
             f"{MAX_CHUNKS}); use a larger chunk"
         )
-    native, native_task = problem._native(), task._native()
     ranges = _ranges(count, chunk)
     total = 2 * count
     done = 0
@@ -277,10 +306,16 @@ def plan_distributed(
         if progress is not None:
             progress(done, total)
 
+    # The global seeds (index tasks): candidates spread over the whole range, evaluated
+    # here; their bounds start every chunk's pass 1, and their `top`-th best composite under
+    # the merged bounds is a floor every chunk's pass 2 may prune at (some `top` grasps
+    # reach it), as the local plan's shared bounds and threshold do.
+    seeds = None if task.uses_measures else _core.seed_summary(native, SEEDS)
+    seed_bounds = None if seeds is None else {"bounds": seeds["bounds"]}
     # Pass 1: every chunk's summary (bounds, counts), merged exactly.
     pass1 = _run_pass(
         client, dd, _bounds_chunk,
-        [(native, native_task, s, e, threads_per_task) for s, e in ranges],
+        [(native, native_task, s, e, threads_per_task, seed_bounds) for s, e in ranges],
         retries, tick, ranges, "pass 1 (bounds)",
     )
     summary = _merge_summaries(pass1)
@@ -292,9 +327,13 @@ def plan_distributed(
 
     # Pass 2: the top `top` of every chunk under the merged summary. (A task that ranks
     # nothing fails in every chunk alike, before any work.)
+    floor = (None if seeds is None else
+             _core.seed_floor(native, native_task, summary,
+                              [int(i) for i in seeds["indices"]], top))
     pass2 = _run_pass(
         client, dd, _top_chunk,
-        [(native, native_task, summary, s, e, top, threads_per_task) for s, e in ranges],
+        [(native, native_task, summary, s, e, top, threads_per_task, floor)
+         for s, e in ranges],
         retries, tick, ranges, "pass 2 (scores)",
     )
     scored = sum(r["scored"] for r in pass2)

@@ -375,6 +375,78 @@ fn ranges_cut_anywhere_agree() {
     }
 }
 
+/// The cluster's way: global seeds' bounds start every range's pass 1, their `k`-th best
+/// composite is every range's pass-2 floor; the range cut into random pieces, each piece's
+/// result merged in a shuffled order, with and without the seeds: the plan's bounds,
+/// excluded count and top list, bit for bit, and `scored + excluded == count`.
+#[test]
+fn seeded_ranges_cut_anywhere_agree() {
+    use graspcore::search::shards::{
+        bounds_in_range_from, seed_bounds, seed_candidates, seed_floor, top_in_range_above,
+    };
+    use graspcore::Bounds;
+    let mut rng = Rng(0x2545f4914f6cdd1d);
+    for t in 0..40 {
+        let (problem, task) = if t % 4 == 3 {
+            symmetric_problem(&mut rng, t)
+        } else {
+            random_problem(&mut rng, t)
+        };
+        let k = [1, 5, 12][t % 3];
+        let Some(full) = run(&problem, &task, true, k) else {
+            continue;
+        };
+        let count = full.count;
+        // 1 to 6 pieces cut at random points.
+        let mut cuts: Vec<u64> = (0..rng.pick(6))
+            .map(|_| (rng.next() * count as f64) as u64)
+            .collect();
+        cuts.extend([0, count]);
+        cuts.sort_unstable();
+        let mut pieces: Vec<(u64, u64)> = cuts.windows(2).map(|w| (w[0], w[1])).collect();
+        for i in (1..pieces.len()).rev() {
+            pieces.swap(i, rng.pick(i + 1));
+        }
+        let seeds = seed_candidates(&problem, [1, 7, 64, 4096][t % 4]).unwrap();
+        for seeded in [false, true] {
+            let start = if seeded {
+                seed_bounds(&problem, &seeds).unwrap()
+            } else {
+                Bounds::default()
+            };
+            let (mut bounds, mut excluded) = (Bounds::default(), 0);
+            for &(a, b) in &pieces {
+                let r = bounds_in_range_from(&problem, a, b, &start, None, &Silent).unwrap();
+                bounds = bounds.merge(&r.bounds);
+                excluded += r.excluded;
+            }
+            let what = format!("problem {t}, seeded {seeded}, pieces {pieces:?}");
+            assert_eq!(excluded, full.excluded, "{what}");
+            assert_eq!(bounds, full.bounds, "{what}");
+            let floor = if seeded {
+                seed_floor(&problem, &task, &bounds, &seeds, k).unwrap()
+            } else {
+                f64::NEG_INFINITY
+            };
+            let (mut all, mut scored) = (Vec::new(), 0);
+            for &(a, b) in &pieces {
+                let r = top_in_range_above(&problem, &task, &bounds, a, b, k, floor, None, &Silent)
+                    .unwrap();
+                scored += r.scored;
+                all.extend(r.top);
+            }
+            assert_eq!(scored + excluded, count, "{what}");
+            all.sort_by(|x, y| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)));
+            all.dedup_by_key(|it| it.1);
+            all.truncate(k);
+            let want: Vec<(f64, u64)> = full.top.iter().map(|c| (c.composite, c.index)).collect();
+            let bits =
+                |v: &[(f64, u64)]| v.iter().map(|&(x, i)| (x.to_bits(), i)).collect::<Vec<_>>();
+            assert_eq!(bits(&all), bits(&want), "{what}");
+        }
+    }
+}
+
 /// Caps of `n` random points on a circle (planar) or sphere of radius `r` around `centre`,
 /// one per finger around the directions `dirs`, radial inward normals.
 fn radial_caps(

@@ -40,6 +40,10 @@ mod _core {
     #[pymodule_export]
     use crate::shards::bounds_range;
     #[pymodule_export]
+    use crate::shards::seed_floor;
+    #[pymodule_export]
+    use crate::shards::seed_summary;
+    #[pymodule_export]
     use crate::shards::top_range;
     #[pymodule_export]
     use crate::simulate::check_hand;

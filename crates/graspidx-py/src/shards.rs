@@ -17,7 +17,7 @@ use graspcore::measures::plan::{
 };
 use graspcore::measures::MEASURES;
 use graspcore::search::shards;
-use graspcore::{Bounds, N_INDICES};
+use graspcore::{Bounds, GraspError, N_INDICES};
 use numpy::{IntoPyArray, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -87,9 +87,21 @@ fn summary_of(
     Ok(s)
 }
 
-/// Pass 1 over `start..end`: the range's summary (see the module docs).
+/// The `bounds` of a summary-like dict as core bounds.
+fn bounds_of(py: Python<'_>, summary: &Bound<'_, PyDict>) -> PyResult<Bounds> {
+    let (lo, hi) = pairs_of(py, summary, "bounds", N_INDICES)?;
+    let mut b = Bounds::default();
+    b.min.copy_from_slice(&lo);
+    b.max.copy_from_slice(&hi);
+    Ok(b)
+}
+
+/// Pass 1 over `start..end`: the range's summary (see the module docs). `seeds` (a dict
+/// with the `bounds` of [`seed_summary`], index tasks only) start the range's pruning
+/// from them; its bounds are then the union of theirs and the range's.
 #[pyfunction]
-#[pyo3(signature = (problem, task, start, end, *, threads=None))]
+#[pyo3(signature = (problem, task, start, end, *, threads=None, seeds=None))]
+#[allow(clippy::too_many_arguments)]
 pub fn bounds_range<'py>(
     py: Python<'py>,
     problem: &Bound<'py, NativeProblem>,
@@ -97,10 +109,20 @@ pub fn bounds_range<'py>(
     start: u64,
     end: u64,
     threads: Option<Bound<'py, PyAny>>,
+    seeds: Option<Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let threads = threads_arg(py, threads.as_ref())?;
     let (problem, task) = (problem.get().problem.clone(), task.get().task.clone());
+    let seeds = seeds.map(|d| bounds_of(py, &d)).transpose()?;
     let d = PyDict::new(py);
+    if seeds.is_some() && task.uses_measures() {
+        return Err(to_py(
+            py,
+            GraspError::InvalidArgument(
+                "seeds apply to a task of indices only, not to one with measures".into(),
+            ),
+        ));
+    }
     if task.uses_measures() {
         let out = run_interruptible(py, None, 0.05, move |relay| {
             measured_bounds_in_range(&problem, &task, start, end, threads, relay)
@@ -110,8 +132,9 @@ pub fn bounds_range<'py>(
         d.set_item("measure_bounds", measure_bounds_array(py, &out)?)?;
         d.set_item("not_force_closure", out.not_force_closure)?;
     } else {
+        let seeds = seeds.unwrap_or_default();
         let out = run_interruptible(py, None, 0.05, move |relay| {
-            shards::bounds_in_range(&problem, start, end, threads, relay)
+            shards::bounds_in_range_from(&problem, start, end, &seeds, threads, relay)
         })?;
         d.set_item("bounds", bounds_array(py, &out.bounds)?)?;
         d.set_item("excluded", out.excluded)?;
@@ -120,9 +143,10 @@ pub fn bounds_range<'py>(
 }
 
 /// Pass 2 over `start..end` under the merged `summary` of every range: `{"scores",
-/// "indices", "scored"}`.
+/// "indices", "scored"}`. `floor` ([`seed_floor`], index tasks only) skips what is
+/// certainly below it: the list may hold fewer than `top`, the merged one is the same.
 #[pyfunction]
-#[pyo3(signature = (problem, task, summary, start, end, top, *, threads=None))]
+#[pyo3(signature = (problem, task, summary, start, end, top, *, threads=None, floor=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn top_range<'py>(
     py: Python<'py>,
@@ -133,8 +157,18 @@ pub fn top_range<'py>(
     end: u64,
     top: &Bound<'py, PyAny>,
     threads: Option<Bound<'py, PyAny>>,
+    floor: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let top = count_arg(py, top, "top")?;
+    if floor.is_some() && task.get().task.uses_measures() {
+        return Err(to_py(
+            py,
+            GraspError::InvalidArgument(
+                "floor applies to a task of indices only, not to one with measures".into(),
+            ),
+        ));
+    }
+    let floor = floor.unwrap_or(f64::NEG_INFINITY);
     let threads = threads_arg(py, threads.as_ref())?;
     let native = task.get();
     let problem = problem.get().problem.clone();
@@ -148,7 +182,9 @@ pub fn top_range<'py>(
     } else {
         let task = native.index_task(py)?;
         run_interruptible(py, None, 0.05, move |relay| {
-            shards::top_in_range(&problem, &task, &s.bounds, start, end, top, threads, relay)
+            shards::top_in_range_above(
+                &problem, &task, &s.bounds, start, end, top, floor, threads, relay,
+            )
         })?
     };
     let d = PyDict::new(py);
@@ -196,4 +232,44 @@ pub fn assemble<'py>(
         .detach(|| shards::assemble(problem, &task, s.bounds, s.excluded, vec![list], top))
         .map_err(|e| to_py(py, e))?;
     plan_dict(py, plan, dim)
+}
+
+/// The global seeds of a cut of the range into chunks: about `n` candidates spread evenly
+/// over it and the exact bounds of their raw indices, `{"indices", "bounds"}` (pass them
+/// to every chunk's [`bounds_range`] as `seeds`).
+#[pyfunction]
+#[pyo3(signature = (problem, n))]
+pub fn seed_summary<'py>(
+    py: Python<'py>,
+    problem: &Bound<'py, NativeProblem>,
+    n: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let n = count_arg(py, n, "n")? as u64;
+    let problem = problem.get().problem.clone();
+    let indices = shards::seed_candidates(&problem, n).map_err(|e| to_py(py, e))?;
+    let bounds = shards::seed_bounds(&problem, &indices).map_err(|e| to_py(py, e))?;
+    let d = PyDict::new(py);
+    d.set_item("indices", indices.into_pyarray(py))?;
+    d.set_item("bounds", bounds_array(py, &bounds)?)?;
+    Ok(d)
+}
+
+/// The `top`-th best exact composite of the candidates `indices` under the merged
+/// `summary` (`-inf` when fewer are scored): the `floor` of every chunk's [`top_range`].
+#[pyfunction]
+#[pyo3(signature = (problem, task, summary, indices, top))]
+pub fn seed_floor(
+    py: Python<'_>,
+    problem: &Bound<'_, NativeProblem>,
+    task: &Bound<'_, NativeTask>,
+    summary: Bound<'_, PyDict>,
+    indices: Vec<u64>,
+    top: &Bound<'_, PyAny>,
+) -> PyResult<f64> {
+    let top = count_arg(py, top, "top")?;
+    let bounds = bounds_of(py, &summary)?;
+    let native = task.get();
+    let task = native.index_task(py)?;
+    let problem = problem.get().problem.clone();
+    shards::seed_floor(&problem, &task, &bounds, &indices, top).map_err(|e| to_py(py, e))
 }

@@ -365,17 +365,19 @@ fn finish_plan(
 }
 
 /// Pass 1 over `start..end`: pruned (`pass1.rs`) or every candidate in parallel
-/// chunks; both give the same result.
+/// chunks; both give the same result, merged with `seeds` (bounds that candidates of the
+/// problem are known to reach: [`crate::search::shards::seed_bounds`]).
 pub(crate) fn range_bounds<K: Kernel>(
     kern: &K,
     start: u64,
     end: u64,
+    seeds: &Bounds,
     prune: bool,
     progress: &Progress,
 ) -> (Bounds, u64) {
     if prune {
         let cells = range_cells(&kern.sampled().counts, start, end);
-        return pruned_bounds(kern, cells, progress);
+        return pruned_bounds(kern, cells, seeds, progress);
     }
     (0..chunks(end - start))
         .into_par_iter()
@@ -388,26 +390,26 @@ pub(crate) fn range_bounds<K: Kernel>(
             progress.finish(b - a);
             out
         })
-        .reduce(
-            || (Bounds::default(), 0),
-            |x, y| (x.0.merge(&y.0), x.1 + y.1),
-        )
+        .reduce(|| (*seeds, 0), |x, y| (x.0.merge(&y.0), x.1 + y.1))
 }
 
 /// Pass 2 over `start..end`, pruned or in parallel chunks: the merged top-k and the number
-/// scored.
+/// scored. The pruned pass skips what is certainly below `floor` (a composite `k`
+/// candidates are known to reach, `-inf` for none); the chunks ignore it.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn range_top<K: Kernel>(
     kern: &K,
     scorer: &Scorer,
     start: u64,
     end: u64,
     k: usize,
+    floor: f64,
     prune: bool,
     progress: &Progress,
 ) -> (Vec<(f64, u64)>, u64) {
     if prune {
         let cells = range_cells(&kern.sampled().counts, start, end);
-        return pruned_top(kern, scorer, cells, k, progress);
+        return pruned_top(kern, scorer, cells, k, floor, progress);
     }
     // A reduce of exact top-k merges: memory independent of the chunk count.
     (0..chunks(end - start))
@@ -440,12 +442,21 @@ fn plan_best<K: Kernel>(
 ) -> Result<Plan> {
     let s = kern.sampled();
     let progress = Progress::new(obs, 2 * count);
-    let (bounds, excluded) = range_bounds(kern, 0, count, prune, &progress);
+    let (bounds, excluded) = range_bounds(kern, 0, count, &Bounds::default(), prune, &progress);
     if progress.stopped() {
         return Err(GraspError::Interrupted);
     }
     let scorer = finish_plan(s, task, count, bounds, excluded)?;
-    let (top, _) = range_top(kern, &scorer, 0, count, k, prune, &progress);
+    let (top, _) = range_top(
+        kern,
+        &scorer,
+        0,
+        count,
+        k,
+        f64::NEG_INFINITY,
+        prune,
+        &progress,
+    );
     if progress.stopped() {
         return Err(GraspError::Interrupted);
     }

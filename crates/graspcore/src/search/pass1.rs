@@ -12,16 +12,20 @@ use crate::search::work::{each_seed, map_units, unit_limit, BatchedProgress};
 
 /// Pass 1 over the cells: the bounds and the excluded count, exactly as the exhaustive
 /// pass gives them.
+/// `start` are bounds some candidates of the problem are known to reach (global seeds;
+/// `Bounds::default()` for none): the result is the union of theirs and the cells', so a
+/// merge over any cut of the range is the exact global one.
 pub(crate) fn pruned_bounds<K: Kernel>(
     kern: &K,
     cells: Vec<Cell>,
+    start: &Bounds,
     progress: &Progress,
 ) -> (Bounds, u64) {
     let mut cb = CellBounds::new(kern.sampled());
     let nf = cb.nf;
     let total: u64 = cells.iter().map(|c| c.volume(nf)).sum();
     let shared = SharedBounds::new();
-    let mut seeded = Bounds::default();
+    let mut seeded = *start;
     each_seed(&cb, &cells, |d, _| {
         kern.include(d, &mut seeded);
     });

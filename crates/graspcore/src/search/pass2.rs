@@ -14,11 +14,16 @@ use crate::search::work::{each_seed, map_units, unit_limit, BatchedProgress};
 
 /// Pass 2 over the cells: the top `k` (exactly the exhaustive pass's) and the number
 /// scored.
+/// `floor` is a composite that `k` candidates of the problem are known to reach (the
+/// `k`-th best of global seeds; `-inf` for none): cells and candidates certainly below it
+/// are skipped, so the range's list may hold fewer than `k`, but every candidate of the
+/// global top `k` is in it.
 pub(crate) fn pruned_top<K: Kernel>(
     kern: &K,
     scorer: &Scorer,
     cells: Vec<Cell>,
     k: usize,
+    floor: f64,
     progress: &Progress,
 ) -> (Vec<(f64, u64)>, u64) {
     let mut cb = CellBounds::new(kern.sampled());
@@ -35,7 +40,7 @@ pub(crate) fn pruned_top<K: Kernel>(
             seeds.push(score, index);
         }
     });
-    let threshold = SharedF64::new(seeds.threshold());
+    let threshold = SharedF64::new(seeds.threshold().max(floor));
     let payoff = BracketPolicy::new();
     let cb = &cb;
     let seeds = &seeds;
@@ -225,9 +230,11 @@ mod tests {
                 let kern = GenericKernel::new(s);
                 let cells = || range_cells(&s.counts, 0, count);
                 let progress = Progress::new(&Silent, 2 * count);
-                let (bounds, excluded) = pruned_bounds(&kern, cells(), &progress);
+                let (bounds, excluded) =
+                    pruned_bounds(&kern, cells(), &Bounds::default(), &progress);
                 let scorer = Scorer::new(bounds, &task, s.fingers()).unwrap();
-                let (top, scored) = pruned_top(&kern, &scorer, cells(), 25, &progress);
+                let (top, scored) =
+                    pruned_top(&kern, &scorer, cells(), 25, f64::NEG_INFINITY, &progress);
                 let bits = |b: &Bounds| {
                     b.min
                         .iter()

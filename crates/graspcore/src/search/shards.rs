@@ -9,7 +9,7 @@
 //! [`crate::plan`]'s: min, max and the top-k merge (score, then lowest index) are exact.
 
 use crate::error::{GraspError, Result};
-use crate::kernel::candidates::{GenericKernel, PlanarKernel};
+use crate::kernel::candidates::{GenericKernel, Kernel, PlanarKernel};
 use crate::kernel::sampled::Sampled;
 use crate::model::composite::{Bounds, Scorer};
 use crate::model::problem::{Problem, Task};
@@ -63,16 +63,121 @@ pub fn bounds_in_range(
     threads: Option<usize>,
     observer: &dyn Observer,
 ) -> Result<RangeBounds> {
+    bounds_in_range_from(problem, start, end, &Bounds::default(), threads, observer)
+}
+
+/// [`bounds_in_range`] starting from `seeds`, bounds that candidates of the problem are
+/// known to reach ([`seed_bounds`] of [`seed_candidates`]): the range prunes against them
+/// from its first cell, and its bounds are the union of theirs and the range's. Merged
+/// over any cut of `0..count`, the exact global bounds (the seeds are candidates too).
+///
+/// # Errors
+/// As [`bounds_in_range`].
+pub fn bounds_in_range_from(
+    problem: &Problem,
+    start: u64,
+    end: u64,
+    seeds: &Bounds,
+    threads: Option<usize>,
+    observer: &dyn Observer,
+) -> Result<RangeBounds> {
     check_range(problem, start, end)?;
     let sampled = Sampled::new(problem)?;
     let progress = Progress::new(observer, end - start);
     let (bounds, excluded) = with_kernel!(&sampled, |kern| with_threads(threads, || {
-        range_bounds(&kern, start, end, true, &progress)
+        range_bounds(&kern, start, end, seeds, true, &progress)
     })?);
     if progress.stopped() {
         return Err(GraspError::Interrupted);
     }
     Ok(RangeBounds { bounds, excluded })
+}
+
+/// About `n` flat indices spread evenly over `0..count` (all of them when `count <= n`):
+/// the global seeds a cut of the range into chunks shares ([`seed_bounds`],
+/// [`seed_floor`]).
+///
+/// # Errors
+/// [`GraspError::InvalidProblem`] when the candidate count overflows.
+pub fn seed_candidates(problem: &Problem, n: u64) -> Result<Vec<u64>> {
+    let count = problem.candidate_count()?;
+    let n = n.min(count);
+    Ok((0..n)
+        .map(|i| ((2 * i as u128 + 1) * count as u128 / (2 * n as u128)) as u64)
+        .collect())
+}
+
+/// The exact raw-index bounds of the candidates `indices` (the excluded ones left out), as
+/// the plan computes them.
+///
+/// # Errors
+/// [`GraspError::InvalidArgument`] for an index outside the problem.
+pub fn seed_bounds(problem: &Problem, indices: &[u64]) -> Result<Bounds> {
+    let count = problem.candidate_count()?;
+    check_indices(indices, count)?;
+    let sampled = Sampled::new(problem)?;
+    let mut bounds = Bounds::default();
+    with_kernel!(&sampled, |kern| {
+        let mut digits = vec![0usize; sampled.fingers()];
+        for &i in indices {
+            sampled.decode(i, &mut digits);
+            if let Some(raw) = kern.raw(&digits) {
+                bounds.include(&raw);
+            }
+        }
+    });
+    Ok(bounds)
+}
+
+/// The `k`-th best exact composite of the candidates `indices` under the global `bounds`
+/// (`-inf` when fewer than `k` of them are scored): `k` candidates reach it, so every
+/// range may skip what is certainly below it ([`top_in_range_above`]).
+///
+/// # Errors
+/// [`GraspError::InvalidArgument`] for an index outside the problem or `k` of 0;
+/// [`GraspError::InvalidTask`] for a task that scores nothing.
+pub fn seed_floor(
+    problem: &Problem,
+    task: &Task,
+    bounds: &Bounds,
+    indices: &[u64],
+    k: usize,
+) -> Result<f64> {
+    let count = problem.candidate_count()?;
+    check_indices(indices, count)?;
+    if k == 0 {
+        return Err(GraspError::InvalidArgument("top must be at least 1".into()));
+    }
+    let sampled = Sampled::new(problem)?;
+    let scorer = Scorer::new(*bounds, task, problem.fingers())?;
+    let mut scores: Vec<f64> = Vec::with_capacity(indices.len());
+    with_kernel!(&sampled, |kern| {
+        let mut digits = vec![0usize; sampled.fingers()];
+        let mut seen = std::collections::HashSet::new();
+        for &i in indices {
+            if !seen.insert(i) {
+                continue;
+            }
+            sampled.decode(i, &mut digits);
+            if let Some(raw) = kern.raw(&digits) {
+                scores.push(scorer.score(&raw));
+            }
+        }
+    });
+    if scores.len() < k {
+        return Ok(f64::NEG_INFINITY);
+    }
+    scores.sort_by(|a, b| b.total_cmp(a));
+    Ok(scores[k - 1])
+}
+
+fn check_indices(indices: &[u64], count: u64) -> Result<()> {
+    match indices.iter().find(|&&i| i >= count) {
+        Some(bad) => Err(GraspError::InvalidArgument(format!(
+            "candidate index {bad} is outside 0..{count}"
+        ))),
+        None => Ok(()),
+    }
 }
 
 /// Pass 2 over the candidates `start..end`: the top `k` under the global `bounds`.
@@ -90,15 +195,51 @@ pub fn top_in_range(
     threads: Option<usize>,
     observer: &dyn Observer,
 ) -> Result<RangeTop> {
+    top_in_range_above(
+        problem,
+        task,
+        bounds,
+        start,
+        end,
+        k,
+        f64::NEG_INFINITY,
+        threads,
+        observer,
+    )
+}
+
+/// [`top_in_range`] skipping every candidate certainly below `floor`, a composite that `k`
+/// candidates of the problem are known to reach ([`seed_floor`]; `-inf` for none). The
+/// range's list may then hold fewer than `k` candidates, but every candidate of the global
+/// top `k` is in its range's list: merged over any cut of `0..count`, the same top `k`.
+/// `scored` still counts every candidate of the range that is not excluded.
+///
+/// # Errors
+/// As [`top_in_range`]; [`GraspError::InvalidArgument`] for a NaN `floor`.
+#[allow(clippy::too_many_arguments)]
+pub fn top_in_range_above(
+    problem: &Problem,
+    task: &Task,
+    bounds: &Bounds,
+    start: u64,
+    end: u64,
+    k: usize,
+    floor: f64,
+    threads: Option<usize>,
+    observer: &dyn Observer,
+) -> Result<RangeTop> {
     check_range(problem, start, end)?;
     if k == 0 {
         return Err(GraspError::InvalidArgument("top must be at least 1".into()));
+    }
+    if floor.is_nan() {
+        return Err(GraspError::InvalidArgument("floor must not be NaN".into()));
     }
     let sampled = Sampled::new(problem)?;
     let scorer = Scorer::new(*bounds, task, problem.fingers())?;
     let progress = Progress::new(observer, end - start);
     let (top, scored) = with_kernel!(&sampled, |kern| with_threads(threads, || {
-        range_top(&kern, &scorer, start, end, k, true, &progress)
+        range_top(&kern, &scorer, start, end, k, floor, true, &progress)
     })?);
     if progress.stopped() {
         return Err(GraspError::Interrupted);
