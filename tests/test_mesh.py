@@ -315,9 +315,9 @@ def test_faces_region_mask_and_indices():
 
 def test_cube_patches_agree_with_analytic_patches_at_shared_points():
     """A mesh patch of each face of a unit cube against the analytic disc Patch there: at the
-    same contact points the seed's indices agree exactly except the uncertainty index, whose
-    region centre and extent are estimated from the samples (a Points region's centroid and
-    largest distance), and the classical measures agree exactly."""
+    same contact points all five indices agree (the patch measures its uncertainty from the
+    surface point it grew from and its radius, the disc from its centre and radius), and the
+    classical measures agree exactly."""
     cube = unit_cube()
     radius = 0.3
     centres = [(0.5, 0, 0), (-0.5, 0, 0), (0, 0.5, 0)]
@@ -328,6 +328,9 @@ def test_cube_patches_agree_with_analytic_patches_at_shared_points():
     ]
     sampled = [cube.patch(np.array(c) * 4, radius, 37) for c in centres]
     analytic = [gi.Patch.disc(c, u, v) for c, (u, v) in zip(centres, axes, strict=True)]
+    for r, c in zip(sampled, centres, strict=True):
+        assert r.reference is not None and r.half_extent == radius
+        np.testing.assert_allclose(r.centre, c, atol=1e-15)
     pm, pa = gi.Problem(sampled), gi.Problem(analytic, samples=4)
     rng = np.random.default_rng(0)
     pick = rng.integers(0, 37, size=(300, 3))
@@ -335,18 +338,7 @@ def test_cube_patches_agree_with_analytic_patches_at_shared_points():
     nrm = np.stack([sampled[f].normal_vectors[pick[:, f]] for f in range(3)], axis=1)
     assert np.allclose(nrm, np.stack([r.normals(4)[0] for r in analytic])[None])
     raw_m, raw_a = gi.evaluate(pm, pos), gi.evaluate(pa, pos)
-    others = [k for k in range(5) if gi.INDEX_NAMES[k] != "uncertainty"]
-    assert np.allclose(raw_m[:, others], raw_a[:, others], rtol=1e-12, atol=0)
-    # The uncertainty difference is bounded by the centre and extent estimates' errors.
-    u = gi.INDEX_NAMES.index("uncertainty")
-    bound = 0.0
-    for f, r in enumerate(sampled):
-        c_m = r.coords.mean(axis=0)
-        h_m = np.max(np.linalg.norm(r.coords - c_m, axis=1))
-        d_a = np.linalg.norm(pos[:, f] - np.array(centres[f]), axis=1)
-        bound += (np.linalg.norm(c_m - centres[f]) / h_m + d_a * abs(1 / h_m - 1 / radius)) / 3
-    diff = np.abs(raw_m[:, u] - raw_a[:, u])
-    assert np.all(diff <= bound + 1e-12) and np.max(bound) < 0.1
+    assert np.allclose(raw_m, raw_a, rtol=1e-12, atol=1e-15)
     names = ["epsilon_l1", "force_closure", "gws_volume"]
     mm = gi.evaluate(pm, pos, normals=nrm, measures=names, torque_scale=1.0)
     ma = gi.evaluate(pa, pos, normals=nrm, measures=names, torque_scale=1.0)
