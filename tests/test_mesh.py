@@ -810,3 +810,21 @@ def test_readme_one_liner_plans_1e5_candidates_in_about_a_second():
         f"(plan {result.elapsed:.3f} s)"
     )
     assert elapsed < 5.0  # about 0.1 s here; generous for slow machines
+
+
+def test_simulation_files_take_an_object_relative_to_themselves(tmp_path, monkeypatch):
+    """``graspidx simulate`` files take ``[object]`` too, its mesh relative to the file (not
+    to the current directory)."""
+    import shutil
+
+    from graspidx.simfile import load_simulation
+
+    here = tmp_path / "tasks"
+    here.mkdir()
+    shutil.copy(EXAMPLES / "mug.stl", here / "mug.stl")
+    text = (EXAMPLES / "mug_section.toml").read_text()
+    (here / "sim.toml").write_text(text + '\n[simulation]\nduration = 0.1\n')
+    monkeypatch.chdir(tmp_path)  # the mesh is not in the current directory
+    sim = load_simulation(here / "sim.toml")
+    assert sim.problem is not None and len(sim.problem.regions) == 3
+    assert sim.grasp is not None and sim.grasp.shape == (3, 2)

@@ -54,12 +54,14 @@ def _matrix(v: Any, key: str, rows: int | None, cols: int) -> list[list[float]]:
     return [[_number(x, key) for x in r] for r in v]
 
 
-def from_dict(doc: dict) -> SimulationFile:
-    """A :class:`SimulationFile` from parsed TOML."""
-    extra = sorted(set(doc) - {"problem", "task", "search", "simulation"})
+def from_dict(doc: dict, base: str | os.PathLike | None = None) -> SimulationFile:
+    """A :class:`SimulationFile` from parsed TOML; ``base`` is the directory an ``[object]``
+    mesh path is relative to (as :func:`graspidx.taskfile.from_dict`)."""
+    extra = sorted(set(doc) - {"object", "problem", "task", "search", "simulation"})
     if extra:
         raise TaskFileError(f"top level: unknown key{'s' if len(extra) > 1 else ''} "
-                            f"{', '.join(extra)} (allowed: problem, search, simulation, task)")
+                            f"{', '.join(extra)} (allowed: object, problem, search, "
+                            "simulation, task)")
     sim = doc.get("simulation", {})
     if not isinstance(sim, dict):
         raise TaskFileError(f"simulation must be a table, got {type(sim).__name__}")
@@ -95,7 +97,7 @@ def from_dict(doc: dict) -> SimulationFile:
 
     problem = plan_task = None
     if "problem" in doc:
-        tf = taskfile.from_dict({k: v for k, v in doc.items() if k != "simulation"})
+        tf = taskfile.from_dict({k: v for k, v in doc.items() if k != "simulation"}, base)
         problem, plan_task = tf.problem, tf.task
     elif "task" in doc or "search" in doc:
         raise TaskFileError("[task] and [search] need a [problem] table to plan from")
@@ -115,6 +117,6 @@ def load_simulation(path: str | os.PathLike) -> SimulationFile:
     """Reads a task file for ``graspidx simulate``."""
     text = taskfile.read_text(path)
     try:
-        return from_dict(taskfile.parse_toml(text))
+        return from_dict(taskfile.parse_toml(text), os.path.dirname(os.path.abspath(path)))
     except TaskFileError as exc:
         raise TaskFileError(f"{os.fspath(path)}: {exc}") from exc
