@@ -6,6 +6,9 @@ variants map one-to-one onto these classes (see ``crates/graspidx-py/src/error.r
 
 from __future__ import annotations
 
+import importlib
+from typing import Any
+
 __all__ = [
     "GraspError",
     "InvalidProblemError",
@@ -65,6 +68,18 @@ class DistributedError(GraspError):
 
 class MissingDependencyError(GraspError, ImportError):
     """An optional dependency is not installed; the message says what to ``pip install``."""
+
+
+def import_optional(module: str, who_needs: str, hint: str, package: str | None = None) -> Any:
+    """The optional ``module``, or a :class:`MissingDependencyError` saying "``who_needs``
+    ``package`` (default ``module``), which is not installed: ``hint``" (e.g. ``"meshes
+    need"``, ``"trimesh"``, and what to ``pip install``)."""
+    try:
+        return importlib.import_module(module)
+    except ImportError as exc:
+        raise MissingDependencyError(
+            f"{who_needs} {package or module}, which is not installed: {hint}"
+        ) from exc
 
 
 class GraspWarning(UserWarning):

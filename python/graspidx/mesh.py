@@ -7,7 +7,6 @@ Needs trimesh (``pip install "graspidx[mesh]"``), imported when a mesh is first 
 
 from __future__ import annotations
 
-import importlib
 import io
 import math
 import os
@@ -19,7 +18,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ._checks import _check_int, as_float, as_positive, numeric_array, show
-from .exceptions import GraspWarning, InvalidProblemError, MissingDependencyError
+from .exceptions import GraspWarning, InvalidProblemError, import_optional
 from .problem import Points, Polyline
 
 __all__ = ["Mesh", "Outline", "plane_axes", "MESH_FORMATS", "ORIGINS", "MAX_SAMPLES"]
@@ -39,12 +38,7 @@ INSTALL_HINT = 'pip install "graspidx[mesh]"  (or: pip install trimesh)'
 
 def _trimesh() -> Any:
     """The ``trimesh`` module, or a :class:`MissingDependencyError` saying what to install."""
-    try:
-        return importlib.import_module("trimesh")
-    except ImportError as exc:
-        raise MissingDependencyError(
-            f"meshes need trimesh, which is not installed: {INSTALL_HINT}"
-        ) from exc
+    return import_optional("trimesh", "meshes need", INSTALL_HINT)
 
 
 # ---------------------------------------------------------------------------------------------

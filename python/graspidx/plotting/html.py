@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import html as _html
-import importlib
 import math
 import numbers
 import os
@@ -12,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from ..exceptions import InvalidArgumentError, MissingDependencyError
+from ..exceptions import InvalidArgumentError, MissingDependencyError, import_optional
 from ._common import PathLike
 from ._spatial import (
     UNKNOWN_COLOUR,
@@ -44,12 +43,7 @@ COLOURSCALE = "Viridis"
 
 def _plotly() -> Any:
     """``plotly.graph_objects``, or a :class:`MissingDependencyError` saying what to install."""
-    try:
-        return importlib.import_module("plotly.graph_objects")
-    except ImportError as exc:
-        raise MissingDependencyError(
-            f"grasp_html needs plotly, which is not installed: {PLOTLY_HINT}"
-        ) from exc
+    return import_optional("plotly.graph_objects", "grasp_html needs", PLOTLY_HINT, "plotly")
 
 
 def plotly_available() -> bool:
