@@ -130,9 +130,13 @@ def test_seeds_and_floor_keep_the_answer(cluster):
     native, nt = problem._native(), task._native()
     seeds = _core.seed_summary(native, 64)
     assert len(seeds["indices"]) == 64 and seeds["bounds"].shape == (2, 5)
+    raw = seeds["raw"]  # no candidate of the peg is excluded: one row per seed
+    assert raw.shape == (64, 5)
+    finite = np.where(np.isfinite(raw), raw, np.nan)
+    assert np.array_equal(seeds["bounds"], np.stack([np.nanmin(finite, 0), np.nanmax(finite, 0)]))
     local = gi.plan(problem, task, top=3)
     floor = _core.seed_floor(native, nt, {"bounds": local.bounds, "excluded": 0},
-                             [int(i) for i in seeds["indices"]], 3)
+                             seeds["raw"], 3)
     assert floor <= local.top()[-1].composite
     for top in (1, 3, 25):
         assert_same(plan_distributed(problem, task, client, top=top, chunk=37),

@@ -181,7 +181,11 @@ def top_range(
 ) -> dict[str, Any]: ...
 def seed_summary(problem: Problem, n: int) -> dict[str, Any]: ...
 def seed_floor(
-    problem: Problem, task: Task, summary: dict[str, Any], indices: list[int], top: int
+    problem: Problem,
+    task: Task,
+    summary: dict[str, Any],
+    raw: npt.NDArray[np.float64],
+    top: int,
 ) -> float: ...
 def assemble(
     problem: Problem,

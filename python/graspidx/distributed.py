@@ -46,7 +46,7 @@ from .exceptions import (
     GraspError,
     InvalidArgumentError,
     InvalidProblemError,
-    MissingDependencyError,
+    import_optional,
 )
 from .local import checked, plan_local
 from .problem import Problem
@@ -96,14 +96,8 @@ ProgressCallback = Callable[[int, int], object]
 
 def _require_dask() -> Any:
     """``dask.distributed``, or a :class:`MissingDependencyError` saying what to install."""
-    try:
-        import dask.distributed as dd
-    except ImportError as exc:
-        raise MissingDependencyError(
-            f"planning on a Dask cluster needs dask.distributed, which is not installed: "
-            f"{INSTALL_HINT}"
-        ) from exc
-    return dd
+    return import_optional("dask.distributed", "planning on a Dask cluster needs",
+                           INSTALL_HINT)
 
 
 def _check_client(client: object) -> Any:
@@ -328,8 +322,7 @@ def plan_distributed(
     # Pass 2: the top `top` of every chunk under the merged summary. (A task that ranks
     # nothing fails in every chunk alike, before any work.)
     floor = (None if seeds is None else
-             _core.seed_floor(native, native_task, summary,
-                              [int(i) for i in seeds["indices"]], top))
+             _core.seed_floor(native, native_task, summary, seeds["raw"], top))
     pass2 = _run_pass(
         client, dd, _top_chunk,
         [(native, native_task, summary, s, e, top, threads_per_task, floor)

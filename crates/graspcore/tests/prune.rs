@@ -382,7 +382,7 @@ fn ranges_cut_anywhere_agree() {
 #[test]
 fn seeded_ranges_cut_anywhere_agree() {
     use graspcore::search::shards::{
-        bounds_in_range_from, seed_bounds, seed_candidates, seed_floor, top_in_range_above,
+        bounds_in_range_from, seed_candidates, seed_floor, seed_raw, top_in_range_above,
     };
     use graspcore::Bounds;
     let mut rng = Rng(0x2545f4914f6cdd1d);
@@ -408,12 +408,12 @@ fn seeded_ranges_cut_anywhere_agree() {
             pieces.swap(i, rng.pick(i + 1));
         }
         let seeds = seed_candidates(&problem, [1, 7, 64, 4096][t % 4]).unwrap();
+        let raws = seed_raw(&problem, &seeds).unwrap();
         for seeded in [false, true] {
-            let start = if seeded {
-                seed_bounds(&problem, &seeds).unwrap()
-            } else {
-                Bounds::default()
-            };
+            let mut start = Bounds::default();
+            if seeded {
+                raws.iter().for_each(|raw| start.include(raw));
+            }
             let (mut bounds, mut excluded) = (Bounds::default(), 0);
             for &(a, b) in &pieces {
                 let r = bounds_in_range_from(&problem, a, b, &start, None, &Silent).unwrap();
@@ -424,7 +424,7 @@ fn seeded_ranges_cut_anywhere_agree() {
             assert_eq!(excluded, full.excluded, "{what}");
             assert_eq!(bounds, full.bounds, "{what}");
             let floor = if seeded {
-                seed_floor(&problem, &task, &bounds, &seeds, k).unwrap()
+                seed_floor(&problem, &task, &bounds, &raws, k).unwrap()
             } else {
                 f64::NEG_INFINITY
             };

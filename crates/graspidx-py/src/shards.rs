@@ -18,7 +18,7 @@ use graspcore::measures::plan::{
 use graspcore::measures::MEASURES;
 use graspcore::search::shards;
 use graspcore::{Bounds, GraspError, N_INDICES};
-use numpy::{IntoPyArray, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{IntoPyArray, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -235,8 +235,9 @@ pub fn assemble<'py>(
 }
 
 /// The global seeds of a cut of the range into chunks: about `n` candidates spread evenly
-/// over it and the exact bounds of their raw indices, `{"indices", "bounds"}` (pass them
-/// to every chunk's [`bounds_range`] as `seeds`).
+/// over it, the exact raw indices of those not excluded (`raw`, `(m, 5)`) and their bounds,
+/// `{"indices", "raw", "bounds"}` (pass `{"bounds": ...}` to every chunk's [`bounds_range`]
+/// as `seeds`, and `raw` to [`seed_floor`]).
 #[pyfunction]
 #[pyo3(signature = (problem, n))]
 pub fn seed_summary<'py>(
@@ -247,29 +248,52 @@ pub fn seed_summary<'py>(
     let n = count_arg(py, n, "n")? as u64;
     let problem = problem.get().problem.clone();
     let indices = shards::seed_candidates(&problem, n).map_err(|e| to_py(py, e))?;
-    let bounds = shards::seed_bounds(&problem, &indices).map_err(|e| to_py(py, e))?;
+    let raws = shards::seed_raw(&problem, &indices).map_err(|e| to_py(py, e))?;
+    let mut bounds = Bounds::default();
+    raws.iter().for_each(|raw| bounds.include(raw));
+    let flat: Vec<f64> = raws.iter().flatten().copied().collect();
     let d = PyDict::new(py);
     d.set_item("indices", indices.into_pyarray(py))?;
+    d.set_item(
+        "raw",
+        flat.into_pyarray(py).reshape([raws.len(), N_INDICES])?,
+    )?;
     d.set_item("bounds", bounds_array(py, &bounds)?)?;
     Ok(d)
 }
 
-/// The `top`-th best exact composite of the candidates `indices` under the merged
-/// `summary` (`-inf` when fewer are scored): the `floor` of every chunk's [`top_range`].
+/// The `top`-th best composite of the seeds' raw indices `raw` (`(m, 5)`, from
+/// [`seed_summary`]) under the merged `summary` (`-inf` for fewer than `top` seeds): the
+/// `floor` of every chunk's [`top_range`].
 #[pyfunction]
-#[pyo3(signature = (problem, task, summary, indices, top))]
+#[pyo3(signature = (problem, task, summary, raw, top))]
 pub fn seed_floor(
     py: Python<'_>,
     problem: &Bound<'_, NativeProblem>,
     task: &Bound<'_, NativeTask>,
     summary: Bound<'_, PyDict>,
-    indices: Vec<u64>,
+    raw: PyReadonlyArray2<'_, f64>,
     top: &Bound<'_, PyAny>,
 ) -> PyResult<f64> {
     let top = count_arg(py, top, "top")?;
     let bounds = bounds_of(py, &summary)?;
+    if raw.shape()[1] != N_INDICES {
+        return Err(to_py(
+            py,
+            GraspError::InvalidArgument(format!(
+                "raw must have shape (m, {N_INDICES}), got {:?}",
+                raw.shape()
+            )),
+        ));
+    }
+    let raws: Vec<[f64; N_INDICES]> = raw
+        .as_array()
+        .rows()
+        .into_iter()
+        .map(|r| std::array::from_fn(|k| r[k]))
+        .collect();
     let native = task.get();
     let task = native.index_task(py)?;
     let problem = problem.get().problem.clone();
-    shards::seed_floor(&problem, &task, &bounds, &indices, top).map_err(|e| to_py(py, e))
+    shards::seed_floor(&problem, &task, &bounds, &raws, top).map_err(|e| to_py(py, e))
 }

@@ -12,6 +12,7 @@ use crate::error::{GraspError, Result};
 use crate::kernel::candidates::{GenericKernel, Kernel, PlanarKernel};
 use crate::kernel::sampled::Sampled;
 use crate::model::composite::{Bounds, Scorer};
+use crate::model::indices::Raw;
 use crate::model::problem::{Problem, Task};
 use crate::search::driver::{
     candidate_of, range_bounds, range_top, with_kernel, with_threads, Plan,
@@ -67,7 +68,7 @@ pub fn bounds_in_range(
 }
 
 /// [`bounds_in_range`] starting from `seeds`, bounds that candidates of the problem are
-/// known to reach ([`seed_bounds`] of [`seed_candidates`]): the range prunes against them
+/// known to reach (the [`seed_raw`] of [`seed_candidates`]): the range prunes against them
 /// from its first cell, and its bounds are the union of theirs and the range's. Merged
 /// over any cut of `0..count`, the exact global bounds (the seeds are candidates too).
 ///
@@ -94,8 +95,8 @@ pub fn bounds_in_range_from(
 }
 
 /// About `n` flat indices spread evenly over `0..count` (all of them when `count <= n`):
-/// the global seeds a cut of the range into chunks shares ([`seed_bounds`],
-/// [`seed_floor`]).
+/// the global seeds a cut of the range into chunks shares ([`seed_raw`],
+/// [`seed_floor`]). Distinct when `n <= count` (they are at least `count / n` apart).
 ///
 /// # Errors
 /// [`GraspError::InvalidProblem`] when the candidate count overflows.
@@ -107,63 +108,46 @@ pub fn seed_candidates(problem: &Problem, n: u64) -> Result<Vec<u64>> {
         .collect())
 }
 
-/// The exact raw-index bounds of the candidates `indices` (the excluded ones left out), as
-/// the plan computes them.
+/// The exact raw indices of the candidates `indices` that are not excluded, as the plan
+/// computes them: the global seeds' values, once. Their [`Bounds::include`]s start every
+/// range's pass 1 ([`bounds_in_range_from`]), and [`seed_floor`] scores them for pass 2.
 ///
 /// # Errors
 /// [`GraspError::InvalidArgument`] for an index outside the problem.
-pub fn seed_bounds(problem: &Problem, indices: &[u64]) -> Result<Bounds> {
+pub fn seed_raw(problem: &Problem, indices: &[u64]) -> Result<Vec<Raw>> {
     let count = problem.candidate_count()?;
     check_indices(indices, count)?;
     let sampled = Sampled::new(problem)?;
-    let mut bounds = Bounds::default();
+    let mut raws = Vec::with_capacity(indices.len());
     with_kernel!(&sampled, |kern| {
         let mut digits = vec![0usize; sampled.fingers()];
         for &i in indices {
             sampled.decode(i, &mut digits);
-            if let Some(raw) = kern.raw(&digits) {
-                bounds.include(&raw);
-            }
+            raws.extend(kern.raw(&digits));
         }
     });
-    Ok(bounds)
+    Ok(raws)
 }
 
-/// The `k`-th best exact composite of the candidates `indices` under the global `bounds`
-/// (`-inf` when fewer than `k` of them are scored): `k` candidates reach it, so every
-/// range may skip what is certainly below it ([`top_in_range_above`]).
+/// The `k`-th best composite of the raw indices `raws` of distinct candidates ([`seed_raw`])
+/// under the global `bounds` (`-inf` for fewer than `k` of them): `k` candidates reach it,
+/// so every range may skip what is certainly below it ([`top_in_range_above`]).
 ///
 /// # Errors
-/// [`GraspError::InvalidArgument`] for an index outside the problem or `k` of 0;
-/// [`GraspError::InvalidTask`] for a task that scores nothing.
+/// [`GraspError::InvalidArgument`] for `k` of 0; [`GraspError::InvalidTask`] for a task
+/// that scores nothing.
 pub fn seed_floor(
     problem: &Problem,
     task: &Task,
     bounds: &Bounds,
-    indices: &[u64],
+    raws: &[Raw],
     k: usize,
 ) -> Result<f64> {
-    let count = problem.candidate_count()?;
-    check_indices(indices, count)?;
     if k == 0 {
         return Err(GraspError::InvalidArgument("top must be at least 1".into()));
     }
-    let sampled = Sampled::new(problem)?;
     let scorer = Scorer::new(*bounds, task, problem.fingers())?;
-    let mut scores: Vec<f64> = Vec::with_capacity(indices.len());
-    with_kernel!(&sampled, |kern| {
-        let mut digits = vec![0usize; sampled.fingers()];
-        let mut seen = std::collections::HashSet::new();
-        for &i in indices {
-            if !seen.insert(i) {
-                continue;
-            }
-            sampled.decode(i, &mut digits);
-            if let Some(raw) = kern.raw(&digits) {
-                scores.push(scorer.score(&raw));
-            }
-        }
-    });
+    let mut scores: Vec<f64> = raws.iter().map(|raw| scorer.score(raw)).collect();
     if scores.len() < k {
         return Ok(f64::NEG_INFINITY);
     }
