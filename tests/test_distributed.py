@@ -105,9 +105,10 @@ def test_progress_reports_chunks_as_they_finish(cluster):
     res = plan_distributed(problem, task, client, chunk=100,
                            progress=lambda d, t: calls.append((d, t)))
     assert len(calls) == 2 * 14  # 14 chunks, both passes
-    assert all(t == 2 * problem.count for _, t in calls)
+    # Candidates: both passes within one total of the count, as the local plan reports.
+    assert all(t == problem.count for _, t in calls)
     done = [d for d, _ in calls]
-    assert done == sorted(done) and done[-1] == 2 * problem.count
+    assert done == sorted(done) and done[-1] == problem.count
     assert res.best.index == 1149
 
 

@@ -146,12 +146,14 @@ def test_memory_does_not_grow_with_the_candidate_count():
     assert got["growth_kib"] < 100 * 1024, got
 
 
-def test_progress_counts_both_passes_and_can_stop_the_plan():
+def test_progress_counts_candidates_over_both_passes_and_can_stop_the_plan():
     problem, base = gi.scenarios.peg_in_hole("a", samples=40)
     task = tasks((problem, base))[0]
     seen = []
     gi.plan(problem, task, progress=lambda done, total: seen.append((done, total)))
-    assert seen[-1] == (2 * problem.count, 2 * problem.count)
+    # Both passes within one total of the candidate count.
+    assert {t for _, t in seen} == {problem.count}
+    assert seen[-1] == (problem.count, problem.count)
 
     def stop(done, total):
         if done:

@@ -25,7 +25,9 @@ def test_progress_callback_sees_monotone_progress_to_the_end():
     assert seen, "progress was never called"
     dones = [d for d, _ in seen]
     assert dones == sorted(dones)
-    assert seen[-1] == (2 * res.count, 2 * res.count)
+    # Candidates, not pass units: both passes within one total of the count.
+    assert {t for _, t in seen} == {res.count}
+    assert seen[-1] == (res.count, res.count)
 
 
 def test_progress_errors_propagate_and_stop_the_search():

@@ -251,11 +251,12 @@ def plan_distributed(
     ``dask.distributed.Client``), with the same answer, bit for bit, as :func:`graspidx.plan`
     with ``keep="best"``.
 
-    ``chunk`` is the number of candidates per Dask task (default :func:`chunk_size`: about
-    :data:`CHUNKS_PER_THREAD` chunks per worker thread of the cluster, but at least
-    :data:`MIN_CHUNK` candidates, so that the per-task overhead stays negligible).
-    ``progress(done, total)`` is called on this thread as chunks finish (``total`` counts
-    both passes: twice the candidates), or ``True`` for a text bar on stderr.
+    ``chunk`` is the number of candidates per Dask task (default :func:`wave_chunk`: one
+    chunk per worker thread; tasks with classical measures :func:`chunk_size`, about
+    :data:`CHUNKS_PER_THREAD` chunks per worker thread but at least
+    :data:`MIN_MEASURED_CHUNK` candidates). ``progress(done, total)`` is called on this
+    thread as chunks finish (candidates: both passes within one total of the count), or
+    ``True`` for a text bar on stderr.
 
     ``retries`` is how often Dask retries a chunk that failed for other reasons than bad
     input (a chunk whose worker was lost is rescheduled by Dask anyway).
@@ -290,15 +291,14 @@ def plan_distributed(
             f"{MAX_CHUNKS}); use a larger chunk"
         )
     ranges = _ranges(count, chunk)
-    total = 2 * count
-    done = 0
+    done = 0  # pass units: each candidate once per pass
     t0 = time.perf_counter()
 
     def tick(res: dict) -> None:
         nonlocal done
         done += int(res["end"]) - int(res["start"])
         if progress is not None:
-            progress(done, total)
+            progress(done // 2, count)  # candidates: both passes within one total of count
 
     # The global seeds (index tasks): candidates spread over the whole range, evaluated
     # here; their bounds start every chunk's pass 1, and their `top`-th best composite under

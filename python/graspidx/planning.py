@@ -46,7 +46,7 @@ def plan(
     fit in memory (or in ``max_all_bytes``). ``threads`` defaults to ``GRASPIDX_THREADS`` or one
     per core; results are identical for any thread count. ``progress`` is a callable
     ``progress(done, total)`` called from the calling thread about 20 times a second
-    (``total`` counts both passes, twice the candidates), or ``True`` for a text bar on
+    (candidates: both passes within one total of the count), or ``True`` for a text bar on
     stderr. Ctrl-C stops the search within a fraction of a second with ``KeyboardInterrupt``.
 
     ``keep="best"`` decides whole cells of candidates at once where certified bounds show

@@ -42,7 +42,8 @@ def as_progress(progress: object) -> ProgressCallback | None:
 class ProgressBar:
     """Callable ``progress(done, total)`` that draws ``[####....] 42% 1.2G/2.0G 9.8M/s ETA 01:23``.
 
-    Both search passes are counted, so ``total`` is twice the candidate count.
+    ``done`` and ``total`` count candidates: a plan reports both of its passes within one
+    total of its candidate count (each candidate counts half in each pass).
     """
 
     def __init__(self, stream: TextIO | None = None, width: int = 30, label: str = "plan") -> None:

@@ -770,7 +770,7 @@ pub fn plan_measured(
         check_all_size(count, options)?;
     }
     let st = setup(problem, task)?;
-    let progress = Progress::new(observer, 2 * count);
+    let progress = Progress::two_pass(observer, count);
     with_kernel!(&st.sampled, |kern| {
         let ev = Eval {
             kern: &kern,

@@ -441,7 +441,7 @@ fn plan_best<K: Kernel>(
     obs: &dyn Observer,
 ) -> Result<Plan> {
     let s = kern.sampled();
-    let progress = Progress::new(obs, 2 * count);
+    let progress = Progress::two_pass(obs, count);
     let (bounds, excluded) = range_bounds(kern, 0, count, &Bounds::default(), prune, &progress);
     if progress.stopped() {
         return Err(GraspError::Interrupted);
@@ -540,7 +540,7 @@ fn plan_all<K: Kernel>(
     obs: &dyn Observer,
 ) -> Result<Plan> {
     let s = kern.sampled();
-    let progress = Progress::new(obs, 2 * count);
+    let progress = Progress::two_pass(obs, count);
     let (raw, bounds, excluded) = raw_table(kern, count, &progress)?;
     let scorer = finish_plan(s, task, count, bounds, excluded)?;
     let step = CHUNK as usize;
