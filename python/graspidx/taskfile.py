@@ -48,9 +48,16 @@ from __future__ import annotations
 
 import os
 import reprlib
-import tomllib
+import sys
 from dataclasses import dataclass, field
 from typing import Any, Literal, overload
+
+# The one place graspidx imports TOML: the standard library's tomllib from 3.11, its
+# backport tomli (a dependency on 3.10) before; other modules use parse_toml below.
+if sys.version_info >= (3, 11):
+    import tomllib
+else:
+    import tomli as tomllib
 
 from .exceptions import GraspError, MissingDependencyError, TaskFileError
 from .mesh import ORIGINS, Mesh
