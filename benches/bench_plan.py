@@ -291,7 +291,7 @@ def main() -> None:
                          "quick: all)")
     ap.add_argument("--billion", action="store_true",
                     help="only the scale run: 1001^3 ~ 1e9 planar candidates, keep='best', "
-                         "with the progress bar (several minutes)")
+                         "with the progress bar (about a second)")
     ap.add_argument("--real", nargs="*", metavar="NAME",
                     help="only the real-objects table (or the rows named: "
                          + ", ".join(REAL) + ")")

@@ -28,6 +28,18 @@ def test_plan_default_is_the_seed_peg_in_hole():
     assert "top 5:" in out.stdout and "candidates 1331, excluded 0" in out.stdout
 
 
+def test_version_is_the_package_version():
+    import graspidx as gi
+
+    out = run("--version")
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == f"graspidx {gi.__version__}"
+    # The installed distribution's metadata says the same version.
+    from importlib.metadata import version
+
+    assert version("graspidx") == gi.__version__
+
+
 def test_plan_json_and_example_files():
     out = run("plan", str(EXAMPLES / "peg_in_hole_a.toml"), "--json")
     assert out.returncode == 0, out.stderr
@@ -141,3 +153,5 @@ def test_progress_bar(capsys):
     assert cli.main(["plan", "--progress", "--top", "3"]) == 0
     err = capsys.readouterr().err
     assert "100.0%" in err and "/s" in err and "ETA" in err
+    # The bar counts candidates: the default plan's 1331, not both passes' 2662.
+    assert "1.33k/1.33k" in err and "2.66k" not in err

@@ -21,6 +21,7 @@ import sys
 from collections.abc import Sequence
 from typing import NoReturn
 
+from .._core import __version__
 from ..exceptions import GraspError
 from . import plan, plan_many, reproduce, simulate
 from ._common import EXIT_BROKEN_PIPE, EXIT_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED
@@ -64,6 +65,7 @@ def build_parser() -> argparse.ArgumentParser:
         prog="graspidx", description="Optimal grasp planning with composite grasp indices.",
         epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter,
     )
+    parser.add_argument("--version", action="version", version=f"graspidx {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
     plan.register(sub)
     plan_many.register(sub)
