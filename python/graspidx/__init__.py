@@ -28,6 +28,7 @@ from .exceptions import (
     TaskFileError,
     TooManyCandidatesError,
 )
+from .execution import Execution, execute
 from .measures import MEASURE_NAMES, evaluate_measures
 from .mesh import Mesh, Outline
 from .planning import evaluate, plan
@@ -86,4 +87,6 @@ __all__ = [
     "HybridTask",
     "Simulation",
     "simulate",
+    "execute",
+    "Execution",
 ]

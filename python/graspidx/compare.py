@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 
 from . import plan
+from ._stats import spearman
 from .exceptions import SimulationError
 from .problem import Problem
 from .scenarios import block_on_wall
@@ -17,30 +18,6 @@ from .simulate import Hand, HybridTask, simulate
 from .tasks import Task
 
 __all__ = ["TRACKING", "compare", "spearman"]
-
-
-def _ranks(x: np.ndarray) -> np.ndarray:
-    """Ranks 1..n with ties given their average rank."""
-    order = np.argsort(x, kind="mergesort")
-    ranks = np.empty(len(x), dtype=float)
-    ranks[order] = np.arange(1, len(x) + 1, dtype=float)
-    for v in np.unique(x):
-        tied = x == v
-        if tied.sum() > 1:
-            ranks[tied] = ranks[tied].mean()
-    return ranks
-
-
-def spearman(a: Any, b: Any) -> float:
-    """Spearman's rank correlation of two equal-length sequences (NaN if either is constant
-    or there are fewer than 2 values)."""
-    x, y = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
-    if len(x) != len(y) or len(x) < 2:
-        return math.nan
-    rx, ry = _ranks(x), _ranks(y)
-    rx, ry = rx - rx.mean(), ry - ry.mean()
-    den = math.sqrt(float((rx * rx).sum() * (ry * ry).sum()))
-    return float((rx * ry).sum() / den) if den > 0 else math.nan
 
 
 #: The tracking metrics of the comparison table: (metric key, column title, scale, unit).

@@ -6,10 +6,12 @@
                                 (``pip install graspidx[distributed]``)
 ``graspidx plan-many DIR``      plan every ``*.toml`` in DIR (local threads, or ``--scheduler``)
 ``graspidx simulate [TASK.toml]``  execute a grasp on the emulated hand
+``graspidx execute TASK.toml``  execute planned grasps in MuJoCo
+                                (``pip install graspidx[mujoco]``)
 
 One module per sub-command (:mod:`.plan`, :mod:`.plan_many`, :mod:`.reproduce`,
-:mod:`.simulate`), each with its ``cmd_*`` function and the ``register`` that adds its
-parser; this module builds the parser and runs :func:`main`. Every failure is one
+:mod:`.simulate`, :mod:`.execute`), each with its ``cmd_*`` function and the ``register``
+that adds its parser; this module builds the parser and runs :func:`main`. Every failure is one
 ``error: ...`` line on stderr with the exit status of :data:`EPILOG`, never a traceback.
 """
 
@@ -23,15 +25,16 @@ from typing import NoReturn
 
 from .._core import __version__
 from ..exceptions import GraspError
-from . import plan, plan_many, reproduce, simulate
+from . import execute, plan, plan_many, reproduce, simulate
 from ._common import EXIT_BROKEN_PIPE, EXIT_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED
+from .execute import cmd_execute
 from .plan import PLOT_ALL_LIMIT, cmd_plan
 from .plan_many import cmd_plan_many
 from .reproduce import cmd_reproduce
 from .simulate import cmd_simulate
 
 __all__ = ["main", "build_parser", "EPILOG", "cmd_plan", "cmd_plan_many", "cmd_reproduce",
-           "cmd_simulate", "PLOT_ALL_LIMIT"]
+           "cmd_simulate", "cmd_execute", "PLOT_ALL_LIMIT"]
 
 
 EPILOG = """\
@@ -71,6 +74,7 @@ def build_parser() -> argparse.ArgumentParser:
     plan_many.register(sub)
     reproduce.register(sub)
     simulate.register(sub)
+    execute.register(sub)
     return parser
 
 

@@ -20,6 +20,9 @@ figure.
 - :func:`plot_trajectory`, :func:`plot_wall_force`, :func:`plot_motor_currents`,
   :func:`plot_simulation_report`: a hand-emulator run (the seed's Figs. 18 and 19; the CLI's
   ``graspidx simulate --plot DIR``).
+- :func:`plot_resisted`, :func:`plot_composite_vs_resisted`, :func:`plot_execution_report`:
+  MuJoCo executions (the wrench resisted per direction; composite against resisted; the CLI's
+  ``graspidx execute --plot DIR``).
 
 Coordinates are in metres, measured from the object frame ``O_o``.
 
@@ -32,6 +35,7 @@ The modules: :mod:`._common` (matplotlib, saving, axes helpers), :mod:`.grasp` (
 from __future__ import annotations
 
 from ._common import PathLike as PathLike
+from .execution import plot_composite_vs_resisted, plot_execution_report, plot_resisted
 from .grasp import GID_CONE as GID_CONE
 from .grasp import GID_CONTACT as GID_CONTACT
 from .grasp import GID_MESH as GID_MESH
@@ -66,4 +70,5 @@ from .simulation import (
 __all__ = ["plot_grasp", "grasp_html", "grasp_figure", "plot_composite", "plot_radar",
            "plot_report",
            "plot_trajectory", "plot_wall_force", "plot_motor_currents",
-           "plot_simulation_report"]
+           "plot_simulation_report", "plot_resisted", "plot_composite_vs_resisted",
+           "plot_execution_report"]
