@@ -128,11 +128,12 @@ pub(crate) fn run_interruptible<T: Send + 'static>(
         }
         let stop = py.check_signals().and_then(|()| {
             let done = shared.done.load(Ordering::Relaxed);
+            let total = shared.total.load(Ordering::Relaxed);
             match progress {
-                Some(cb) if done != last => {
+                // The total is known from the search's first report on; none before it.
+                Some(cb) if done != last && total > 0 => {
                     last = done;
-                    cb.call1((done, shared.total.load(Ordering::Relaxed)))
-                        .map(|_| ())
+                    cb.call1((done, total)).map(|_| ())
                 }
                 _ => Ok(()),
             }
