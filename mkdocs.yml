@@ -1,7 +1,8 @@
 # The documentation site: `mkdocs build --strict` (scripts/test.sh builds it, warnings as
 # errors) or `mkdocs serve` while writing. MkDocs with Material and mkdocstrings: the pages
-# are the Markdown files under docs/ that tests/test_snippets.py runs, and the API reference
-# is read from the docstrings and the native module's stub (_core.pyi) without importing it.
+# are the Markdown files under docs/ that tests/test_snippets.py runs, the API reference is
+# read from the docstrings and the native module's stub (_core.pyi), and the CLI reference
+# runs `graspidx --help` (so graspidx must be installed). Why MkDocs: CONTRIBUTING.md.
 site_name: graspidx
 site_description: Optimal grasp planning for multi-fingered hands with non-dimensionalized composite grasp indices
 docs_dir: docs
