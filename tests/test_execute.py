@@ -3,7 +3,6 @@ timestep-halving convergence on the box and the mug, the cross-check against the
 emulator, the controller's RIFDS and internal forces against the Rust core's, bad input,
 determinism, and graspidx without mujoco."""
 
-import os
 import subprocess
 import sys
 
@@ -15,16 +14,7 @@ from graspidx.exceptions import InvalidArgumentError, InvalidProblemError, Missi
 from graspidx.execution import cross_check, execute
 from graspidx.execution.forces import grasp_matrix, internal_forces, rifds
 from graspidx.simulate import SEED_STIFFNESS
-
-try:
-    import mujoco  # noqa: F401
-except ImportError:  # only GRASPIDX_REQUIRE_MUJOCO (or CI) makes a missing mujoco a failure
-    if os.environ.get("GRASPIDX_REQUIRE_MUJOCO") or os.environ.get("CI"):
-        raise
-    HAVE_MUJOCO = False
-else:
-    HAVE_MUJOCO = True
-needs_mujoco = pytest.mark.skipif(not HAVE_MUJOCO, reason='needs pip install "graspidx[mujoco]"')
+from mujoco_required import needs_mujoco
 
 G = 9.81
 #: A force-closure grasp of the scenario box: the middles of the +x, -x and +y faces.

@@ -1,22 +1,12 @@
 """``graspidx execute``: output, JSON, --compare, --plot and errors (MuJoCo needed)."""
 
 import json
-import os
 from pathlib import Path
 
 import pytest
 
 from graspidx.cli import main
-
-try:
-    import mujoco  # noqa: F401
-except ImportError:  # only GRASPIDX_REQUIRE_MUJOCO (or CI) makes a missing mujoco a failure
-    if os.environ.get("GRASPIDX_REQUIRE_MUJOCO") or os.environ.get("CI"):
-        raise
-    HAVE_MUJOCO = False
-else:
-    HAVE_MUJOCO = True
-needs_mujoco = pytest.mark.skipif(not HAVE_MUJOCO, reason='needs pip install "graspidx[mujoco]"')
+from mujoco_required import needs_mujoco
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 
