@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import math
 import sys
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -59,6 +60,13 @@ def clean(v: Any) -> Any:
 def write_json(doc: Any) -> None:
     """``doc`` on stdout as strict JSON (RFC 8259: ``null`` for NaN and infinities)."""
     sys.stdout.write(json.dumps(clean(doc), indent=2, allow_nan=False) + "\n")
+
+
+def write_plot_paths(paths: Sequence[object]) -> None:
+    """The files a ``--plot DIR`` wrote, one ``plots: ...`` line on stdout after a blank
+    line (nothing when there are none)."""
+    if paths:
+        sys.stdout.write("\nplots: " + ", ".join(str(p) for p in paths) + "\n")
 
 
 def _int_at_least(minimum: int, text: str) -> int:

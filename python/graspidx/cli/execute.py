@@ -21,7 +21,7 @@ from ..exceptions import InvalidArgumentError
 from ..execution import compare_execution, execute
 from ..execution.run import Execution
 from ..tasks import INDEX_NAMES
-from ._common import positive_int, write_json
+from ._common import positive_int, write_json, write_plot_paths
 
 __all__ = ["register", "cmd_execute"]
 
@@ -108,8 +108,7 @@ def cmd_execute(args: argparse.Namespace) -> int:
         _print_execution(e, f"rank {rank}: candidate {g.index}, I_G {g.composite:.4f}")
     if cmp is not None:
         _print_compare(cmp)
-    if paths:
-        out.write("\nplots: " + ", ".join(str(p) for p in paths) + "\n")
+    write_plot_paths(paths)
     return 0
 
 

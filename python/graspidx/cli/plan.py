@@ -14,7 +14,7 @@ from ..exceptions import TaskFileError
 from ..results import Result
 from ..scenarios import peg_in_hole
 from ..tasks import INDEX_NAMES
-from ._common import _connect, nonnegative_int, positive_int, write_json
+from ._common import _connect, nonnegative_int, positive_int, write_json, write_plot_paths
 
 #: Above this many candidates ``--plot`` does not keep every candidate for the composite plot.
 PLOT_ALL_LIMIT = 5_000_000
@@ -96,7 +96,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
 
         paths = plot_report(res, args.plot, mesh=mesh)
         if not args.json:
-            sys.stdout.write("\nplots: " + ", ".join(str(p) for p in paths) + "\n")
+            write_plot_paths(paths)
         if problem.dim == 3 and not plotly_available():
             # stderr: with --json, stdout is the JSON document alone
             sys.stderr.write(f"note: grasp.html (the interactive 3-D page) needs plotly, "

@@ -41,7 +41,7 @@ from ..compare import TRACKING, compare
 from ..exceptions import SimulationError
 from ..simfile import SimulationFile, load_simulation
 from ..simulate import Hand, HybridTask, Simulation, default_grasp, simulate
-from ._common import write_json
+from ._common import write_json, write_plot_paths
 
 __all__ = ["register", "cmd_simulate"]
 
@@ -136,8 +136,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     out.write(_fmt_metrics(sim) + "\n")
     if cmp is not None:
         _print_compare(cmp)
-    if paths:
-        out.write("\nplots: " + ", ".join(str(p) for p in paths) + "\n")
+    write_plot_paths(paths)
     return 0
 
 
