@@ -6,7 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from graspidx import simfile, taskfile
-from graspidx.cli import build_parser
+from test_snippets import subcommands
 
 DOCS = Path(__file__).resolve().parent.parent / "docs" / "reference"
 
@@ -30,7 +30,5 @@ def test_task_file_reference_names_every_key():
 
 def test_cli_reference_covers_every_sub_command():
     text = _named("cli.md")
-    parser = build_parser()
-    action = next(a for a in parser._actions if a.dest == "command")
-    missing = sorted(s for s in action.choices if f"<!-- cli-help: {s} -->" not in text)
+    missing = sorted(s for s in subcommands() if f"<!-- cli-help: {s} -->" not in text)
     assert not missing, f"docs/reference/cli.md has no help block for {missing}"

@@ -115,7 +115,8 @@ def _env() -> dict[str, str]:
     return env
 
 
-def _subcommands() -> set[str]:
+def subcommands() -> set[str]:
+    """The ``graspidx`` sub-commands, as the parser registers them."""
     from graspidx.cli import build_parser
 
     parser = build_parser()
@@ -136,7 +137,7 @@ def _check_static(block: Block, tmp: Path) -> None:
     assert out.returncode == 0, f"{block.id}: {out.stderr}"
     for path in re.findall(r"\bpython3?\s+(\S+\.py)\b", block.code):
         assert (ROOT / path).exists(), f"{block.id}: {path} does not exist"
-    subs = _subcommands()
+    subs = subcommands()
     code = "\n".join(ln.split("#")[0] for ln in block.code.splitlines())  # not comments
     for sub in re.findall(r"(?:^|[\s;&|(])graspidx\s+([a-z][\w-]*)", code):
         assert sub in subs, f"{block.id}: graspidx {sub} is not a sub-command"

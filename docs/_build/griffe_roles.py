@@ -13,13 +13,9 @@ from griffe import Extension, Object
 _ROLE = re.compile(r":(?:class|func|meth|data|mod|attr|exc|obj|const|py:\w+):`~?\.?([^`]+)`")
 
 
-def _short(target: str) -> str:
-    return f"`{target}`"
-
-
 class ReSTRoles(Extension):
     """Rewrites every docstring's roles once, when Griffe has loaded the object."""
 
     def on_instance(self, *, obj: Object, **kwargs: Any) -> None:
         if obj.docstring is not None:
-            obj.docstring.value = _ROLE.sub(lambda m: _short(m.group(1)), obj.docstring.value)
+            obj.docstring.value = _ROLE.sub(r"`\1`", obj.docstring.value)
