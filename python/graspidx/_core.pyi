@@ -4,7 +4,7 @@ Written from the ``#[pyfunction]`` signatures in ``crates/graspidx-py/src/*.rs``
 ``python -m mypy.stubtest graspidx._core``.
 """
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any, TypeAlias, final
 
 import numpy as np
@@ -27,6 +27,7 @@ __all__ = [
     "evaluate",
     "plan",
     "default_block",
+    "rifds",
     "simulate",
     "INDEX_NAMES",
     "INDEX_DIRECTIONS",
@@ -210,6 +211,9 @@ def simulate(
     hand: dict[str, Any] | None = None,
 ) -> dict[str, Any]: ...
 def default_block() -> dict[str, Any]: ...
+def rifds(
+    grasp: npt.NDArray[np.float64], k_o: Sequence[Sequence[float]]
+) -> npt.NDArray[np.float64]: ...
 def evaluate_measures(
     problem: Problem,
     positions: npt.NDArray[np.float64],

@@ -52,6 +52,8 @@ mod _core {
     #[pymodule_export]
     use crate::simulate::default_block;
     #[pymodule_export]
+    use crate::simulate::rifds;
+    #[pymodule_export]
     use crate::simulate::simulate;
     #[pymodule_export]
     use crate::task::NativeTask;

@@ -436,6 +436,23 @@ pub fn simulate<'py>(
     trace_dict(py, trace, &hand)
 }
 
+/// RIFDS, the emulator's resolution of an operational stiffness `K_o` (3 x 3: N/m, N/rad,
+/// N m/rad) into fingertip stiffnesses at three planar contacts `grasp` (3, 2) (operational
+/// frame, m): a `(3, 2)` array of `(kx, ky)` per finger, N/m
+/// ([`graspcore::emulator::rifds`]). Every error (a bad `K_o`, a degenerate grasp, a `K_o`
+/// that needs a negative stiffness) is a `SimulationError`.
+#[pyfunction]
+#[pyo3(signature = (grasp, k_o))]
+pub fn rifds<'py>(
+    py: Python<'py>,
+    grasp: PyReadonlyArray2<'py, f64>,
+    k_o: [[f64; 3]; 3],
+) -> PyResult<Bound<'py, PyAny>> {
+    let points = grasp_of(py, &grasp)?;
+    let k = emulator::rifds(&points, &k_o).map_err(|e| to_py(py, e))?;
+    array(py, k.iter().flatten().copied().collect(), &[3, 2])
+}
+
 /// The default object of the hybrid experiment (seed Fig. 11): a dict with `width`,
 /// `height` (m), `mass` (kg), `inertia` (kg m^2) and `regions`, a `(3, 2, 3)` array of the
 /// suggested grasp segments (start, end) per finger in the operational frame.

@@ -1,5 +1,5 @@
 """The controller's side of an execution: fingertip stiffnesses (the emulator's planar RIFDS,
-ported, or a uniform stiffness), the grasp matrix, and the internal forces sized the
+from the core, or a uniform stiffness), the grasp matrix, and the internal forces sized the
 emulator's way (seed eqs. 22-25: the least-norm internal force that keeps every contact in
 ``mu / cone_safety`` of its friction cone with a minimum normal force under the load), solved
 exactly as a least-distance program (Lawson and Hanson) by non-negative least squares."""
@@ -10,13 +10,10 @@ import math
 
 import numpy as np
 
+from .. import _core
 from ..exceptions import InvalidArgumentError, SimulationError
 
-__all__ = ["rifds", "grasp_matrix", "internal_forces", "nnls", "STIFFNESS_FLOOR"]
-
-#: As the emulator's ``STIFFNESS_FLOOR``: fingertip stiffnesses stay at or above this
-#: fraction of ``min(Kxx, Kyy)``.
-STIFFNESS_FLOOR = 1e-3
+__all__ = ["rifds", "grasp_matrix", "internal_forces", "nnls"]
 
 
 def _skew(p: np.ndarray) -> np.ndarray:
@@ -37,47 +34,16 @@ def grasp_matrix(positions: np.ndarray) -> np.ndarray:
 
 
 def rifds(positions: np.ndarray, k_o: np.ndarray) -> np.ndarray:
-    """The emulator's RIFDS (``graspcore::emulator::rifds``) in numpy: fingertip stiffnesses
-    ``(3, 2)`` (N/m, operational axes) of three planar contacts that realize ``K_o`` (3 x 3,
-    N/m, N/rad, N m/rad) in its five achievable elements, the least-norm solution with every
-    stiffness at least ``STIFFNESS_FLOOR * min(Kxx, Kyy)``.
+    """The emulator's RIFDS (``graspcore::emulator::rifds``, through ``_core.rifds``):
+    fingertip stiffnesses ``(3, 2)`` (N/m, operational axes) of three planar contacts that
+    realize ``K_o`` (3 x 3, N/m, N/rad, N m/rad) in its five achievable elements.
 
     Raises:
         SimulationError: a degenerate grasp or a ``K_o`` that needs a negative stiffness.
     """
-    p = np.asarray(positions, dtype=float)
-    m = np.asarray(k_o, dtype=float)
-    b = np.zeros((5, 6))
-    for i, (x, y) in enumerate(p):
-        b[:, 2 * i] = (1.0, 0.0, y * y, -y, 0.0)
-        b[:, 2 * i + 1] = (0.0, 1.0, x * x, 0.0, x)
-    rhs = np.array([m[0, 0], m[1, 1], m[2, 2], m[0, 2], m[1, 2]])
-    norms = np.linalg.norm(b, axis=1)
-    if np.any(norms == 0):
-        raise SimulationError("degenerate grasp: a row of the stiffness mapping B is zero")
-    a = np.vstack([b / norms[:, None], np.zeros((1, 6))])
-    r = np.concatenate([rhs / norms, [0.0]])
-    u, sigma, vt = np.linalg.svd(a)
-    tol = 1e-9 * sigma.max()
-    if int(np.count_nonzero(sigma > tol)) < 5:
-        raise SimulationError("degenerate grasp for stiffness resolution: B has rank < 5")
-    kp = sum(vt[j] * (u[:, j] @ r) / sigma[j] for j in range(6) if sigma[j] > tol)
-    n = vt[int(np.argmin(sigma))]
-    floor = STIFFNESS_FLOOR * min(m[0, 0], m[1, 1])
-    lo, hi = -math.inf, math.inf
-    for j in range(6):
-        if abs(n[j]) < 1e-14:
-            if kp[j] < floor:
-                raise SimulationError("K_o is not achievable with positive fingertip stiffness")
-        else:
-            s = (floor - kp[j]) / n[j]
-            lo, hi = (max(lo, s), hi) if n[j] > 0 else (lo, min(hi, s))
-    if lo > hi:
-        raise SimulationError(
-            "K_o is not achievable with positive diagonal fingertip stiffness at this grasp"
-        )
-    k = kp + n * min(max(0.0, lo), hi)
-    return np.asarray(k.reshape(3, 2))
+    grasp = np.ascontiguousarray(positions, dtype=float)
+    return _core.rifds(grasp, np.asarray(k_o, dtype=float).tolist())
+
 
 
 def nnls(a: np.ndarray, b: np.ndarray, max_iter: int | None = None) -> np.ndarray:
