@@ -19,8 +19,12 @@ use std::collections::HashMap;
 pub(crate) struct Blocks {
     g: Vec<Vec<f64>>,
     b: Vec<Vec<f64>>,
-    /// One per [`Mapping`].
-    grams: [GramTable; 2],
+    /// One per [`Mapping`], built on first use ([`Blocks::grams`]): a candidate's exact
+    /// values (the seeds, the plan's top list) need only the blocks.
+    grams: std::sync::OnceLock<[GramTable; 2]>,
+    /// Samples per finger and the pair tables' entry budget, for building `grams`.
+    counts: Vec<usize>,
+    max_pairs: usize,
     /// Rows of `G` (columns of `B`) per contact.
     pub(crate) m: usize,
     /// Columns of `G`: 3 planar, 6 spatial.
@@ -90,7 +94,9 @@ impl Blocks {
         let mut blocks = Blocks {
             g,
             b,
-            grams: [GramTable::EMPTY, GramTable::EMPTY],
+            grams: std::sync::OnceLock::new(),
+            counts: counts.to_vec(),
+            max_pairs,
             m,
             t,
             rows,
@@ -104,12 +110,21 @@ impl Blocks {
             blocks.singular = [Mapping::Grasp, Mapping::Stiffness]
                 .map(|kind| blocks.union_rank(kind, counts) < blocks.dims(kind, counts.len()).0);
         }
-        // One budget for both mappings' pair tables, `G`'s first.
-        let grasp = GramTable::new(&blocks, Mapping::Grasp, counts, max_pairs);
-        let left = max_pairs - grasp.pair_entries();
-        let stiffness = GramTable::new(&blocks, Mapping::Stiffness, counts, left);
-        blocks.grams = [grasp, stiffness];
         blocks
+    }
+
+    /// The Gram tables, one per [`Mapping`], built on the first call: one budget for both
+    /// mappings' pair tables, `G`'s first.
+    #[inline]
+    fn grams(&self) -> &[GramTable; 2] {
+        self.grams.get_or_init(|| {
+            let grasp = GramTable::new(self, Mapping::Grasp, &self.counts, self.max_pairs);
+            let left = self.max_pairs - grasp.pair_entries();
+            [
+                grasp,
+                GramTable::new(self, Mapping::Stiffness, &self.counts, left),
+            ]
+        })
     }
 
     /// The [`structural_rank`] of the union of every candidate's pattern of entries above
@@ -256,7 +271,7 @@ impl Blocks {
     /// Entries of the pair tables built, both mappings.
     #[cfg(test)]
     pub(crate) fn pair_table_entries(&self) -> usize {
-        self.grams.iter().map(GramTable::pair_entries).sum()
+        self.grams().iter().map(GramTable::pair_entries).sum()
     }
 
     /// Finger `f`'s block of `G` at sample `j` (`m x t`).
@@ -310,7 +325,7 @@ impl Blocks {
     /// forms it) into `out`, zero on entry, entry `(i, k)` at `out[i * stride + k]`.
     #[inline]
     pub(crate) fn gram(&self, kind: Mapping, digits: &[usize], out: &mut [f64], stride: usize) {
-        self.grams[kind as usize].fill(self, kind, digits, out, stride);
+        self.grams()[kind as usize].fill(self, kind, digits, out, stride);
     }
 
     /// Whether the candidate's Gram matrix of this kind is `N N^T` (`m x m` blocks per pair
@@ -318,7 +333,7 @@ impl Blocks {
     /// block row and column only.
     #[inline]
     pub(crate) fn column_layout(&self, kind: Mapping) -> bool {
-        !self.grams[kind as usize].rows_layout
+        !self.grams()[kind as usize].rows_layout
     }
 
     /// Column layout, `M = m`: the `M x M` block `(f, g)` (`f <= g`) of a candidate's Gram
@@ -331,7 +346,7 @@ impl Blocks {
         (f, j): (usize, usize),
         (g, k): (usize, usize),
     ) -> [[f64; M]; M] {
-        let table = &self.grams[kind as usize];
+        let table = &self.grams()[kind as usize];
         debug_assert!(!table.rows_layout && self.m == M && f <= g);
         if f == g {
             table.diagonal::<M>(f, j)
@@ -420,13 +435,6 @@ struct GramTable {
 }
 
 impl GramTable {
-    const EMPTY: GramTable = GramTable {
-        rows_layout: true,
-        diag: Vec::new(),
-        pairs: Vec::new(),
-        counts: Vec::new(),
-    };
-
     /// The tables of this kind, pair blocks only up to `max_pairs` entries in all.
     fn new(blocks: &Blocks, kind: Mapping, counts: &[usize], max_pairs: usize) -> Self {
         let (m, q0, nf) = (blocks.m, blocks.q0(kind), counts.len());
@@ -725,7 +733,7 @@ mod tests {
         // Spatial point contacts, four fingers: B's blocks are columns (pair tables).
         let capped = GramTable::new(&blocks, Mapping::Stiffness, &s.counts, 0);
         assert!(capped.pairs.iter().all(Vec::is_empty));
-        assert!(blocks.grams[1].pairs.iter().any(|t| !t.is_empty()));
+        assert!(blocks.grams()[1].pairs.iter().any(|t| !t.is_empty()));
         let n = blocks.m * 4;
         for digits in [[0, 1, 2, 3], [4, 4, 0, 2], [2, 0, 3, 1]] {
             let (mut a, mut b) = (vec![0.0; n * n], vec![0.0; n * n]);
