@@ -139,6 +139,17 @@ def test_seeds_and_floor_keep_the_answer(cluster):
     floor = _core.seed_floor(native, nt, {"bounds": local.bounds, "excluded": 0},
                              seeds["raw"], 3)
     assert floor <= local.top()[-1].composite
+    # The local search from the best seeds raises the floor, never past the 3rd best.
+    summary = {"bounds": local.bounds, "excluded": 0}
+    climbed = _core.climbed_floor(native, nt, summary, seeds["indices"], raw, 3)
+    assert floor < climbed <= local.top()[-1].composite
+    assert climbed == _core.climbed_floor(native, nt, summary, seeds["indices"], raw, 3,
+                                          threads=1)
+    with pytest.raises(gi.InvalidArgumentError, match="64 seed indices for 63 raw rows"):
+        _core.climbed_floor(native, nt, summary, seeds["indices"], raw[:-1], 3)
+    with pytest.raises(gi.InvalidArgumentError, match="outside"):
+        _core.climbed_floor(native, nt, summary, seeds["indices"] + np.uint64(problem.count),
+                            raw, 3)
     for top in (1, 3, 25):
         assert_same(plan_distributed(problem, task, client, top=top, chunk=37),
                     gi.plan(problem, task, top=top))

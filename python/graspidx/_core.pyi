@@ -21,6 +21,7 @@ __all__ = [
     "measures_need_normals",
     "assemble",
     "bounds_range",
+    "climbed_floor",
     "seed_floor",
     "seed_summary",
     "top_range",
@@ -187,6 +188,16 @@ def seed_floor(
     summary: dict[str, Any],
     raw: npt.NDArray[np.float64],
     top: int,
+) -> float: ...
+def climbed_floor(
+    problem: Problem,
+    task: Task,
+    summary: dict[str, Any],
+    indices: npt.NDArray[np.uint64],
+    raw: npt.NDArray[np.float64],
+    top: int,
+    *,
+    threads: int | None = None,
 ) -> float: ...
 def assemble(
     problem: Problem,

@@ -301,9 +301,10 @@ def plan_distributed(
             progress(done // 2, count)  # candidates: both passes within one total of count
 
     # The global seeds (index tasks): candidates spread over the whole range, evaluated
-    # here; their bounds start every chunk's pass 1, and their `top`-th best composite under
-    # the merged bounds is a floor every chunk's pass 2 may prune at (some `top` grasps
-    # reach it), as the local plan's shared bounds and threshold do.
+    # here; their bounds start every chunk's pass 1. After pass 1 a local search from the
+    # best of them (`climbed_floor`, a few hundred candidates here) finds `top` grasps whose
+    # worst composite under the merged bounds is a floor every chunk's pass 2 may prune at,
+    # as the local plan's shared bounds and threshold do.
     seeds = None if task.uses_measures else _core.seed_summary(native, SEEDS)
     seed_bounds = None if seeds is None else {"bounds": seeds["bounds"]}
     # Pass 1: every chunk's summary (bounds, counts), merged exactly.
@@ -322,7 +323,8 @@ def plan_distributed(
     # Pass 2: the top `top` of every chunk under the merged summary. (A task that ranks
     # nothing fails in every chunk alike, before any work.)
     floor = (None if seeds is None else
-             _core.seed_floor(native, native_task, summary, seeds["raw"], top))
+             _core.climbed_floor(native, native_task, summary, seeds["indices"], seeds["raw"],
+                                 top))
     pass2 = _run_pass(
         client, dd, _top_chunk,
         [(native, native_task, summary, s, e, top, threads_per_task, floor)

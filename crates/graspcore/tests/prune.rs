@@ -382,7 +382,8 @@ fn ranges_cut_anywhere_agree() {
 #[test]
 fn seeded_ranges_cut_anywhere_agree() {
     use graspcore::search::shards::{
-        bounds_in_range_from, seed_candidates, seed_floor, seed_raw, top_in_range_above,
+        bounds_in_range_from, climbed_floor, seed_candidates, seed_floor, seed_raw,
+        top_in_range_above,
     };
     use graspcore::Bounds;
     let mut rng = Rng(0x2545f4914f6cdd1d);
@@ -408,8 +409,10 @@ fn seeded_ranges_cut_anywhere_agree() {
             pieces.swap(i, rng.pick(i + 1));
         }
         let seeds = seed_candidates(&problem, [1, 7, 64, 4096][t % 4]).unwrap();
-        let raws = seed_raw(&problem, &seeds).unwrap();
-        for seeded in [false, true] {
+        let seeds = seed_raw(&problem, &seeds).unwrap();
+        let raws = &seeds.raws;
+        // Floors: none, the seeds' own, and the seeds' raised by the local search.
+        for (seeded, climbed) in [(false, false), (true, false), (true, true)] {
             let mut start = Bounds::default();
             if seeded {
                 raws.iter().for_each(|raw| start.include(raw));
@@ -420,13 +423,24 @@ fn seeded_ranges_cut_anywhere_agree() {
                 bounds = bounds.merge(&r.bounds);
                 excluded += r.excluded;
             }
-            let what = format!("problem {t}, seeded {seeded}, pieces {pieces:?}");
+            let what =
+                format!("problem {t}, seeded {seeded}, climbed {climbed}, pieces {pieces:?}");
             assert_eq!(excluded, full.excluded, "{what}");
             assert_eq!(bounds, full.bounds, "{what}");
-            let floor = if seeded {
-                seed_floor(&problem, &task, &bounds, &raws, k).unwrap()
-            } else {
-                f64::NEG_INFINITY
+            let floor = match (seeded, climbed) {
+                (false, _) => f64::NEG_INFINITY,
+                (true, false) => seed_floor(&problem, &task, &bounds, raws, k).unwrap(),
+                (true, true) => {
+                    let f = climbed_floor(&problem, &task, &bounds, &seeds.indices, raws, k, None)
+                        .unwrap();
+                    let plain = seed_floor(&problem, &task, &bounds, raws, k).unwrap();
+                    assert!(f >= plain, "{what}: climbed {f} below the seeds' {plain}");
+                    // k candidates reach it: it is at most the true k-th best.
+                    if let Some(kth) = full.top.get(k - 1) {
+                        assert!(f <= kth.composite, "{what}: floor {f} above the k-th best");
+                    }
+                    f
+                }
             };
             let (mut all, mut scored) = (Vec::new(), 0);
             for &(a, b) in &pieces {

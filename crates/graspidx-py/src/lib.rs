@@ -40,6 +40,8 @@ mod _core {
     #[pymodule_export]
     use crate::shards::bounds_range;
     #[pymodule_export]
+    use crate::shards::climbed_floor;
+    #[pymodule_export]
     use crate::shards::seed_floor;
     #[pymodule_export]
     use crate::shards::seed_summary;

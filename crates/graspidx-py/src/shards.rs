@@ -18,7 +18,9 @@ use graspcore::measures::plan::{
 use graspcore::measures::MEASURES;
 use graspcore::search::shards;
 use graspcore::{Bounds, GraspError, N_INDICES};
-use numpy::{IntoPyArray, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{
+    IntoPyArray, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
+};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -235,8 +237,8 @@ pub fn assemble<'py>(
 }
 
 /// The global seeds of a cut of the range into chunks: about `n` candidates spread evenly
-/// over it, the exact raw indices of those not excluded (`raw`, `(m, 5)`) and their bounds,
-/// `{"indices", "raw", "bounds"}` (pass `{"bounds": ...}` to every chunk's [`bounds_range`]
+/// over it, the flat indices of those not excluded (`indices`, `(m,)`), their exact raw
+/// indices (`raw`, `(m, 5)`) and their bounds, `{"indices", "raw", "bounds"}` (pass `{"bounds": ...}` to every chunk's [`bounds_range`]
 /// as `seeds`, and `raw` to [`seed_floor`]).
 #[pyfunction]
 #[pyo3(signature = (problem, n))]
@@ -248,16 +250,14 @@ pub fn seed_summary<'py>(
     let n = count_arg(py, n, "n")? as u64;
     let problem = problem.get().problem.clone();
     let indices = shards::seed_candidates(&problem, n).map_err(|e| to_py(py, e))?;
-    let raws = shards::seed_raw(&problem, &indices).map_err(|e| to_py(py, e))?;
+    let seeds = shards::seed_raw(&problem, &indices).map_err(|e| to_py(py, e))?;
     let mut bounds = Bounds::default();
-    raws.iter().for_each(|raw| bounds.include(raw));
-    let flat: Vec<f64> = raws.iter().flatten().copied().collect();
+    seeds.raws.iter().for_each(|raw| bounds.include(raw));
+    let flat: Vec<f64> = seeds.raws.iter().flatten().copied().collect();
+    let rows = seeds.raws.len();
     let d = PyDict::new(py);
-    d.set_item("indices", indices.into_pyarray(py))?;
-    d.set_item(
-        "raw",
-        flat.into_pyarray(py).reshape([raws.len(), N_INDICES])?,
-    )?;
+    d.set_item("indices", seeds.indices.into_pyarray(py))?;
+    d.set_item("raw", flat.into_pyarray(py).reshape([rows, N_INDICES])?)?;
     d.set_item("bounds", bounds_array(py, &bounds)?)?;
     Ok(d)
 }
@@ -277,6 +277,43 @@ pub fn seed_floor(
 ) -> PyResult<f64> {
     let top = count_arg(py, top, "top")?;
     let bounds = bounds_of(py, &summary)?;
+    let raws = raw_rows(py, &raw)?;
+    let native = task.get();
+    let task = native.index_task(py)?;
+    let problem = problem.get().problem.clone();
+    shards::seed_floor(&problem, &task, &bounds, &raws, top).map_err(|e| to_py(py, e))
+}
+
+/// [`seed_floor`] raised by a local search from the best seeds (`indices` and `raw` of
+/// [`seed_summary`]; `graspcore::search::shards::climbed_floor`), on `threads` threads:
+/// never below [`seed_floor`]'s, and still reached by `top` candidates.
+#[pyfunction]
+#[pyo3(signature = (problem, task, summary, indices, raw, top, *, threads=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn climbed_floor(
+    py: Python<'_>,
+    problem: &Bound<'_, NativeProblem>,
+    task: &Bound<'_, NativeTask>,
+    summary: Bound<'_, PyDict>,
+    indices: PyReadonlyArray1<'_, u64>,
+    raw: PyReadonlyArray2<'_, f64>,
+    top: &Bound<'_, PyAny>,
+    threads: Option<&Bound<'_, PyAny>>,
+) -> PyResult<f64> {
+    let top = count_arg(py, top, "top")?;
+    let threads = threads_arg(py, threads)?;
+    let bounds = bounds_of(py, &summary)?;
+    let raws = raw_rows(py, &raw)?;
+    let indices = indices.as_array().to_vec();
+    let native = task.get();
+    let task = native.index_task(py)?;
+    let problem = problem.get().problem.clone();
+    py.detach(|| shards::climbed_floor(&problem, &task, &bounds, &indices, &raws, top, threads))
+        .map_err(|e| to_py(py, e))
+}
+
+/// The rows of a `(m, 5)` array of raw indices.
+fn raw_rows(py: Python<'_>, raw: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<[f64; N_INDICES]>> {
     if raw.shape()[1] != N_INDICES {
         return Err(to_py(
             py,
@@ -286,14 +323,10 @@ pub fn seed_floor(
             )),
         ));
     }
-    let raws: Vec<[f64; N_INDICES]> = raw
+    Ok(raw
         .as_array()
         .rows()
         .into_iter()
         .map(|r| std::array::from_fn(|k| r[k]))
-        .collect();
-    let native = task.get();
-    let task = native.index_task(py)?;
-    let problem = problem.get().problem.clone();
-    shards::seed_floor(&problem, &task, &bounds, &raws, top).map_err(|e| to_py(py, e))
+        .collect())
 }

@@ -117,6 +117,11 @@ impl Sampled {
         self.counts.len()
     }
 
+    /// Samples per finger.
+    pub fn counts(&self) -> &[usize] {
+        &self.counts
+    }
+
     /// Planar or spatial.
     pub fn dim(&self) -> Dim {
         self.dim

@@ -19,6 +19,7 @@ use crate::search::driver::{
 };
 use crate::search::progress::{Observer, Progress};
 use crate::search::topk::merge_top;
+use rayon::prelude::*;
 
 /// Pass 1 of a range: the bounds of its scored candidates and how many it excluded.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -108,25 +109,43 @@ pub fn seed_candidates(problem: &Problem, n: u64) -> Result<Vec<u64>> {
         .collect())
 }
 
+/// The global seeds that are not excluded: their flat `indices` and exact raw indices
+/// `raws` (row for row), as the plan computes them.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Seeds {
+    /// Flat indices of the seeds that are not excluded, in the order given.
+    pub indices: Vec<u64>,
+    /// Their raw indices.
+    pub raws: Vec<Raw>,
+}
+
 /// The exact raw indices of the candidates `indices` that are not excluded, as the plan
-/// computes them: the global seeds' values, once. Their [`Bounds::include`]s start every
-/// range's pass 1 ([`bounds_in_range_from`]), and [`seed_floor`] scores them for pass 2.
+/// computes them (in parallel, on the current rayon pool): the global seeds' values, once. Their [`Bounds::include`]s start every
+/// range's pass 1 ([`bounds_in_range_from`]), and [`seed_floor`] or [`climbed_floor`] scores
+/// them for pass 2.
 ///
 /// # Errors
 /// [`GraspError::InvalidArgument`] for an index outside the problem.
-pub fn seed_raw(problem: &Problem, indices: &[u64]) -> Result<Vec<Raw>> {
+pub fn seed_raw(problem: &Problem, indices: &[u64]) -> Result<Seeds> {
     let count = problem.candidate_count()?;
     check_indices(indices, count)?;
     let sampled = Sampled::new(problem)?;
-    let mut raws = Vec::with_capacity(indices.len());
-    with_kernel!(&sampled, |kern| {
-        let mut digits = vec![0usize; sampled.fingers()];
-        for &i in indices {
+    let raws: Vec<Option<Raw>> = with_kernel!(&sampled, |kern| indices
+        .par_iter()
+        .map(|&i| {
+            let mut digits = vec![0usize; sampled.fingers()];
             sampled.decode(i, &mut digits);
-            raws.extend(kern.raw(&digits));
+            kern.raw(&digits)
+        })
+        .collect());
+    let mut seeds = Seeds::default();
+    for (&i, raw) in indices.iter().zip(raws) {
+        if let Some(raw) = raw {
+            seeds.indices.push(i);
+            seeds.raws.push(raw);
         }
-    });
-    Ok(raws)
+    }
+    Ok(seeds)
 }
 
 /// The `k`-th best composite of the raw indices `raws` of distinct candidates ([`seed_raw`])
@@ -153,6 +172,120 @@ pub fn seed_floor(
     }
     scores.sort_by(|a, b| b.total_cmp(a));
     Ok(scores[k - 1])
+}
+
+/// Most candidates [`climbed_floor`] evaluates per seed it starts from, beyond the seeds ...
+pub const CLIMB_PER_START: usize = 64;
+/// ... and in all.
+pub const CLIMB_MAX: usize = 4096;
+
+/// [`seed_floor`] raised by a local search: from the best `k` of the seeds (`indices`, the
+/// flat indices of `raws`, distinct), the `k` best candidates found so far each try moving
+/// one finger's sample by `+-step` in the search order (where neighbouring samples lie
+/// close in space, docs/performance.md section 10), the step starting at an eighth of the
+/// finger's samples and halving whenever a round finds nothing better, until it is below 1
+/// or `min(k * CLIMB_PER_START, CLIMB_MAX)` candidates are evaluated. The result is the `k`-th best
+/// composite of the distinct candidates evaluated (the seeds included): `k` candidates reach
+/// it, so it is a floor for [`top_in_range_above`] like [`seed_floor`]'s, and never below it.
+/// Deterministic for any thread count (each round's candidates are evaluated in parallel,
+/// merged in order).
+///
+/// # Errors
+/// As [`seed_floor`]; [`GraspError::InvalidArgument`] for `indices` and `raws` of different
+/// lengths or an index outside the problem.
+#[allow(clippy::too_many_arguments)]
+pub fn climbed_floor(
+    problem: &Problem,
+    task: &Task,
+    bounds: &Bounds,
+    indices: &[u64],
+    raws: &[Raw],
+    k: usize,
+    threads: Option<usize>,
+) -> Result<f64> {
+    if k == 0 {
+        return Err(GraspError::InvalidArgument("top must be at least 1".into()));
+    }
+    if indices.len() != raws.len() {
+        return Err(GraspError::InvalidArgument(format!(
+            "{} seed indices for {} raw rows",
+            indices.len(),
+            raws.len()
+        )));
+    }
+    let count = problem.candidate_count()?;
+    check_indices(indices, count)?;
+    let scorer = Scorer::new(*bounds, task, problem.fingers())?;
+    let score = |raw: &Raw| {
+        let s = scorer.score(raw);
+        if s.is_nan() {
+            f64::NEG_INFINITY
+        } else {
+            s
+        }
+    };
+    let mut seen: std::collections::HashMap<u64, f64> = indices
+        .iter()
+        .zip(raws)
+        .map(|(&i, raw)| (i, score(raw)))
+        .collect();
+    if seen.len() < k {
+        return Ok(f64::NEG_INFINITY);
+    }
+    let best_of = |seen: &std::collections::HashMap<u64, f64>| {
+        let mut all: Vec<(f64, u64)> = seen.iter().map(|(&i, &s)| (s, i)).collect();
+        all.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+        all.truncate(k);
+        all
+    };
+    let sampled = Sampled::new(problem)?;
+    let nf = sampled.fingers();
+    let counts = sampled.counts().to_vec();
+    let mut steps: Vec<usize> = counts.iter().map(|&n| (n / 8).max(1)).collect();
+    let budget = k.saturating_mul(CLIMB_PER_START).min(CLIMB_MAX);
+    let mut spent = 0usize;
+    let mut top = best_of(&seen);
+    with_kernel!(&sampled, |kern| with_threads(threads, || {
+        while spent < budget && steps.iter().any(|&s| s > 0) {
+            // This round's new neighbours of the current top list, in a fixed order.
+            let mut batch: Vec<(u64, Vec<usize>)> = Vec::new();
+            let mut queued = std::collections::HashSet::new();
+            let mut digits = vec![0usize; nf];
+            for &(_, index) in &top {
+                sampled.decode(index, &mut digits);
+                for f in 0..nf {
+                    let (d, step) = (digits[f], steps[f]);
+                    for moved in [d.checked_add(step), d.checked_sub(step)] {
+                        let Some(m) = moved.filter(|&m| step > 0 && m < counts[f]) else {
+                            continue;
+                        };
+                        let mut nd = digits.clone();
+                        nd[f] = m;
+                        let i = sampled.user_index(&nd);
+                        if !seen.contains_key(&i) && queued.insert(i) {
+                            batch.push((i, nd));
+                        }
+                    }
+                }
+            }
+            batch.truncate(budget - spent);
+            spent += batch.len();
+            let scores: Vec<f64> = batch
+                .par_iter()
+                .map(|(_, d)| kern.raw(d).map_or(f64::NEG_INFINITY, |raw| score(&raw)))
+                .collect();
+            let kth = top.last().map_or(f64::NEG_INFINITY, |t| t.0);
+            let better = scores.iter().any(|&s| s > kth);
+            for ((i, _), s) in batch.iter().zip(scores) {
+                seen.insert(*i, s);
+            }
+            top = best_of(&seen);
+            if !better {
+                steps.iter_mut().for_each(|s| *s /= 2);
+            }
+        }
+    }))?;
+    Ok(top.get(k - 1).map_or(f64::NEG_INFINITY, |t| t.0))
 }
 
 fn check_indices(indices: &[u64], count: u64) -> Result<()> {
