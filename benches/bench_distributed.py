@@ -27,13 +27,18 @@ import argparse
 import json
 import logging
 import math
+import os
 import sys
 import time
 
 import numpy as np
 
 import graspidx as gi
+from graspidx import _core
 from graspidx.distributed import _bounds_chunk, plan_distributed
+
+#: Back-to-back pairs of runs (local, then 2 workers) per problem in ``--rows``.
+REPEATS = 7
 
 
 def same(a: gi.Result, b: gi.Result) -> bool:
@@ -59,6 +64,12 @@ def timed(fn):
     return out, time.perf_counter() - t0
 
 
+def best_timed(fn, repeats: int):
+    """``fn()``'s result and its best time of ``repeats`` runs."""
+    runs = [timed(fn) for _ in range(max(1, repeats))]
+    return runs[0][0], min(t for _, t in runs)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--candidates", type=float, default=2e7,
@@ -68,6 +79,8 @@ def main(argv=None) -> int:
                     help="LocalCluster sizes to time (default: 1 2)")
     ap.add_argument("--overhead-candidates", type=float, default=4e6,
                     help="problem size of the overhead fit (default 4e6)")
+    ap.add_argument("--repeats", type=int, default=3,
+                    help="timed runs of each configuration, the best reported (default 3)")
     ap.add_argument("--json", action="store_true", help="print the figures as JSON too")
     ap.add_argument("--rows", action="store_true",
                     help="only the two-row table: a spatial cube (4 segments, 45 samples, "
@@ -83,10 +96,10 @@ def main(argv=None) -> int:
     print(f"peg-in-hole, {samples} samples per finger: {n:.4g} candidates")
     rows = []
 
-    local1, t = timed(lambda: gi.plan(problem, task, threads=1))
+    local1, t = best_timed(lambda: gi.plan(problem, task, threads=1), args.repeats)
     rows.append(("local, 1 thread", t))
     rate1 = n / t
-    local, t = timed(lambda: gi.plan(problem, task))
+    local, t = best_timed(lambda: gi.plan(problem, task), args.repeats)
     rows.append(("local, all cores", t))
     assert same(local, local1)
 
@@ -94,7 +107,8 @@ def main(argv=None) -> int:
     for w in args.workers:
         cl, client = cluster(w)
         try:
-            res, t = timed(lambda client=client: plan_distributed(problem, task, client))
+            res, t = best_timed(lambda client=client: plan_distributed(problem, task, client),
+                                args.repeats)
             if not same(res, local) or res.scored + res.excluded != n:
                 print(f"MISMATCH with {w} workers", file=sys.stderr)
                 return 1
@@ -125,9 +139,53 @@ def main(argv=None) -> int:
               f">= {n5:.3g} candidates (under 1%: >= {99 * c * rate1:.3g})")
         figures["overhead"] = {"per_chunk_s": c, "empty_task_s": latency,
                                "chunk_for_5pct": n5, "chunk_for_1pct": 99 * c * rate1, **fit}
+        model = scaling_model(problem, task, local, rows, args.workers, c)
+        if model is not None:
+            figures["model"] = model
     if args.json:
         print(json.dumps(figures, indent=2))
     return 0
+
+
+def scaling_model(problem: gi.Problem, task: gi.Task, local: gi.Result, rows: list,
+                  workers: list[int], c: float) -> dict | None:
+    """The scaling model of docs/distributed.md, ``T(w) = a + (W1 + e (w - 1)) / min(w, p)``:
+    ``W1`` the local single-thread time, ``a`` the client's seeds and floor (timed here)
+    plus one chunk's two tasks (``2 c``), ``e`` (each further chunk's own pruning start-up)
+    fitted from the largest worker count above 2; printed against every measured worker
+    count, with its predictions for 8, 64 and 512 cores. None without a worker count above
+    2 to fit."""
+    fit_w = max((w for w in workers if w > 2), default=None)
+    if fit_w is None:
+        return None
+    native = problem._native()
+    t0 = time.perf_counter()
+    seeds = _core.seed_summary(native, gi.distributed.SEEDS)
+    summary = {"bounds": np.ascontiguousarray(local.bounds), "excluded": local.excluded}
+    _core.climbed_floor(native, task._native(), summary, seeds["indices"], seeds["raw"], 10)
+    client_s = time.perf_counter() - t0
+    p = os.cpu_count() or 1
+    w1 = rows[0][1]
+    measured = {w: t for (name, t), w in zip(rows[2:], workers, strict=True)}
+    a = client_s + 2 * c
+    e = max(0.0, ((measured[fit_w] - a) * min(fit_w, p) - w1) / (fit_w - 1))
+
+    def model(w: int, cores: int = p) -> float:
+        return a + (w1 + e * (w - 1)) / min(w, cores)
+
+    print(f"\nscaling model T(w) = a + (W1 + e (w - 1)) / min(w, p), p = {p} cores: "
+          f"W1 = {w1:.3f} s, a = {a:.3f} s (seeds and floor {client_s:.3f} s + 2 x "
+          f"{1e3 * c:.2f} ms), "
+          f"e = {e:.3f} s (fitted at {fit_w} workers)")
+    print(f"{'workers':>8}{'measured (s)':>14}{'model (s)':>11}{'model/measured':>16}")
+    for w, t in measured.items():
+        note = "  (fitted)" if w == fit_w else ""
+        print(f"{w:>8}{t:>14.3f}{model(w):>11.3f}{model(w) / t:>16.2f}{note}")
+    predicted = {cores: model(cores, cores) for cores in (8, 64, 512)}
+    print("predicted on " + ", ".join(f"{k} cores {v:.3g} s" for k, v in predicted.items()))
+    return {"W1": w1, "a": a, "e": e, "cores": p,
+            "measured": measured, "predicted": {w: model(w) for w in measured},
+            "predicted_cores": predicted}
 
 
 def measure_overhead(client, candidates: float):
@@ -153,7 +211,10 @@ def measure_overhead(client, candidates: float):
 
 def rows_table() -> int:
     """The local plan (2 threads) and ``plan_distributed`` on ``LocalCluster(n_workers=2,
-    threads_per_worker=1)``, in one run: best of three each, answers compared bit for bit."""
+    threads_per_worker=1)``, in one run, answers compared bit for bit: :data:`REPEATS`
+    pairs of runs, each pair back to back, so that the ratio (the median of the pairs'
+    ratios) compares the two under the same load of this shared machine; the best time of
+    each, and the range of the pairs' ratios, are printed too."""
     sys.path.insert(0, str(__import__("pathlib").Path(__file__).parent))
     from bench_plan import CUBE4, CUBE_W
 
@@ -164,24 +225,32 @@ def rows_table() -> int:
                 ("peg-in-hole, 1001 samples", peg, peg_task)]
     cl, client = cluster(2)
     try:
-        print(f"{'problem':<30}{'candidates':>12}{'local 2 thr (s)':>17}"
-              f"{'2 workers (s)':>15}{'ratio':>8}{'chunks':>8}  same")
+        print(f"{'problem':<30}{'candidates':>11}{'local 2 thr':>12}{'2 workers':>11}"
+              f"{'ratio':>8}{'pairs':>13}{'chunks':>7}  same")
         for name, problem, task in problems:
             n = problem.count
-            best = lambda f: min(timed(f)[1] for _ in range(3))  # noqa: E731
             local = gi.plan(problem, task, threads=2)
-            t_local = best(lambda p=problem, t=task: gi.plan(p, t, threads=2))
             res = plan_distributed(problem, task, client)
-            t_dist = best(lambda p=problem, t=task: plan_distributed(p, t, client))
+            pairs = []
+            for _ in range(REPEATS):
+                t_local = timed(lambda p=problem, t=task: gi.plan(p, t, threads=2))[1]
+                t_dist = timed(lambda p=problem, t=task: plan_distributed(p, t, client))[1]
+                pairs.append((t_local, t_dist))
+            ratios = sorted(d / lo for lo, d in pairs)
             chunk = gi.distributed.wave_chunk(n, 2)
             ok = same(res, local) and res.scored + res.excluded == n
-            print(f"{name:<30}{n:>12.3g}{t_local:>17.3f}{t_dist:>15.3f}"
-                  f"{t_dist / t_local:>7.2f}x{math.ceil(n / chunk):>8}  {'yes' if ok else 'NO'}")
+            print(f"{name:<30}{n:>11.3g}{min(p[0] for p in pairs):>11.3f}s"
+                  f"{min(p[1] for p in pairs):>10.3f}s{float(np.median(ratios)):>7.2f}x"
+                  f"{f'{ratios[0]:.2f}-{ratios[-1]:.2f}x':>13}{math.ceil(n / chunk):>7}"
+                  f"  {'yes' if ok else 'NO'}")
             if not ok:
                 return 1
     finally:
         client.close()
         cl.close()
+    print(f"local 2 thr, 2 workers: best of {REPEATS} runs; ratio: the median over the "
+          f"{REPEATS} back-to-back pairs of 2 workers' time over the local plan's; pairs: "
+          "their range.")
     return 0
 
 
