@@ -19,6 +19,11 @@ chunks; a least-squares line ``T = T0 + c * chunks`` gives ``c``, the cost of on
 Dask tasks beyond their computation. With ``r`` the single-thread rate (candidates/s for both
 passes), a chunk of ``n`` candidates spends the fraction ``c / (c + n / r)`` on overhead,
 under 5% once ``n >= 19 c r``.
+
+Scaling model (with 1 among ``--workers``): each cut into ``w`` chunks is also run without
+Dask, chunk after chunk on one thread, and ``T(w) = a + max(max_i t_i, sum_i t_i / p)``
+from those chunk works ``t_i``, the client's seeds and floor and two task overheads ``a``,
+is printed against the measured cluster time (docs/distributed.md, section 2).
 """
 
 from __future__ import annotations
@@ -35,7 +40,7 @@ import numpy as np
 
 import graspidx as gi
 from graspidx import _core
-from graspidx.distributed import _bounds_chunk, plan_distributed
+from graspidx.distributed import _bounds_chunk, _merge_summaries, plan_distributed
 
 #: Back-to-back pairs of runs (local, then 2 workers) per problem in ``--rows``.
 REPEATS = 7
@@ -139,25 +144,44 @@ def main(argv=None) -> int:
               f">= {n5:.3g} candidates (under 1%: >= {99 * c * rate1:.3g})")
         figures["overhead"] = {"per_chunk_s": c, "empty_task_s": latency,
                                "chunk_for_5pct": n5, "chunk_for_1pct": 99 * c * rate1, **fit}
-        model = scaling_model(problem, task, local, rows, args.workers, c)
-        if model is not None:
-            figures["model"] = model
+        figures["model"] = scaling_model(problem, task, local, rows, args.workers, c,
+                                          args.repeats)
     if args.json:
         print(json.dumps(figures, indent=2))
     return 0
 
 
+def chunk_times(problem: gi.Problem, task: gi.Task, chunks: int) -> list[float]:
+    """The work of each chunk of a ``chunks``-way cut (both passes, as
+    :func:`~graspidx.distributed.plan_distributed` runs them: global seeds, climbed floor),
+    timed one after the other on one thread of this process, without Dask."""
+    native, nt = problem._native(), task._native()
+    n = problem.count
+    seeds = _core.seed_summary(native, gi.distributed.SEEDS)
+    ranges = [(s, min(n, s + math.ceil(n / chunks))) for s in range(0, n, math.ceil(n / chunks))]
+    times, parts = [], []
+    for s, e in ranges:
+        r, t = timed(lambda s=s, e=e: _core.bounds_range(native, nt, s, e, threads=1,
+                                                        seeds={"bounds": seeds["bounds"]}))
+        parts.append(r)
+        times.append(t)
+    summary = _merge_summaries(parts)
+    floor = _core.climbed_floor(native, nt, summary, seeds["indices"], seeds["raw"], 10)
+    for i, (s, e) in enumerate(ranges):
+        times[i] += timed(lambda s=s, e=e: _core.top_range(native, nt, summary, s, e, 10,
+                                                          threads=1, floor=floor))[1]
+    return times
+
+
 def scaling_model(problem: gi.Problem, task: gi.Task, local: gi.Result, rows: list,
-                  workers: list[int], c: float) -> dict | None:
-    """The scaling model of docs/distributed.md, ``T(w) = a + (W1 + e (w - 1)) / min(w, p)``:
-    ``W1`` the local single-thread time, ``a`` the client's seeds and floor (timed here)
-    plus one chunk's two tasks (``2 c``), ``e`` (each further chunk's own pruning start-up)
-    fitted from the largest worker count above 2; printed against every measured worker
-    count, with its predictions for 8, 64 and 512 cores. None without a worker count above
-    2 to fit."""
-    fit_w = max((w for w in workers if w > 2), default=None)
-    if fit_w is None:
-        return None
+                  workers: list[int], c: float, repeats: int = 3) -> dict:
+    """The scaling model of docs/distributed.md, from measurements without Dask, against the
+    cluster rows: ``T(w) = a + max(max_i t_i, sum_i t_i / p)`` for a cut into ``w`` chunks
+    whose works are ``t_i`` (:func:`chunk_times`, best of ``repeats``), on ``p`` cores;
+    ``a`` is the client's seeds and floor (timed here) plus one chunk's two Dask tasks
+    (``2 c``, the overhead fit). Beyond the measured cuts, for 8, 64 and 512 cores, the
+    chunks' works are extrapolated from a line ``sum_i t_i = W1 + e (w - 1)`` fitted to the
+    measured cuts (``e``: each further chunk's own pruning start-up) and split evenly."""
     native = problem._native()
     t0 = time.perf_counter()
     seeds = _core.seed_summary(native, gi.distributed.SEEDS)
@@ -165,27 +189,37 @@ def scaling_model(problem: gi.Problem, task: gi.Task, local: gi.Result, rows: li
     _core.climbed_floor(native, task._native(), summary, seeds["indices"], seeds["raw"], 10)
     client_s = time.perf_counter() - t0
     p = os.cpu_count() or 1
-    w1 = rows[0][1]
-    measured = {w: t for (name, t), w in zip(rows[2:], workers, strict=True)}
     a = client_s + 2 * c
-    e = max(0.0, ((measured[fit_w] - a) * min(fit_w, p) - w1) / (fit_w - 1))
+    cuts = sorted(set(workers))
+    works = {}
+    for w in cuts:  # the best of `repeats` of each chunk's time
+        runs = [chunk_times(problem, task, w) for _ in range(max(1, repeats))]
+        works[w] = [min(ts) for ts in zip(*runs, strict=True)]
+    totals = {w: sum(t) for w, t in works.items()}
+    if len(cuts) > 1:
+        e, w1 = np.polyfit(np.array(cuts, float) - 1, np.array([totals[w] for w in cuts]), 1)
+        e, w1 = max(0.0, float(e)), float(w1)
+    else:
+        e, w1 = 0.0, totals[cuts[0]]
 
-    def model(w: int, cores: int = p) -> float:
-        return a + (w1 + e * (w - 1)) / min(w, cores)
+    def model(ts: list[float], cores: int) -> float:
+        return a + max(max(ts), sum(ts) / cores)
 
-    print(f"\nscaling model T(w) = a + (W1 + e (w - 1)) / min(w, p), p = {p} cores: "
-          f"W1 = {w1:.3f} s, a = {a:.3f} s (seeds and floor {client_s:.3f} s + 2 x "
-          f"{1e3 * c:.2f} ms), "
-          f"e = {e:.3f} s (fitted at {fit_w} workers)")
-    print(f"{'workers':>8}{'measured (s)':>14}{'model (s)':>11}{'model/measured':>16}")
+    measured = {w: t for (name, t), w in zip(rows[2:], workers, strict=True)}
+    predicted = {w: model(works[w], p) for w in measured}
+    print(f"\nscaling model T(w) = a + max(max_i t_i, sum_i t_i / p), p = {p} cores, t_i the "
+          f"chunks' works timed without Dask; a = {a:.3f} s (seeds and floor "
+          f"{client_s:.3f} s + 2 x {1e3 * c:.2f} ms)")
+    print(f"{'workers':>8}{'sum t_i (s)':>13}{'max t_i (s)':>13}{'measured (s)':>14}"
+          f"{'model (s)':>11}{'model/measured':>16}")
     for w, t in measured.items():
-        note = "  (fitted)" if w == fit_w else ""
-        print(f"{w:>8}{t:>14.3f}{model(w):>11.3f}{model(w) / t:>16.2f}{note}")
-    predicted = {cores: model(cores, cores) for cores in (8, 64, 512)}
-    print("predicted on " + ", ".join(f"{k} cores {v:.3g} s" for k, v in predicted.items()))
-    return {"W1": w1, "a": a, "e": e, "cores": p,
-            "measured": measured, "predicted": {w: model(w) for w in measured},
-            "predicted_cores": predicted}
+        print(f"{w:>8}{totals[w]:>13.3f}{max(works[w]):>13.3f}{t:>14.3f}{predicted[w]:>11.3f}"
+              f"{predicted[w] / t:>16.2f}")
+    at_cores = {k: model([(w1 + e * (k - 1)) / k] * k, k) for k in (8, 64, 512)}
+    print(f"fit sum t_i = W1 + e (w - 1): W1 = {w1:.3f} s, e = {e:.4f} s; predicted on "
+          + ", ".join(f"{k} cores {v:.3g} s" for k, v in at_cores.items()))
+    return {"a": a, "W1": w1, "e": e, "cores": p, "chunk_works": works,
+            "measured": measured, "predicted": predicted, "predicted_cores": at_cores}
 
 
 def measure_overhead(client, candidates: float):
