@@ -238,8 +238,9 @@ pub fn assemble<'py>(
 
 /// The global seeds of a cut of the range into chunks: about `n` candidates spread evenly
 /// over it, the flat indices of those not excluded (`indices`, `(m,)`), their exact raw
-/// indices (`raw`, `(m, 5)`) and their bounds, `{"indices", "raw", "bounds"}` (pass `{"bounds": ...}` to every chunk's [`bounds_range`]
-/// as `seeds`, and `raw` to [`seed_floor`]).
+/// indices (`raw`, `(m, 5)`) and their bounds, `{"indices", "raw", "bounds"}` (pass
+/// `{"bounds": ...}` to every chunk's [`bounds_range`] as `seeds`, and `indices` and `raw`
+/// to [`climbed_floor`] or `raw` to [`seed_floor`]).
 #[pyfunction]
 #[pyo3(signature = (problem, n))]
 pub fn seed_summary<'py>(

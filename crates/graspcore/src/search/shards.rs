@@ -120,9 +120,9 @@ pub struct Seeds {
 }
 
 /// The exact raw indices of the candidates `indices` that are not excluded, as the plan
-/// computes them (in parallel, on the current rayon pool): the global seeds' values, once. Their [`Bounds::include`]s start every
-/// range's pass 1 ([`bounds_in_range_from`]), and [`seed_floor`] or [`climbed_floor`] scores
-/// them for pass 2.
+/// computes them (in parallel, on the current rayon pool): the global seeds' values, once.
+/// Their [`Bounds::include`]s start every range's pass 1 ([`bounds_in_range_from`]), and
+/// [`seed_floor`] or [`climbed_floor`] scores them for pass 2.
 ///
 /// # Errors
 /// [`GraspError::InvalidArgument`] for an index outside the problem.
@@ -184,11 +184,12 @@ pub const CLIMB_MAX: usize = 4096;
 /// one finger's sample by `+-step` in the search order (where neighbouring samples lie
 /// close in space, docs/performance.md section 10), the step starting at an eighth of the
 /// finger's samples and halving whenever a round finds nothing better, until it is below 1
-/// or `min(k * CLIMB_PER_START, CLIMB_MAX)` candidates are evaluated. The result is the `k`-th best
-/// composite of the distinct candidates evaluated (the seeds included): `k` candidates reach
-/// it, so it is a floor for [`top_in_range_above`] like [`seed_floor`]'s, and never below it.
-/// Deterministic for any thread count (each round's candidates are evaluated in parallel,
-/// merged in order).
+/// or `min(k * CLIMB_PER_START, CLIMB_MAX)` candidates are evaluated. The result is the
+/// `k`-th best composite of the distinct candidates evaluated (the seeds included; excluded
+/// candidates count as `-inf`): `k` candidates reach it, so it is a floor for
+/// [`top_in_range_above`] like [`seed_floor`]'s, and never below it. `raws` must be the
+/// exact raw indices of `indices` ([`seed_raw`]). Deterministic for any thread count (each
+/// round's candidates are evaluated in parallel, merged in order).
 ///
 /// # Errors
 /// As [`seed_floor`]; [`GraspError::InvalidArgument`] for `indices` and `raws` of different
