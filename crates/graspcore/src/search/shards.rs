@@ -234,10 +234,7 @@ pub fn climbed_floor(
         return Ok(f64::NEG_INFINITY);
     }
     let best_of = |seen: &std::collections::HashMap<u64, f64>| {
-        let mut all: Vec<(f64, u64)> = seen.iter().map(|(&i, &s)| (s, i)).collect();
-        all.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
-        all.truncate(k);
-        all
+        merge_top(seen.iter().map(|(&i, &s)| (s, i)).collect(), k)
     };
     let sampled = Sampled::new(problem)?;
     let nf = sampled.fingers();
