@@ -276,13 +276,8 @@ pub fn seed_floor(
     raw: PyReadonlyArray2<'_, f64>,
     top: &Bound<'_, PyAny>,
 ) -> PyResult<f64> {
-    let top = count_arg(py, top, "top")?;
-    let bounds = bounds_of(py, &summary)?;
-    let raws = raw_rows(py, &raw)?;
-    let native = task.get();
-    let task = native.index_task(py)?;
-    let problem = problem.get().problem.clone();
-    shards::seed_floor(&problem, &task, &bounds, &raws, top).map_err(|e| to_py(py, e))
+    let f = FloorInputs::new(py, problem, task, &summary, &raw, top)?;
+    shards::seed_floor(&f.problem, &f.task, &f.bounds, &f.raws, f.top).map_err(|e| to_py(py, e))
 }
 
 /// [`seed_floor`] raised by a local search from the best seeds (`indices` and `raw` of
@@ -301,33 +296,59 @@ pub fn climbed_floor(
     top: &Bound<'_, PyAny>,
     threads: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<f64> {
-    let top = count_arg(py, top, "top")?;
+    let f = FloorInputs::new(py, problem, task, &summary, &raw, top)?;
     let threads = threads_arg(py, threads)?;
-    let bounds = bounds_of(py, &summary)?;
-    let raws = raw_rows(py, &raw)?;
     let indices = indices.as_array().to_vec();
-    let native = task.get();
-    let task = native.index_task(py)?;
-    let problem = problem.get().problem.clone();
-    py.detach(|| shards::climbed_floor(&problem, &task, &bounds, &indices, &raws, top, threads))
-        .map_err(|e| to_py(py, e))
+    py.detach(|| {
+        shards::climbed_floor(
+            &f.problem, &f.task, &f.bounds, &indices, &f.raws, f.top, threads,
+        )
+    })
+    .map_err(|e| to_py(py, e))
 }
 
-/// The rows of a `(m, 5)` array of raw indices.
-fn raw_rows(py: Python<'_>, raw: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<[f64; N_INDICES]>> {
-    if raw.shape()[1] != N_INDICES {
-        return Err(to_py(
-            py,
-            GraspError::InvalidArgument(format!(
-                "raw must have shape (m, {N_INDICES}), got {:?}",
-                raw.shape()
-            )),
-        ));
+/// The arguments [`seed_floor`] and [`climbed_floor`] share, checked and converted.
+struct FloorInputs {
+    problem: std::sync::Arc<graspcore::Problem>,
+    task: graspcore::Task,
+    bounds: Bounds,
+    /// The rows of the `(m, 5)` array of raw indices.
+    raws: Vec<[f64; N_INDICES]>,
+    top: usize,
+}
+
+impl FloorInputs {
+    fn new(
+        py: Python<'_>,
+        problem: &Bound<'_, NativeProblem>,
+        task: &Bound<'_, NativeTask>,
+        summary: &Bound<'_, PyDict>,
+        raw: &PyReadonlyArray2<'_, f64>,
+        top: &Bound<'_, PyAny>,
+    ) -> PyResult<Self> {
+        let top = count_arg(py, top, "top")?;
+        let bounds = bounds_of(py, summary)?;
+        if raw.shape()[1] != N_INDICES {
+            return Err(to_py(
+                py,
+                GraspError::InvalidArgument(format!(
+                    "raw must have shape (m, {N_INDICES}), got {:?}",
+                    raw.shape()
+                )),
+            ));
+        }
+        let raws = raw
+            .as_array()
+            .rows()
+            .into_iter()
+            .map(|r| std::array::from_fn(|k| r[k]))
+            .collect();
+        Ok(FloorInputs {
+            problem: problem.get().problem.clone(),
+            task: task.get().index_task(py)?,
+            bounds,
+            raws,
+            top,
+        })
     }
-    Ok(raw
-        .as_array()
-        .rows()
-        .into_iter()
-        .map(|r| std::array::from_fn(|k| r[k]))
-        .collect())
 }
