@@ -20,10 +20,11 @@ Dask tasks beyond their computation. With ``r`` the single-thread rate (candidat
 passes), a chunk of ``n`` candidates spends the fraction ``c / (c + n / r)`` on overhead,
 under 5% once ``n >= 19 c r``.
 
-Scaling model (with 1 among ``--workers``): each cut into ``w`` chunks is also run without
-Dask, chunk after chunk on one thread, and ``T(w) = a + max(max_i t_i, sum_i t_i / p)``
-from those chunk works ``t_i``, the client's seeds and floor and two task overheads ``a``,
-is printed against the measured cluster time (docs/distributed.md, section 2).
+Scaling model (with 1 among ``--workers``): after each cluster run, the cut it made is run
+again without Dask, chunk after chunk on one thread, and ``T(w) = a + max(max_i t_i,
+sum_i t_i / p)`` from those chunk works ``t_i``, the client's seeds and floor and two task
+overheads ``a``, is compared with that run's cluster time; the median of those ratios is
+printed (docs/distributed.md, section 2).
 """
 
 from __future__ import annotations
@@ -40,7 +41,13 @@ import numpy as np
 
 import graspidx as gi
 from graspidx import _core
-from graspidx.distributed import _bounds_chunk, _merge_summaries, plan_distributed
+from graspidx.distributed import (
+    _bounds_chunk,
+    _merge_summaries,
+    _ranges,
+    _top_chunk,
+    plan_distributed,
+)
 
 #: Back-to-back pairs of runs (local, then 2 workers) per problem in ``--rows``.
 REPEATS = 7
@@ -109,11 +116,18 @@ def main(argv=None) -> int:
     assert same(local, local1)
 
     overhead = None
+    seeds = _core.seed_summary(problem._native(), gi.distributed.SEEDS)
+    # Per worker count: (cluster time, the chunks' works timed without Dask) back to back, so
+    # that the model is checked against the cluster under the same load.
+    pairs: dict[int, list[tuple[float, list[float]]]] = {}
     for w in args.workers:
         cl, client = cluster(w)
         try:
-            res, t = best_timed(lambda client=client: plan_distributed(problem, task, client),
-                                args.repeats)
+            pairs[w] = []
+            for _ in range(max(1, args.repeats)):
+                res, t = timed(lambda client=client: plan_distributed(problem, task, client))
+                pairs[w].append((t, chunk_times(problem, task, seeds, w)))
+            t = min(tw for tw, _ in pairs[w])
             if not same(res, local) or res.scored + res.excluded != n:
                 print(f"MISMATCH with {w} workers", file=sys.stderr)
                 return 1
@@ -144,44 +158,45 @@ def main(argv=None) -> int:
               f">= {n5:.3g} candidates (under 1%: >= {99 * c * rate1:.3g})")
         figures["overhead"] = {"per_chunk_s": c, "empty_task_s": latency,
                                "chunk_for_5pct": n5, "chunk_for_1pct": 99 * c * rate1, **fit}
-        figures["model"] = scaling_model(problem, task, local, rows, args.workers, c,
-                                          args.repeats)
+        figures["model"] = scaling_model(problem, task, local, pairs, c)
     if args.json:
         print(json.dumps(figures, indent=2))
     return 0
 
 
-def chunk_times(problem: gi.Problem, task: gi.Task, chunks: int) -> list[float]:
-    """The work of each chunk of a ``chunks``-way cut (both passes, as
-    :func:`~graspidx.distributed.plan_distributed` runs them: global seeds, climbed floor),
-    timed one after the other on one thread of this process, without Dask."""
+def chunk_times(problem: gi.Problem, task: gi.Task, seeds: dict, workers: int) -> list[float]:
+    """The work of each chunk of the cut a plan on ``workers`` worker threads makes
+    (:func:`~graspidx.distributed.wave_chunk`): both passes, the Dask tasks' own functions
+    with the global ``seeds`` (``_core.seed_summary``) and the climbed floor, timed one
+    after the other on one thread of this process, without Dask."""
     native, nt = problem._native(), task._native()
-    n = problem.count
-    seeds = _core.seed_summary(native, gi.distributed.SEEDS)
-    ranges = [(s, min(n, s + math.ceil(n / chunks))) for s in range(0, n, math.ceil(n / chunks))]
+    ranges = _ranges(problem.count, gi.distributed.wave_chunk(problem.count, workers))
     times, parts = [], []
     for s, e in ranges:
-        r, t = timed(lambda s=s, e=e: _core.bounds_range(native, nt, s, e, threads=1,
-                                                        seeds={"bounds": seeds["bounds"]}))
+        r, t = timed(lambda s=s, e=e: _bounds_chunk(native, nt, s, e, 1,
+                                                   {"bounds": seeds["bounds"]}))
         parts.append(r)
         times.append(t)
     summary = _merge_summaries(parts)
     floor = _core.climbed_floor(native, nt, summary, seeds["indices"], seeds["raw"], 10)
     for i, (s, e) in enumerate(ranges):
-        times[i] += timed(lambda s=s, e=e: _core.top_range(native, nt, summary, s, e, 10,
-                                                          threads=1, floor=floor))[1]
+        times[i] += timed(lambda s=s, e=e: _top_chunk(native, nt, summary, s, e, 10, 1,
+                                                     floor))[1]
     return times
 
 
-def scaling_model(problem: gi.Problem, task: gi.Task, local: gi.Result, rows: list,
-                  workers: list[int], c: float, repeats: int = 3) -> dict:
+def scaling_model(problem: gi.Problem, task: gi.Task, local: gi.Result,
+                  pairs: dict[int, list[tuple[float, list[float]]]], c: float) -> dict:
     """The scaling model of docs/distributed.md, from measurements without Dask, against the
-    cluster rows: ``T(w) = a + max(max_i t_i, sum_i t_i / p)`` for a cut into ``w`` chunks
-    whose works are ``t_i`` (:func:`chunk_times`, best of ``repeats``), on ``p`` cores;
+    cluster: ``T(w) = a + max(max_i t_i, sum_i t_i / p)`` for the cut a plan on ``w`` worker
+    threads makes, whose chunks' works are ``t_i`` (:func:`chunk_times`), on ``p`` cores;
     ``a`` is the client's seeds and floor (timed here) plus one chunk's two Dask tasks
-    (``2 c``, the overhead fit). Beyond the measured cuts, for 8, 64 and 512 cores, the
-    chunks' works are extrapolated from a line ``sum_i t_i = W1 + e (w - 1)`` fitted to the
-    measured cuts (``e``: each further chunk's own pruning start-up) and split evenly."""
+    (``2 c``, the overhead fit). ``pairs[w]`` holds back-to-back (cluster time, chunk
+    works) runs: each run's prediction is compared with its own cluster time, and the
+    median of those ratios is the check. Beyond the measured cuts, for 8, 64 and 512 cores,
+    the chunks' works (the best of the runs, chunk by chunk) are extrapolated from a line
+    ``sum_i t_i = W1 + e (chunks - 1)`` fitted to the measured cuts (``e``: each further
+    chunk's own pruning start-up) and split evenly."""
     native = problem._native()
     t0 = time.perf_counter()
     seeds = _core.seed_summary(native, gi.distributed.SEEDS)
@@ -190,36 +205,47 @@ def scaling_model(problem: gi.Problem, task: gi.Task, local: gi.Result, rows: li
     client_s = time.perf_counter() - t0
     p = os.cpu_count() or 1
     a = client_s + 2 * c
-    cuts = sorted(set(workers))
-    works = {}
-    for w in cuts:  # the best of `repeats` of each chunk's time
-        runs = [chunk_times(problem, task, w) for _ in range(max(1, repeats))]
-        works[w] = [min(ts) for ts in zip(*runs, strict=True)]
-    totals = {w: sum(t) for w, t in works.items()}
-    if len(cuts) > 1:
-        e, w1 = np.polyfit(np.array(cuts, float) - 1, np.array([totals[w] for w in cuts]), 1)
-        e, w1 = max(0.0, float(e)), float(w1)
-    else:
-        e, w1 = 0.0, totals[cuts[0]]
 
     def model(ts: list[float], cores: int) -> float:
         return a + max(max(ts), sum(ts) / cores)
 
-    measured = {w: t for (name, t), w in zip(rows[2:], workers, strict=True)}
-    predicted = {w: model(works[w], p) for w in measured}
+    works = {w: [min(ts) for ts in zip(*(wk for _, wk in runs), strict=True)]
+             for w, runs in pairs.items()}
+    totals = {w: sum(t) for w, t in works.items()}
+    pieces = sorted({len(works[w]): totals[w] for w in works}.items())  # chunks -> sum t_i
+    if len(pieces) > 1:
+        e, w1 = np.polyfit([k - 1.0 for k, _ in pieces], [t for _, t in pieces], 1)
+        e, w1 = max(0.0, float(e)), float(w1)
+    else:
+        e, w1 = 0.0, pieces[0][1]
+
+    def chunks_on(cores: int) -> int:
+        return math.ceil(problem.count / gi.distributed.wave_chunk(problem.count, cores))
+
+    ratios = {w: sorted(model(wk, p) / t for t, wk in runs) for w, runs in pairs.items()}
+    measured = {w: float(np.median([t for t, _ in runs])) for w, runs in pairs.items()}
+    predicted = {w: float(np.median([model(wk, p) for _, wk in runs]))
+                 for w, runs in pairs.items()}
     print(f"\nscaling model T(w) = a + max(max_i t_i, sum_i t_i / p), p = {p} cores, t_i the "
           f"chunks' works timed without Dask; a = {a:.3f} s (seeds and floor "
           f"{client_s:.3f} s + 2 x {1e3 * c:.2f} ms)")
     print(f"{'workers':>8}{'sum t_i (s)':>13}{'max t_i (s)':>13}{'measured (s)':>14}"
-          f"{'model (s)':>11}{'model/measured':>16}")
-    for w, t in measured.items():
-        print(f"{w:>8}{totals[w]:>13.3f}{max(works[w]):>13.3f}{t:>14.3f}{predicted[w]:>11.3f}"
-              f"{predicted[w] / t:>16.2f}")
-    at_cores = {k: model([(w1 + e * (k - 1)) / k] * k, k) for k in (8, 64, 512)}
-    print(f"fit sum t_i = W1 + e (w - 1): W1 = {w1:.3f} s, e = {e:.4f} s; predicted on "
+          f"{'model (s)':>11}{'model/measured':>16}{'pairs':>13}")
+    for w in pairs:
+        r = ratios[w]
+        print(f"{w:>8}{totals[w]:>13.3f}{max(works[w]):>13.3f}{measured[w]:>14.3f}"
+              f"{predicted[w]:>11.3f}{float(np.median(r)):>16.2f}"
+              f"{f'{r[0]:.2f}-{r[-1]:.2f}':>13}")
+    print(f"(t_i: the best of {len(next(iter(pairs.values())))} runs; measured and model: "
+          "medians; model/measured: the median over back-to-back runs, pairs: their range)")
+    at_cores = {k: model([(w1 + e * (m - 1)) / m] * m, k)
+                for k in (8, 64, 512) for m in [chunks_on(k)]}
+    print(f"fit sum t_i = W1 + e (chunks - 1): W1 = {w1:.3f} s, e = {e:.4f} s; predicted on "
           + ", ".join(f"{k} cores {v:.3g} s" for k, v in at_cores.items()))
     return {"a": a, "W1": w1, "e": e, "cores": p, "chunk_works": works,
-            "measured": measured, "predicted": predicted, "predicted_cores": at_cores}
+            "measured": measured, "predicted": predicted,
+            "ratios": {w: float(np.median(r)) for w, r in ratios.items()},
+            "predicted_cores": at_cores}
 
 
 def measure_overhead(client, candidates: float):

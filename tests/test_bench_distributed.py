@@ -17,7 +17,8 @@ import bench_distributed  # noqa: E402
 
 
 def test_the_scaling_model_is_checked_on_every_worker_count(capsys):
-    args = ["--candidates", "1e5", "--workers", "1", "3", "--overhead-candidates", "1e4",
+    # 4e5 candidates: 3 workers get 3 chunks (a plan cuts at least 1e5 per worker thread).
+    args = ["--candidates", "4e5", "--workers", "1", "3", "--overhead-candidates", "1e4",
             "--repeats", "1", "--json"]
     assert bench_distributed.main(args) == 0
     out = capsys.readouterr().out
