@@ -229,6 +229,8 @@ pub(crate) struct Requirements {
     hi_rel: f64,
     any: bool,
     max_hi: f64,
+    /// Whether `need` had a lower requirement (a positive `lo_abs` or `lo_rel`).
+    lower: bool,
 }
 
 impl Requirements {
@@ -248,14 +250,22 @@ impl Requirements {
             hi_rel: need.hi_rel * (1.0 - SLACK) - SLACK,
             any: need.any,
             max_hi,
+            lower: need.lo_abs > 0.0 || need.lo_rel > 0.0,
         };
         (req.any || (req.hi_abs > 0.0 && req.hi_rel > 0.0)).then_some(req)
     }
 
     /// The shift `tau` whose test `lambda_min > tau` (a factorization of `A - tau I` with
-    /// backward and Gram error at most `delta`) proves the lower requirements.
+    /// backward and Gram error at most `delta`) proves the lower requirements. Without
+    /// lower requirements the factorization only serves the inverse step of the upper
+    /// bound, and the shift is `-4 delta`: `A + 4 delta I` is positive definite also where
+    /// `A` is singular to working precision (an index at its bound's 0, docs/performance.md,
+    /// section 2).
     #[inline]
     pub(crate) fn tau(&self, delta: f64) -> f64 {
+        if !self.lower {
+            return -4.0 * delta;
+        }
         (self.lo_abs * self.lo_abs).max(self.lo_rel * self.lo_rel * self.max_hi) + 2.0 * delta
     }
 
@@ -643,6 +653,20 @@ mod tests {
         cols: usize,
         line: impl Fn(usize, &mut [f64]),
     ) -> Option<SingularBrackets> {
+        match decide_lines(rows, cols, line, None)? {
+            Decision::Brackets(b) => Some(b),
+            Decision::Certain => None,
+        }
+    }
+
+    /// [`decide`] on the Gram matrix of the matrix whose `k`-th line (row or column, along
+    /// the larger dimension) `line(k, ..)` writes.
+    fn decide_lines(
+        rows: usize,
+        cols: usize,
+        line: impl Fn(usize, &mut [f64]),
+        need: Option<SingularLimits>,
+    ) -> Option<Decision> {
         // The Gram matrix of the smaller dimension, one rank-one term per line.
         let (n, inner) = (rows.min(cols), rows.max(cols));
         let mut gram = vec![0.0; n * n];
@@ -660,10 +684,7 @@ mod tests {
                 a[i * stride..i * stride + n].copy_from_slice(&gram[i * n..(i + 1) * n]);
             }
         };
-        match decide(Mapping::Grasp, n, inner, fill, None)? {
-            Decision::Brackets(b) => Some(b),
-            Decision::Certain => None,
-        }
+        decide(Mapping::Grasp, n, inner, fill, need)
     }
 
     struct Rng(u64);
@@ -723,6 +744,62 @@ mod tests {
                 b.max
             );
         }
+    }
+
+    /// An upper requirement alone (`sigma_min < hi_rel sigma_max`, the index's bound at 0
+    /// from below) is shown also for matrices singular to working precision, whose Gram
+    /// matrices have no factor above 0 (the shift below 0 of `Requirements::tau`), and is
+    /// never shown wrongly.
+    #[test]
+    fn upper_requirements_alone_settle_singular_matrices() {
+        let mut rng = Rng(0x5eed_0f5c_a1ab_1e00);
+        let (mut singular, mut shown) = (0, 0);
+        for t in 0..2000 {
+            let rows = 2 + (t % 20);
+            let cols = 1 + (t / 20) % 21;
+            let mut m: Vec<f64> = (0..rows * cols).map(|_| rng.next()).collect();
+            let deficient = t % 2 == 0 && rows <= cols;
+            if deficient {
+                // A repeated row: rank below rows.
+                let (a, b) = m.split_at_mut(cols);
+                b[..cols].copy_from_slice(a);
+            }
+            let sv = DMatrix::from_row_slice(rows, cols, &m).singular_values();
+            let smin = sv.iter().copied().fold(f64::INFINITY, f64::min);
+            let smax = sv.iter().copied().fold(0.0, f64::max);
+            let ratio = smin / smax;
+            let line = |k: usize, out: &mut [f64]| {
+                for (i, v) in out.iter_mut().enumerate() {
+                    *v = if cols <= rows {
+                        m[k * cols + i]
+                    } else {
+                        m[i * cols + k]
+                    };
+                }
+            };
+            // Warm vectors of this matrix, as the kernels' previous candidate leaves them.
+            decide_lines(rows, cols, line, None).unwrap();
+            for hi_rel in [1e-5, ratio * 0.999, ratio * 1.001, ratio * 2.0] {
+                let need = SingularLimits {
+                    lo_abs: 0.0,
+                    lo_rel: 0.0,
+                    hi_abs: f64::INFINITY,
+                    hi_rel,
+                    any: false,
+                };
+                let certain =
+                    decide_lines(rows, cols, line, Some(need)).unwrap() == Decision::Certain;
+                assert!(
+                    !certain || ratio < hi_rel,
+                    "{t}: {ratio:e} shown below {hi_rel:e}"
+                );
+                if deficient && hi_rel == 1e-5 {
+                    singular += 1;
+                    shown += certain as usize;
+                }
+            }
+        }
+        assert!(singular > 100 && shown == singular, "{shown} of {singular}");
     }
 
     /// On grasps (four contacts on the faces of a 0.1 m cube) the brackets are tight: what

@@ -490,9 +490,10 @@ mod tests {
     /// and requirements around its own stiffness isotropy `r` (some just excluding it), a
     /// settled candidate has `lo < r < hi`, also along whole rows from one warm start; and
     /// the test is not idle (with the candidate's own warm vectors it settles most
-    /// candidates whose requirement leaves room). Returns (roomy, settled of them, settled
-    /// along rows).
-    fn check<const P: usize, const M: usize>(s: &Sampled) -> (usize, usize, usize) {
+    /// candidates whose requirement leaves room, and with an upper requirement alone most
+    /// candidates, rank-deficient ones included). Returns (roomy, settled of them, settled
+    /// along rows, settled by an upper requirement alone).
+    fn check<const P: usize, const M: usize>(s: &Sampled) -> (usize, usize, usize, usize) {
         let kern = GenericKernel::new(s);
         let blocks = s.blocks().clone();
         let nf = s.fingers();
@@ -501,7 +502,7 @@ mod tests {
         let lo: Vec<usize> = vec![0; last];
         let hi: Vec<usize> = s.counts[..last].to_vec();
         let range = 0..s.counts[last];
-        let (mut roomy, mut settled, mut along) = (0, 0, 0);
+        let (mut roomy, mut settled, mut along, mut upper) = (0, 0, 0, 0);
         let mut row = Row::<P, M>::new(&blocks, Mapping::Stiffness, nf);
         each_digits(&lo, &hi, |prefix| {
             let mut digits = prefix.to_vec();
@@ -549,6 +550,17 @@ mod tests {
                     == RowStart::Ready
                     && row.settles(&blocks, j);
                 settled += ok as usize;
+                // No lower requirement (the bounds' minimum at 0).
+                let hi_rel = rj * 2.0 + 1e-5;
+                if row.start(&blocks, prefix, range.clone(), need(0.0, hi_rel)) == RowStart::Ready
+                    && row.settles(&blocks, j)
+                {
+                    assert!(
+                        rj < hi_rel,
+                        "{prefix:?} {j}: {rj:e} settled below {hi_rel:e}"
+                    );
+                    upper += 1;
+                }
             }
             // Along the row, from one warm start: settled or not, never wrongly.
             let (rmin, rmax) = r
@@ -564,7 +576,7 @@ mod tests {
                 }
             }
         });
-        (roomy, settled, along)
+        (roomy, settled, along, upper)
     }
 
     #[test]
@@ -573,11 +585,16 @@ mod tests {
             let s = Sampled::new(&problem).unwrap();
             let blocks = s.blocks().clone();
             let lead = blocks.m * (s.fingers() - 1);
-            let (roomy, settled, along) =
+            let (roomy, settled, along, upper) =
                 with_row_sizes!(blocks.m, lead, |P, M| check::<P, M>(&s), unreachable!());
             eprintln!(
-                "{:?} {:?}: {settled} of {roomy} settled, {along} along rows",
+                "{:?} {:?}: {settled} of {roomy} settled, {along} along rows, {upper} by an \
+                 upper requirement alone",
                 s.dim, s.contact
+            );
+            assert!(
+                upper * 10 >= roomy * 9,
+                "{upper} of {roomy} by an upper requirement"
             );
             if degenerate {
                 assert_eq!(settled, 0);
