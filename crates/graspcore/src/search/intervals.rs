@@ -38,6 +38,9 @@ pub(crate) struct CellInfo {
     pub(crate) split: Option<usize>,
     /// Whether the Jacobians' intervals were computed (brackets at the middle candidate).
     pub(crate) bracketed: bool,
+    /// Whether the stiffness isotropy's interval came from brackets of `B` (not a
+    /// structural constant, nor left unknown).
+    pub(crate) stiffness_bracketed: bool,
 }
 
 /// Which intervals [`CellBounds::bound_with`] may leave out.
@@ -45,8 +48,9 @@ pub(crate) struct CellInfo {
 pub(crate) enum Omit<'s> {
     /// None.
     Nothing,
-    /// All but the split where the cell is split anyway ([`CellBounds::bound_or_split`]).
-    WhenSplit,
+    /// All but the split where the cell is split anyway ([`CellBounds::bound_or_split`]);
+    /// `true`: also where the stiffness isotropy's brackets do not pay.
+    WhenSplit(bool),
     /// All but the cheap ones where those prune the cell, or where the brackets are not
     /// wanted (`false`) ([`CellBounds::bound_below`]).
     WhenBelow(&'s Scorer, f64, bool),
@@ -126,11 +130,12 @@ impl<'a> CellBounds<'a> {
 
     /// [`CellBounds::bound`] for a cell that pass 1 splits unless every interval settles
     /// its index: where the stiffness isotropy's interval is certainly unknown (Weyl's
-    /// useless, see [`CellBounds::cap_stiffness`], and no relative bound), that index is
-    /// open and the other intervals (brackets and relative bounds at the middle
+    /// useless, see [`CellBounds::cap_stiffness`], and no relative bound; or `stiffness`
+    /// false: its brackets do not pay, [`crate::search::policy::BracketPolicy`]), that index
+    /// is open and the other intervals (brackets and relative bounds at the middle
     /// candidate, angles) are not computed: left unknown.
-    pub(crate) fn bound_or_split(&self, cell: &Cell) -> CellInfo {
-        self.bound_with(cell, Omit::WhenSplit)
+    pub(crate) fn bound_or_split(&self, cell: &Cell, stiffness: bool) -> CellInfo {
+        self.bound_with(cell, Omit::WhenSplit(!stiffness))
     }
 
     pub(crate) fn bound_with(&self, cell: &Cell, omit: Omit) -> CellInfo {
@@ -200,16 +205,17 @@ impl<'a> CellBounds<'a> {
         let rb = rb2.sqrt();
         let singular = |kind| self.blocks.structurally_singular(kind);
         let b_unknown = !singular(Mapping::Stiffness)
-            && !self.b_relative
-            && rb >= self.stiffness_cap * (b_mid2.sqrt() + rb);
+            && (matches!(omit, Omit::WhenSplit(true))
+                || (!self.b_relative && rb >= self.stiffness_cap * (b_mid2.sqrt() + rb)));
         let split = split.map(|s| s.0);
-        if matches!(omit, Omit::WhenSplit) && b_unknown {
+        if matches!(omit, Omit::WhenSplit(_)) && b_unknown {
             return CellInfo {
                 lo: [f64::NEG_INFINITY; N_INDICES],
                 hi: [f64::INFINITY; N_INDICES],
                 coincide,
                 split,
                 bracketed: false,
+                stiffness_bracketed: false,
             };
         }
         // The cheap intervals first.
@@ -236,6 +242,7 @@ impl<'a> CellBounds<'a> {
                 coincide,
                 split,
                 bracketed: false,
+                stiffness_bracketed: false,
             };
             // (Nor where every composite is exactly 0: no bracket can lower it further.)
             if !brackets
@@ -280,6 +287,7 @@ impl<'a> CellBounds<'a> {
             coincide,
             split,
             bracketed: true,
+            stiffness_bracketed: !singular(Mapping::Stiffness) && !b_unknown,
         }
     }
 
@@ -449,6 +457,23 @@ mod tests {
             let scorer = Scorer::new(Bounds::default(), &task, s.fingers()).unwrap();
             while let Some(cell) = cells.pop() {
                 let info = cb.bound(&cell);
+                // Pass 1's split cells where their brackets do not pay: nothing computed
+                // (unless the stiffness isotropy is a structural constant); where they do,
+                // the intervals of `bound`.
+                let skipped = cb.bound_or_split(&cell, false);
+                assert_eq!(skipped.split, info.split);
+                if cb.blocks.structurally_singular(Mapping::Stiffness) {
+                    assert_eq!(skipped.lo[..2], info.lo[..2]);
+                } else {
+                    assert!(!skipped.bracketed && !skipped.stiffness_bracketed);
+                    assert!(skipped.lo.iter().all(|v| *v == f64::NEG_INFINITY));
+                }
+                // (The brackets' warm vectors differ from call to call: so may the ends.)
+                let paying = cb.bound_or_split(&cell, true);
+                assert_eq!(
+                    (paying.bracketed, paying.stiffness_bracketed),
+                    (info.bracketed, info.stiffness_bracketed)
+                );
                 // Without brackets (pass 2's choice where they do not pay): the cheap
                 // intervals, the same, and nothing else.
                 let cheap = cb.bound_below(&cell, &scorer, f64::NEG_INFINITY, false);

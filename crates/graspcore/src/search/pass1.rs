@@ -6,6 +6,7 @@ use crate::model::composite::Bounds;
 use crate::model::indices::idx;
 use crate::search::cells::Cell;
 use crate::search::intervals::{wanted, CellBounds};
+use crate::search::policy::{BracketPolicy, STIFFNESS_BRACKET_COST};
 use crate::search::progress::Progress;
 use crate::search::shared::SharedBounds;
 use crate::search::work::{each_seed, map_units, unit_limit, BatchedProgress};
@@ -34,6 +35,10 @@ pub(crate) fn pruned_bounds<K: Kernel>(
     cb.cap_stiffness(seeded.max[idx::STIFFNESS_ISOTROPY]);
     cb.keep_rows();
     let cb = &cb;
+    // Whether a cell that is split unless it is settled whole is worth bracketing (its
+    // stiffness mapping's brackets and with them the others): on point clouds with soft
+    // fingers such cells are never settled (docs/performance.md, section 11).
+    let policy = BracketPolicy::new(STIFFNESS_BRACKET_COST);
     let excluded = map_units(
         nf,
         cells,
@@ -50,14 +55,20 @@ pub(crate) fn pruned_bounds<K: Kernel>(
                     break;
                 }
                 let vol = cell.volume(nf);
-                let info = if vol > K::PASS1_LEAF {
-                    cb.bound_or_split(&cell)
+                let split = vol > K::PASS1_LEAF;
+                let info = if split {
+                    cb.bound_or_split(&cell, policy.worth(vol))
                 } else {
                     cb.bound(&cell)
                 };
                 bounds = bounds.merge(&shared.load());
                 let want = wanted(&info, &bounds, nf);
-                if !info.coincide && !want.contains(&true) {
+                let settled = !info.coincide && !want.contains(&true);
+                if split {
+                    policy.tried_if(info.stiffness_bracketed, vol);
+                    policy.pruned_if(info.stiffness_bracketed && settled, vol);
+                }
+                if settled {
                     pending.add(vol);
                     continue;
                 }

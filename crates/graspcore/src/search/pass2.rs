@@ -6,7 +6,7 @@ use crate::model::composite::Scorer;
 use crate::model::indices::idx;
 use crate::search::cells::{Cell, LEAF};
 use crate::search::intervals::{best_possible, certainly_zero, first_index, CellBounds, CellInfo};
-use crate::search::policy::BracketPolicy;
+use crate::search::policy::{BracketPolicy, BRACKET_COST};
 use crate::search::progress::Progress;
 use crate::search::shared::SharedF64;
 use crate::search::topk::{merge_top, TopK};
@@ -41,7 +41,7 @@ pub(crate) fn pruned_top<K: Kernel>(
         }
     });
     let threshold = SharedF64::new(seeds.threshold().max(floor));
-    let payoff = BracketPolicy::new();
+    let payoff = BracketPolicy::new(BRACKET_COST);
     let cb = &cb;
     let seeds = &seeds;
     // Each unit's top k, merged as they finish (exact: any grouping merges to the same
