@@ -24,7 +24,9 @@ a symmetric shape whose candidates tie), unordered point clouds on a sphere and 
 (``trimesh.creation.capsule``, when trimesh is installed), with point contacts, soft fingers
 and frictionless contacts. Each row is graspidx against the NumPy reference's
 ``plan_numpy_problem`` on the same problem (same contact model) in the same run, and checks
-that ``prune=False`` gives the same optimum and bounds bit for bit.
+that ``prune=False`` gives the same optimum and bounds bit for bit. Its ratio is the median
+of ``--pairs`` back-to-back pairs of runs (the reference, then graspidx), printed with
+their range.
 """
 
 from __future__ import annotations
@@ -33,6 +35,7 @@ import argparse
 import json
 import math
 import resource
+import statistics
 import subprocess
 import sys
 import time
@@ -182,34 +185,49 @@ def real_worker(spec: dict) -> dict:
                 top=[g.index for g in res.top()], peak=maxrss_bytes() - base)
 
 
-def real_table(limit: int, repeat: int, names: list[str]) -> None:
+def real_table(limit: int, repeat: int, names: list[str], pairs: int) -> None:
     """The real-objects table: graspidx (pruned, and prune=False checked bit-identical)
-    against the NumPy reference, 2 threads, one run."""
+    against the NumPy reference, 2 threads, one run. Each row times ``pairs`` back-to-back
+    pairs (the NumPy reference, then graspidx, each in a fresh process) and reports the
+    median of the pairs' ratios with their range: the load of a shared machine moves
+    between one minute and the next, and a pair sees the same moment."""
     header = (f"{'problem':26s} {'candidates':>11s} {'numpy/s':>9s} {'gi/s':>9s} "
-              f"{'gi/numpy':>9s} {'no-prune/s':>10s} {'ratio':>7s} {'same':>5s}")
+              f"{'gi/numpy':>9s} {'pairs':>13s} {'no-prune/s':>10s} {'ratio':>7s} "
+              f"{'same':>5s}")
     print(header)
     print("-" * len(header))
     for name in names:
-        try:
-            np_res = run(dict(impl="numpy", real=name, limit=limit, repeat=min(repeat, 2)))
-        except RuntimeError as err:
-            if "No module named 'trimesh'" in str(err):
-                print(f"{name:26s} (skipped: needs trimesh)")
-                continue
-            raise
-        np_rate = np_res["timed"] / np_res["seconds"]
-        fast = run(dict(impl="graspidx", real=name, threads=2, repeat=repeat))
+        np_rates, gi_rates = [], []
+        fast: dict = {}
+        for _ in range(pairs):
+            try:
+                np_res = run(dict(impl="numpy", real=name, limit=limit, repeat=1))
+            except RuntimeError as err:
+                if "No module named 'trimesh'" in str(err):
+                    break
+                raise
+            fast = run(dict(impl="graspidx", real=name, threads=2, repeat=repeat))
+            np_rates.append(np_res["timed"] / np_res["seconds"])
+            gi_rates.append(fast["timed"] / fast["seconds"])
+        if not np_rates:
+            print(f"{name:26s} (skipped: needs trimesh)")
+            continue
         full = run(dict(impl="graspidx", real=name, threads=2, repeat=1, prune=False))
         same = all(fast[k] == full[k] for k in ("best", "composite", "bounds", "top"))
-        rate, rate_full = fast["timed"] / fast["seconds"], full["timed"] / full["seconds"]
+        ratios = sorted(g / n for g, n in zip(gi_rates, np_rates, strict=True))
+        np_rate, rate = statistics.median(np_rates), statistics.median(gi_rates)
+        rate_full = full["timed"] / full["seconds"]
+        spread = f"{ratios[0]:.1f}-{ratios[-1]:.1f}x"
         print(f"{name:26s} {fast['timed']:>11d} {np_rate:9.3g} {rate:9.3g} "
-              f"{rate / np_rate:8.1f}x {rate_full:10.3g} {rate_full / np_rate:6.1f}x "
-              f"{'yes' if same else 'NO':>5s}", flush=True)
+              f"{statistics.median(ratios):8.1f}x {spread:>13s} {rate_full:10.3g} "
+              f"{rate_full / np_rate:6.1f}x {'yes' if same else 'NO':>5s}", flush=True)
         if not same:
             raise SystemExit(f"{name}: prune=False differs from the pruned plan")
     print(f"numpy/s: the NumPy reference (same problem and contact model) on the first {limit} "
-          "candidates; gi/s: graspidx, pruned (the default), best of several runs; "
-          "no-prune: prune=False, once, compared with the pruned plan bit for bit (same).")
+          f"candidates; gi/s: graspidx, pruned (the default), best of {repeat} runs; both "
+          f"medians over {pairs} back-to-back pairs, gi/numpy the median of the pairs' "
+          "ratios (pairs: their range); no-prune: prune=False, once, compared with the "
+          "pruned plan bit for bit (same), its ratio to the median NumPy rate.")
 
 
 def worker(spec: dict) -> dict:
@@ -295,6 +313,9 @@ def main() -> None:
     ap.add_argument("--real", nargs="*", metavar="NAME",
                     help="only the real-objects table (or the rows named: "
                          + ", ".join(REAL) + ")")
+    ap.add_argument("--pairs", type=int, default=None,
+                    help="real-objects table: back-to-back pairs of runs per row, the ratio "
+                         "their median (default 3; quick: 1)")
     ap.add_argument("--worker", help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.worker:
@@ -305,7 +326,8 @@ def main() -> None:
 
         print(f"graspidx {getattr(gi, '__version__', '?')}, numpy {np.__version__}, "
               f"python {sys.version.split()[0]}, 2 threads")
-        real_table(args.numpy_limit or 100_000, 1 if args.quick else 3, args.real or REAL)
+        real_table(args.numpy_limit or 100_000, 1 if args.quick else 3, args.real or REAL,
+                   args.pairs or (1 if args.quick else 3))
         return
     if args.billion:
         r = run(dict(impl="graspidx", problem="seed peg-in-hole 3f", samples=1001,
