@@ -648,34 +648,35 @@ mod tests {
     use super::*;
     use nalgebra::DMatrix;
 
-    fn singular_brackets(
-        rows: usize,
-        cols: usize,
-        line: impl Fn(usize, &mut [f64]),
-    ) -> Option<SingularBrackets> {
-        match decide_lines(rows, cols, line, None)? {
+    /// Brackets of the `rows x cols` matrix `m` (row-major) from [`decide_matrix`].
+    fn singular_brackets(rows: usize, cols: usize, m: &[f64]) -> Option<SingularBrackets> {
+        match decide_matrix(rows, cols, m, None)? {
             Decision::Brackets(b) => Some(b),
             Decision::Certain => None,
         }
     }
 
-    /// [`decide`] on the Gram matrix of the matrix whose `k`-th line (row or column, along
-    /// the larger dimension) `line(k, ..)` writes.
-    fn decide_lines(
+    /// [`decide`] on the Gram matrix of the smaller dimension of the `rows x cols` matrix
+    /// `m` (row-major), one rank-one term per line along the larger dimension.
+    fn decide_matrix(
         rows: usize,
         cols: usize,
-        line: impl Fn(usize, &mut [f64]),
+        m: &[f64],
         need: Option<SingularLimits>,
     ) -> Option<Decision> {
-        // The Gram matrix of the smaller dimension, one rank-one term per line.
         let (n, inner) = (rows.min(cols), rows.max(cols));
+        let at = |k: usize, i: usize| {
+            if cols <= rows {
+                m[k * cols + i]
+            } else {
+                m[i * cols + k]
+            }
+        };
         let mut gram = vec![0.0; n * n];
-        let mut l = vec![0.0; n];
         for k in 0..inner {
-            line(k, &mut l);
             for i in 0..n {
                 for j in 0..n {
-                    gram[i * n + j] += l[i] * l[j];
+                    gram[i * n + j] += at(k, i) * at(k, j);
                 }
             }
         }
@@ -721,16 +722,7 @@ mod tests {
             let sv = DMatrix::from_row_slice(rows, cols, &m).singular_values();
             let smin = sv.iter().copied().fold(f64::INFINITY, f64::min);
             let smax = sv.iter().copied().fold(0.0, f64::max);
-            let b = singular_brackets(rows, cols, |k, out| {
-                for (i, v) in out.iter_mut().enumerate() {
-                    *v = if cols <= rows {
-                        m[k * cols + i]
-                    } else {
-                        m[i * cols + k]
-                    };
-                }
-            })
-            .unwrap();
+            let b = singular_brackets(rows, cols, &m).unwrap();
             // The SVD itself is only good to ~n eps smax in absolute terms.
             let slack = 64.0 * f64::EPSILON * smax;
             assert!(
@@ -768,17 +760,8 @@ mod tests {
             let smin = sv.iter().copied().fold(f64::INFINITY, f64::min);
             let smax = sv.iter().copied().fold(0.0, f64::max);
             let ratio = smin / smax;
-            let line = |k: usize, out: &mut [f64]| {
-                for (i, v) in out.iter_mut().enumerate() {
-                    *v = if cols <= rows {
-                        m[k * cols + i]
-                    } else {
-                        m[i * cols + k]
-                    };
-                }
-            };
             // Warm vectors of this matrix, as the kernels' previous candidate leaves them.
-            decide_lines(rows, cols, line, None).unwrap();
+            decide_matrix(rows, cols, &m, None).unwrap();
             for hi_rel in [1e-5, ratio * 0.999, ratio * 1.001, ratio * 2.0] {
                 let need = SingularLimits {
                     lo_abs: 0.0,
@@ -788,7 +771,7 @@ mod tests {
                     any: false,
                 };
                 let certain =
-                    decide_lines(rows, cols, line, Some(need)).unwrap() == Decision::Certain;
+                    decide_matrix(rows, cols, &m, Some(need)).unwrap() == Decision::Certain;
                 assert!(
                     !certain || ratio < hi_rel,
                     "{t}: {ratio:e} shown below {hi_rel:e}"
@@ -824,16 +807,7 @@ mod tests {
             ] {
                 let (rows, cols) = (m.nrows(), m.ncols());
                 let flat: Vec<f64> = (0..rows * cols).map(|i| m[(i / cols, i % cols)]).collect();
-                let b = singular_brackets(rows, cols, |k, out| {
-                    for (i, v) in out.iter_mut().enumerate() {
-                        *v = if cols <= rows {
-                            flat[k * cols + i]
-                        } else {
-                            flat[i * cols + k]
-                        };
-                    }
-                })
-                .unwrap();
+                let b = singular_brackets(rows, cols, &flat).unwrap();
                 widths.push((b.min.1 / b.max.0 - b.min.0 / b.max.1) / (b.min.1 / b.max.0));
             }
         }
