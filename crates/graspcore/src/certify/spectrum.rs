@@ -269,6 +269,14 @@ impl Requirements {
         (self.lo_abs * self.lo_abs).max(self.lo_rel * self.lo_rel * self.max_hi) + 2.0 * delta
     }
 
+    /// Whether the bound `max_hi` of the largest eigenvalue matters to [`Requirements::tau`]
+    /// more than the rounding allowance `delta` does: only then is a tighter bound (by at
+    /// most a factor `n`) worth its cost.
+    #[inline]
+    pub(crate) fn bound_matters(&self, delta: f64) -> bool {
+        self.lower && self.lo_rel * self.lo_rel * self.max_hi > delta
+    }
+
     /// Whether `lambda_min <= min_hi` and `lambda_max >= max_lo` (exact eigenvalues), with
     /// the lower requirements shown, prove the upper ones.
     #[inline]
@@ -445,12 +453,26 @@ impl<const N: usize> Sym<N> {
     /// Solves `L D L^T z = x` in place, the factors as [`Sym::ldl_padded`] leaves them.
     #[inline(always)]
     fn solve_ldl(c: &[[f64; N]; N], inv: &[f64; N], x: &mut [f64; N]) {
+        Self::forward_ldl(c, inv, x);
+        Self::backward_ldl(c, inv, x);
+    }
+
+    /// The forward half of [`Sym::solve_ldl`], `x <- L^-1 x`, returning `sum_i x_i^2 / d_i`, i.e. `x^T (L D L^T)^-1 x`
+    /// of the original `x`.
+    #[inline(always)]
+    fn forward_ldl(c: &[[f64; N]; N], inv: &[f64; N], x: &mut [f64; N]) -> f64 {
         for k in 0..N {
             let v = x[k];
             for (xi, l) in x[k + 1..].iter_mut().zip(&c[k][k + 1..]) {
                 *xi -= l * v;
             }
         }
+        x.iter().zip(inv).map(|(v, r)| v * v * r).sum()
+    }
+
+    /// The second half of [`Sym::solve_ldl`]: `x <- L^-T D^-1 x`.
+    #[inline(always)]
+    fn backward_ldl(c: &[[f64; N]; N], inv: &[f64; N], x: &mut [f64; N]) {
         for (v, r) in x.iter_mut().zip(inv) {
             *v *= r;
         }
@@ -482,20 +504,31 @@ impl<const N: usize> Sym<N> {
         rounding(self.n, self.inner, self.trace())
     }
 
-    /// See [`decide`]. One step of power and of inverse iteration from the warm
-    /// vectors (the inverse step on the factor the test computes anyway) keeps them fresh.
+    /// See [`decide`]: the cheap bounds first, the costlier ones only where those do not
+    /// settle the candidate. From above, `lambda_max <= tr A` (`A` is positive
+    /// semi-definite), and the Gershgorin bound only where the lower requirement is large
+    /// enough for the difference to matter ([`Requirements::bound_matters`]); from below,
+    /// the largest diagonal entry, then the Rayleigh quotient of the warm top vector. For
+    /// `lambda_min` from above, the half inverse step (the forward solve alone, as
+    /// [`crate::kernel::rows`] does), then the whole one. The warm vectors are renewed where
+    /// the costlier bounds were computed (one step of power and of inverse iteration).
     fn inside(&self, warm: &mut WarmStart, need: SingularLimits, cut: f64) -> bool {
         let n = self.n;
-        let delta = self.delta();
-        // Exact eigenvalues: lambda_max <= max_hi (Gershgorin).
-        let max_hi = (0..N)
-            .map(|i| self.a[i].iter().map(|v| v.abs()).sum::<f64>())
-            .fold(0.0, f64::max)
-            + delta;
-        // The requirements on the computed values, moved to the exact ones.
-        let Some(req) = Requirements::new(need, max_hi, cut) else {
+        let trace = self.trace();
+        let delta = rounding(n, self.inner, trace);
+        // Exact eigenvalues: lambda_max <= max_hi (the trace, or Gershgorin's bound).
+        let Some(mut req) = Requirements::new(need, trace + delta, cut) else {
             return false;
         };
+        if req.bound_matters(delta) {
+            let rows = (0..N)
+                .map(|i| self.a[i].iter().map(|v| v.abs()).sum::<f64>())
+                .fold(0.0, f64::max);
+            let Some(tighter) = Requirements::new(need, rows.min(trace) + delta, cut) else {
+                return false;
+            };
+            req = tighter;
+        }
         // lambda_min > tau: a successful factorization of A - tau I.
         let tau = req.tau(delta);
         let mut l = [[0.0; N]; N];
@@ -503,14 +536,24 @@ impl<const N: usize> Sym<N> {
         if !self.ldl_padded(tau, 1.0, &mut l, &mut inv) {
             return false;
         }
-        // lambda_min <= min_hi and lambda_max >= max_lo: Rayleigh quotients, of the inverse
-        // step z = (A - tau I)^-1 b from the warm vector b, whose `z^T A z = z^T b + tau z^T z`
-        // needs no product with A, and of the warm vector t, whose power step A t is the
-        // next warm vector. `delta` covers the Gram matrix, `solve_err` the solve.
-        let solve_err = solve_rounding(n, self.trace());
-        let mut z = [0.0; N];
-        z.copy_from_slice(&warm.bottom[..N]);
-        Self::solve_ldl(&l, &inv, &mut z);
+        // `delta` covers the Gram matrix, `solve_err` the solve. lambda_max >= the largest
+        // diagonal entry; lambda_min <= tau + ||b||^2 / (b^T (A - tau I)^-1 b), the half
+        // step from the warm bottom vector b.
+        let solve_err = solve_rounding(n, trace);
+        let diag_lo = ((0..n).map(|i| self.a[i][i]).fold(0.0, f64::max) - delta).max(0.0);
+        let mut y = [0.0; N];
+        y.copy_from_slice(&warm.bottom[..N]);
+        let q = Self::forward_ldl(&l, &inv, &mut y);
+        let bb: f64 = warm.bottom[..N].iter().map(|a| a * a).sum();
+        let half = bb / q * (1.0 + 2.0 * (n as f64 + 2.0) * f64::EPSILON);
+        if q > 0.0 && req.met(half + tau + solve_err + delta, diag_lo) {
+            return true;
+        }
+        // Rayleigh quotients of the whole inverse step z = (A - tau I)^-1 b, whose
+        // `z^T A z = z^T b + tau z^T z` needs no product with A, and of the warm top
+        // vector t, whose power step A t is the next warm vector.
+        let mut z = y;
+        Self::backward_ldl(&l, &inv, &mut z);
         let zb: f64 = z[..n]
             .iter()
             .zip(&warm.bottom[..n])
@@ -529,7 +572,7 @@ impl<const N: usize> Sym<N> {
         warm.bottom[..N].copy_from_slice(&z);
         warm.top[..N].copy_from_slice(&y);
         let min_hi = zb / zz + tau + solve_err + delta;
-        let max_lo = (xy / xx - solve_err - delta).max(0.0);
+        let max_lo = (xy / xx - solve_err - delta).max(diag_lo);
         req.met(min_hi, max_lo)
     }
 
@@ -783,6 +826,92 @@ mod tests {
             }
         }
         assert!(singular > 100 && shown == singular, "{shown} of {singular}");
+    }
+
+    /// What [`decide`] settles is true: on random, graded and rank-deficient matrices, with
+    /// lower and upper requirements just inside and just outside the exact values, a
+    /// `Certain` is never contradicted by the SVD; most of the comfortable ones are settled
+    /// (by the cheap bounds: the trace, the diagonal, the half inverse step, or by the
+    /// costlier ones behind them).
+    #[test]
+    fn decide_is_never_wrong() {
+        let mut rng = Rng(0xdec1_de00_0bad_f00d);
+        let (mut comfortable, mut settled) = (0, 0);
+        for t in 0..3000 {
+            let rows = 1 + (t % 21);
+            let cols = 1 + (t / 21) % 21;
+            let grade = (t % 4) as f64 * 2.0; // decades
+            let mut m = vec![0.0; rows * cols];
+            for r in 0..rows {
+                let scale = 10f64.powf(-grade * r as f64 / rows as f64);
+                for c in 0..cols {
+                    m[r * cols + c] = rng.next() * scale;
+                }
+            }
+            if t % 9 == 0 && rows > 1 {
+                let (a, b) = m.split_at_mut(cols);
+                b[..cols].copy_from_slice(a);
+            }
+            let sv = DMatrix::from_row_slice(rows, cols, &m).singular_values();
+            let smin = sv.iter().copied().fold(f64::INFINITY, f64::min);
+            let smax = sv.iter().copied().fold(0.0, f64::max);
+            let ratio = smin / smax;
+            decide_matrix(rows, cols, &m, None).unwrap();
+            // Limits at these factors of the exact values: comfortable, close, one
+            // violated just below, one just above; on the ratio or on sigma_min.
+            let limits = [(0.5, 2.0), (0.999, 1.001), (1.001, 2.0), (0.5, 0.999)];
+            for (k, &(lo, hi)) in limits.iter().chain(&limits).enumerate() {
+                let rel = k < limits.len();
+                let need = SingularLimits {
+                    lo_abs: if rel { 0.0 } else { smin * lo },
+                    lo_rel: if rel { ratio * lo } else { 0.0 },
+                    hi_abs: if rel { f64::INFINITY } else { smin * hi },
+                    hi_rel: if rel { ratio * hi } else { 2.0 },
+                    any: false,
+                };
+                let certain =
+                    decide_matrix(rows, cols, &m, Some(need)).unwrap() == Decision::Certain;
+                let holds = smin > need.lo_abs
+                    && smin < need.hi_abs
+                    && ratio > need.lo_rel
+                    && ratio < need.hi_rel;
+                assert!(
+                    !certain || holds,
+                    "{t}: {need:?} shown for {smin:e}, {ratio:e}"
+                );
+                if k % limits.len() == 0 && ratio > 1e-6 {
+                    comfortable += 1;
+                    settled += certain as usize;
+                }
+            }
+        }
+        assert!(
+            settled * 10 >= comfortable * 9,
+            "{settled} of {comfortable} settled"
+        );
+    }
+
+    /// A relative lower requirement close to 1 is shown with Gershgorin's bound of
+    /// `lambda_max` where the trace (`n` times larger here) would fail it.
+    #[test]
+    fn tight_lower_requirements_use_gershgorin() {
+        for n in 2..=12 {
+            // Orthonormal rows: every singular value 1, the Gram matrix I, its trace n.
+            let cols = n + 3;
+            let m: Vec<f64> = (0..n * cols)
+                .map(|i| if i % cols == i / cols { 1.0 } else { 0.0 })
+                .collect();
+            decide_matrix(n, cols, &m, None).unwrap();
+            let need = SingularLimits {
+                lo_abs: 0.9,
+                lo_rel: 0.9,
+                hi_abs: 1.1,
+                hi_rel: 1.1,
+                any: false,
+            };
+            let d = decide_matrix(n, cols, &m, Some(need)).unwrap();
+            assert_eq!(d, Decision::Certain, "n = {n}");
+        }
     }
 
     /// On grasps (four contacts on the faces of a 0.1 m cube) the brackets are tight: what
