@@ -51,6 +51,9 @@ pub(crate) enum Omit<'s> {
     /// All but the split where the cell is split anyway ([`CellBounds::bound_or_split`]);
     /// `true`: also where the stiffness isotropy's brackets do not pay.
     WhenSplit(bool),
+    /// The stiffness isotropy's brackets (its interval unknown), the others computed
+    /// ([`CellBounds::bound_leaf`]).
+    Stiffness,
     /// All but the cheap ones where those prune the cell, or where the brackets are not
     /// wanted (`false`) ([`CellBounds::bound_below`]).
     WhenBelow(&'s Scorer, f64, bool),
@@ -138,6 +141,18 @@ impl<'a> CellBounds<'a> {
         self.bound_with(cell, Omit::WhenSplit(!stiffness))
     }
 
+    /// [`CellBounds::bound`] for a leaf of pass 1, whose indices the intervals settle one
+    /// by one: with `stiffness` false the stiffness isotropy's brackets are not computed
+    /// (their interval is unknown; they do not pay,
+    /// [`crate::search::policy::BracketPolicy`]).
+    pub(crate) fn bound_leaf(&self, cell: &Cell, stiffness: bool) -> CellInfo {
+        if stiffness {
+            self.bound(cell)
+        } else {
+            self.bound_with(cell, Omit::Stiffness)
+        }
+    }
+
     pub(crate) fn bound_with(&self, cell: &Cell, omit: Omit) -> CellInfo {
         let nf = self.nf;
         let mut mid = [0usize; MAX_FINGERS];
@@ -205,7 +220,7 @@ impl<'a> CellBounds<'a> {
         let rb = rb2.sqrt();
         let singular = |kind| self.blocks.structurally_singular(kind);
         let b_unknown = !singular(Mapping::Stiffness)
-            && (matches!(omit, Omit::WhenSplit(true))
+            && (matches!(omit, Omit::WhenSplit(true) | Omit::Stiffness)
                 || (!self.b_relative && rb >= self.stiffness_cap * (b_mid2.sqrt() + rb)));
         let split = split.map(|s| s.0);
         if matches!(omit, Omit::WhenSplit(_)) && b_unknown {
@@ -474,6 +489,20 @@ mod tests {
                     (paying.bracketed, paying.stiffness_bracketed),
                     (info.bracketed, info.stiffness_bracketed)
                 );
+                // Pass 1's leaves without the stiffness brackets: that interval unknown
+                // (unless structural), the others computed.
+                let leaf = cb.bound_leaf(&cell, false);
+                assert!(leaf.bracketed && !leaf.stiffness_bracketed);
+                assert_eq!(
+                    (&leaf.lo[..2], &leaf.hi[..2]),
+                    (&info.lo[..2], &info.hi[..2])
+                );
+                let si = idx::STIFFNESS_ISOTROPY;
+                if cb.blocks.structurally_singular(Mapping::Stiffness) {
+                    assert_eq!((leaf.lo[si], leaf.hi[si]), (0.0, 0.0));
+                } else {
+                    assert!(leaf.lo[si] <= 0.0 && leaf.hi[si] >= 1.0, "{:?}", leaf);
+                }
                 // Without brackets (pass 2's choice where they do not pay): the cheap
                 // intervals, the same, and nothing else.
                 let cheap = cb.bound_below(&cell, &scorer, f64::NEG_INFINITY, false);

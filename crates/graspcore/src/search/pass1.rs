@@ -6,7 +6,7 @@ use crate::model::composite::Bounds;
 use crate::model::indices::idx;
 use crate::search::cells::Cell;
 use crate::search::intervals::{wanted, CellBounds};
-use crate::search::policy::{BracketPolicy, STIFFNESS_BRACKET_COST};
+use crate::search::policy::{BracketPolicy, LEAF_STIFFNESS_COST, STIFFNESS_BRACKET_COST};
 use crate::search::progress::Progress;
 use crate::search::shared::SharedBounds;
 use crate::search::work::{each_seed, map_units, unit_limit, BatchedProgress};
@@ -39,6 +39,10 @@ pub(crate) fn pruned_bounds<K: Kernel>(
     // stiffness mapping's brackets and with them the others): on point clouds with soft
     // fingers such cells are never settled (docs/performance.md, section 11).
     let policy = BracketPolicy::new(STIFFNESS_BRACKET_COST);
+    // Whether a leaf's stiffness brackets pay: a leaf is settled index by index, and its
+    // stiffness interval saves the leaf's candidates their test of `B` only where it
+    // settles that index.
+    let leaf_policy = BracketPolicy::new(LEAF_STIFFNESS_COST);
     let excluded = map_units(
         nf,
         cells,
@@ -59,7 +63,7 @@ pub(crate) fn pruned_bounds<K: Kernel>(
                 let info = if split {
                     cb.bound_or_split(&cell, policy.worth(vol))
                 } else {
-                    cb.bound(&cell)
+                    cb.bound_leaf(&cell, leaf_policy.worth(vol))
                 };
                 bounds = bounds.merge(&shared.load());
                 let want = wanted(&info, &bounds, nf);
@@ -67,6 +71,10 @@ pub(crate) fn pruned_bounds<K: Kernel>(
                 if split {
                     policy.tried_if(info.stiffness_bracketed, vol);
                     policy.pruned_if(info.stiffness_bracketed && settled, vol);
+                } else {
+                    let stiffness_settled = settled || !want[idx::STIFFNESS_ISOTROPY];
+                    leaf_policy.tried_if(info.stiffness_bracketed, vol);
+                    leaf_policy.pruned_if(info.stiffness_bracketed && stiffness_settled, vol);
                 }
                 if settled {
                     pending.add(vol);

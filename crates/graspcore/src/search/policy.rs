@@ -12,7 +12,9 @@ use std::sync::atomic::{AtomicU64, Ordering};
 /// not depend on it. What a bracketed cell costs and prunes: docs/performance.md, section 6.
 /// Pass 1 asks it whether to bracket a cell it splits unless the cell is settled whole (the
 /// stiffness mapping's brackets, and with them the others'), and counts the cells settled
-/// so ([`BracketPolicy::tried_if`], [`BracketPolicy::pruned_if`]).
+/// so ([`BracketPolicy::tried_if`], [`BracketPolicy::pruned_if`]); and, with a policy of
+/// its own, whether to bracket a leaf's stiffness mapping, counting the leaves whose
+/// stiffness isotropy that settles.
 pub(crate) struct BracketPolicy {
     pub(crate) asked: [AtomicU64; 64],
     pub(crate) tried: [AtomicU64; 64],
@@ -27,6 +29,11 @@ pub(crate) const BRACKET_COST: u64 = 16;
 /// on average, for pass 1 to go on bracketing such cells (its brackets cost a few
 /// candidates' tests there).
 pub(crate) const STIFFNESS_BRACKET_COST: u64 = 4;
+/// Candidates a leaf of pass 1 must save their test of `B`, on average per leaf whose
+/// stiffness mapping was bracketed, for pass 1 to go on bracketing it at leaves (the
+/// brackets and the relative bounds cost several candidates' tests).
+pub(crate) const LEAF_STIFFNESS_COST: u64 = 8;
+
 /// Cells of each size bracketed before [`BRACKET_COST`] is applied.
 pub(crate) const BRACKET_TRIAL: u64 = 8;
 /// One in this many cells of a size is bracketed anyway.
