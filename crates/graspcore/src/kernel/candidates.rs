@@ -654,6 +654,9 @@ impl Kernel for GenericKernel<'_> {
         // test, or bounded from above by the brackets of the same Gram matrix.
         // A structurally singular mapping's terms are known exactly (its indices are
         // constant).
+        // So far `best` is the minimum of exact terms and upper bounds of terms, all at
+        // least 0: where it is 0, some term is exactly 0 (a non-finite index normalizes to
+        // 0), and so is the composite, their minimum; nothing else need be computed.
         if self.singular_at(Mapping::Grasp, digits) {
             let (force, task) = force_and_task(0.0, 1.0);
             for (k, v) in [(2, force), (3, task)] {
@@ -663,6 +666,9 @@ impl Kernel for GenericKernel<'_> {
             }
             if best <= threshold {
                 return Scored::Below;
+            }
+            if best == 0.0 {
+                return Scored::Above(0.0);
             }
         } else if scorer.used(2) || scorer.used(3) {
             let force_t = scorer.cutoff(2, threshold);
@@ -681,6 +687,9 @@ impl Kernel for GenericKernel<'_> {
             }
             if best <= threshold {
                 return Scored::Below;
+            }
+            if best == 0.0 {
+                return Scored::Above(0.0);
             }
         } else if scorer.used(4) {
             let ratio = scorer.cutoff(4, threshold).unwrap_or(0.0);
@@ -842,6 +851,104 @@ impl<const NF: usize> Kernel for PlanarKernel<'_, NF> {
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
+
+    /// [`GenericKernel::score_above`] gives the exact path's answer, bit for bit, where a
+    /// term is exactly 0 and it stops early: frictionless contacts with radial normals on
+    /// a sphere (`G` singular by its pattern, every composite 0) and point contacts on
+    /// opposite faces of a box (`B` singular by repeated lines for some candidates), at
+    /// thresholds below, at and above 0.
+    #[test]
+    fn early_zero_scores_are_exact() {
+        use crate::model::composite::{Bounds, Scorer};
+        use crate::model::geometry::{Region, Segment};
+        use crate::model::problem::{Problem, Task};
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let dirs = [
+            [1.0, 0.2, 0.1],
+            [-1.0, -0.1, 0.2],
+            [0.1, 1.0, -0.2],
+            [-0.2, -0.3, -1.0],
+        ];
+        let caps: Vec<Region> = dirs
+            .iter()
+            .map(|d| {
+                let (mut points, mut normals) = (Vec::new(), Vec::new());
+                for _ in 0..5 {
+                    let u: Vec<f64> = d.iter().map(|a| a + 0.6 * next()).collect();
+                    let l = u.iter().map(|a| a * a).sum::<f64>().sqrt();
+                    points.push([0.04 * u[0] / l, 0.04 * u[1] / l, 0.04 * u[2] / l]);
+                    normals.push([-u[0] / l, -u[1] / l, -u[2] / l]);
+                }
+                Region::Points {
+                    points,
+                    normals: Some(normals),
+                    reference: None,
+                }
+            })
+            .collect();
+        let radial = Problem::new(Dim::Spatial, caps, vec![5; 4])
+            .unwrap()
+            .with_contact(ContactModel::Frictionless)
+            .unwrap();
+        let face = |a: [f64; 3], b: [f64; 3], n: [f64; 3]| {
+            Region::Segment(Segment::new(a, b).with_normal(n))
+        };
+        let faces = vec![
+            face([-0.05, -0.03, 0.0], [-0.05, 0.03, 0.0], [1.0, 0.0, 0.0]),
+            face([0.05, -0.03, 0.0], [0.05, 0.03, 0.0], [-1.0, 0.0, 0.0]),
+            face([-0.03, 0.05, 0.01], [0.03, 0.05, 0.01], [0.0, -1.0, 0.0]),
+            face([-0.03, -0.05, 0.01], [0.03, -0.05, 0.01], [0.0, 1.0, 0.0]),
+        ];
+        let boxed = Problem::new(Dim::Spatial, faces, vec![5; 4]).unwrap();
+        let task = Task::new(&[1.0; N_INDICES]).unwrap();
+        let mut zeros = 0;
+        for problem in [radial, boxed] {
+            let s = Sampled::new(&problem).unwrap();
+            let kern = GenericKernel::new(&s);
+            let count = problem.candidate_count().unwrap();
+            let digits = |i: u64| {
+                let mut d = [0usize; MAX_FINGERS];
+                let mut r = i;
+                for f in (0..4).rev() {
+                    d[f] = (r % 5) as usize;
+                    r /= 5;
+                }
+                d
+            };
+            let mut bounds = Bounds::default();
+            for i in 0..count {
+                if let Some(raw) = kern.raw(&digits(i)[..4]) {
+                    bounds.include(&raw);
+                }
+            }
+            let scorer = Scorer::new(bounds, &task, 4).unwrap();
+            for i in 0..count {
+                let d = digits(i);
+                let exact = kern.raw(&d[..4]).map(|raw| scorer.score(&raw));
+                zeros += (exact == Some(0.0)) as usize;
+                for t in [f64::NEG_INFINITY, -1e-300, 0.0, 0.5] {
+                    let want = match exact {
+                        None => Scored::Excluded,
+                        Some(c) if c > t => Scored::Above(c),
+                        Some(_) => Scored::Below,
+                    };
+                    let got = kern.score_above(&d[..4], &scorer, t);
+                    let same = match (got, want) {
+                        (Scored::Above(a), Scored::Above(b)) => a.to_bits() == b.to_bits(),
+                        (a, b) => a == b,
+                    };
+                    assert!(same, "candidate {i} at {t:e}: {got:?}, exactly {want:?}");
+                }
+            }
+        }
+        assert!(zeros > 625, "{zeros} composites of exactly 0");
+    }
 
     /// The approximate stability index is within its stated error of the exact one on
     /// random polygons of three to six contacts, planar and spatial, and undefined where
