@@ -513,13 +513,14 @@ impl<'a> GenericKernel<'a> {
         }
         bounds.include_one(1, unc);
         // The exact values only where the tests and brackets cannot rule out a change of
-        // the bounds.
-        let normals = self.normals(digits);
-        let (p, n) = (&p[..nf], normals.as_ref().map(|n| &n[..nf]));
+        // the bounds (and the normals they need only then: a copy of `MAX_FINGERS`).
+        let p = &p[..nf];
         let singular = |kind| self.singular_at(kind, digits);
         if (wanted[idx::FORCE_RATIO] || wanted[idx::TASK_ISOTROPY])
             && (singular(Mapping::Grasp) || !self.grasp_inside(digits, bounds))
         {
+            let normals = self.normals(digits);
+            let n = normals.as_ref().map(|n| &n[..nf]);
             let (force, task) = self.exact_grasp(digits, p, n);
             bounds.include_one(2, force);
             bounds.include_one(3, task);
@@ -527,6 +528,8 @@ impl<'a> GenericKernel<'a> {
         if wanted[idx::STIFFNESS_ISOTROPY]
             && (singular(Mapping::Stiffness) || !stiffness_settled(bounds))
         {
+            let normals = self.normals(digits);
+            let n = normals.as_ref().map(|n| &n[..nf]);
             bounds.include_one(4, self.exact_stiffness(digits, p, n));
         }
         true
