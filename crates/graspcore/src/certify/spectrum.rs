@@ -269,6 +269,13 @@ impl Requirements {
         (self.lo_abs * self.lo_abs).max(self.lo_rel * self.lo_rel * self.max_hi) + 2.0 * delta
     }
 
+    /// Whether `need` had a lower requirement. Without one, any vector's Rayleigh quotient
+    /// (an upper bound of `lambda_min`) may show the upper ones, no factorization needed.
+    #[inline]
+    pub(crate) fn lower(&self) -> bool {
+        self.lower
+    }
+
     /// Whether the bound `max_hi` of the largest eigenvalue matters to [`Requirements::tau`]
     /// more than the rounding allowance `delta` does: only then is a tighter bound (by at
     /// most a factor `n`) worth its cost.

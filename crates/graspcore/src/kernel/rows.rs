@@ -78,6 +78,11 @@ pub(crate) struct Row<const P: usize, const M: usize> {
     b: [f64; P],
     b_border: [f64; M],
     bb: f64,
+    /// `b_1^T A_11 b_1` for the Rayleigh quotient of `b` where there is no lower
+    /// requirement, and whether that quotient is tried: until it first fails to settle a
+    /// candidate of the row, or `b` is renewed.
+    b_lead: f64,
+    rayleigh: bool,
     y: [f64; P],
     y_border: [f64; M],
     q_lead: f64,
@@ -112,6 +117,8 @@ impl<const P: usize, const M: usize> Row<P, M> {
             b: [0.0; P],
             b_border: [0.0; M],
             bb: 0.0,
+            b_lead: 0.0,
+            rayleigh: false,
             y: [0.0; P],
             y_border: [0.0; M],
             q_lead: 0.0,
@@ -164,12 +171,17 @@ impl<const P: usize, const M: usize> Row<P, M> {
         self.trace_lead = (0..p).map(|i| lead[i][i]).sum();
         let x = &self.x;
         self.xx = dot(x, x) + dot(&self.x_border, &self.x_border);
-        self.x_lead = (0..p)
-            .map(|i| {
-                let off: f64 = (0..i).map(|k| lead[k][i] * x[k]).sum();
-                x[i] * (lead[i][i] * x[i] + 2.0 * off)
-            })
-            .sum();
+        let quadratic = |x: &[f64; P]| -> f64 {
+            (0..p)
+                .map(|i| {
+                    let off: f64 = (0..i).map(|k| lead[k][i] * x[k]).sum();
+                    x[i] * (lead[i][i] * x[i] + 2.0 * off)
+                })
+                .sum()
+        };
+        self.x_lead = quadratic(x);
+        self.b_lead = quadratic(&self.b);
+        self.rayleigh = true;
         // Bounds for every candidate of the row: its trace is at most `trace_max`, and its
         // largest eigenvalue at most `lambda_max(A_11) + lambda_max(A_22)` (A is the Gram
         // matrix of the concatenation of two blocks of columns), each at most its
@@ -239,13 +251,28 @@ impl<const P: usize, const M: usize> Row<P, M> {
         let own = blocks.gram_block::<M>(self.kind, (last, j), (last, j));
         let trace = self.trace_lead + (0..M).map(|b| own[b][b]).sum::<f64>();
         // x^T A x from the leading block's part and the border's.
-        let mut cross = 0.0;
-        let mut own_q = 0.0;
-        for b in 0..M {
-            cross += self.x_border[b] * dot(&self.border[b], &self.x);
-            own_q += self.x_border[b] * dot(&own[b], &self.x_border);
+        let quadratic = |lead: f64, v: &[f64; P], v_border: &[f64; M]| {
+            let mut cross = 0.0;
+            let mut own_q = 0.0;
+            for b in 0..M {
+                cross += v_border[b] * dot(&self.border[b], v);
+                own_q += v_border[b] * dot(&own[b], v_border);
+            }
+            lead + 2.0 * cross + own_q
+        };
+        let xax = quadratic(self.x_lead, &self.x, &self.x_border);
+        let delta = rounding(n, self.inner, trace);
+        let solve_err = solve_rounding(n, trace);
+        let max_lo = (xax / self.xx - solve_err - delta).max(0.0);
+        // Without a lower requirement, the Rayleigh quotient of the bottom vector b may
+        // already bound lambda_min from above well enough: no factorization.
+        if self.rayleigh && !req.lower() {
+            let bab = quadratic(self.b_lead, &self.b, &self.b_border);
+            if req.met(bab / self.bb + solve_err + delta, max_lo) {
+                return true;
+            }
+            self.rayleigh = false;
         }
-        let xax = self.x_lead + 2.0 * cross + own_q;
         if !self.factor_border(&own) {
             return false;
         }
@@ -259,9 +286,6 @@ impl<const P: usize, const M: usize> Row<P, M> {
             + (0..M)
                 .map(|b| self.y_border[b] * self.y_border[b] * self.inv_border[b])
                 .sum::<f64>();
-        let delta = rounding(n, self.inner, trace);
-        let solve_err = solve_rounding(n, trace);
-        let max_lo = (xax / self.xx - solve_err - delta).max(0.0);
         let half = self.bb / q * (1.0 + 2.0 * (n as f64 + 2.0) * f64::EPSILON);
         if q > 0.0 && req.met(half + self.tau + solve_err + delta, max_lo) {
             return true;
@@ -286,6 +310,7 @@ impl<const P: usize, const M: usize> Row<P, M> {
         self.b = z.map(|v| v * r);
         self.b_border = z_border.map(|v| v * r);
         self.bb = dot(&self.b, &self.b) + dot(&self.b_border, &self.b_border);
+        self.rayleigh = false;
         self.forward_lead();
         let (n, p) = (self.n, self.p);
         with_warm(self.kind, |w| {
@@ -560,6 +585,20 @@ mod tests {
                         "{prefix:?} {j}: {rj:e} settled below {hi_rel:e}"
                     );
                     upper += 1;
+                }
+                // Upper requirements alone at or just below the value (the Rayleigh
+                // quotient of the candidate's own bottom vector tried first): never
+                // settled.
+                for b in [0.5, 0.9, 0.999, 1.0 - 1e-9, 1.0] {
+                    let hi_rel = rj * b;
+                    if row.start(&blocks, prefix, range.clone(), need(0.0, hi_rel))
+                        == RowStart::Ready
+                    {
+                        assert!(
+                            !row.settles(&blocks, j),
+                            "{prefix:?} {j}: {rj:e} settled below {hi_rel:e}"
+                        );
+                    }
                 }
             }
             // Along the row, from one warm start: settled or not, never wrongly.
