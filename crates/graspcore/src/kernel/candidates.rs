@@ -400,6 +400,24 @@ impl<'a> GenericKernel<'a> {
     /// ([`Blocks::decide`]).
     #[inline]
     fn grasp_inside(&self, digits: &[usize], bounds: &Bounds) -> bool {
+        match self
+            .blocks
+            .decide(Mapping::Grasp, digits, Self::grasp_need(bounds))
+        {
+            Some((Decision::Certain, _)) => true,
+            Some((Decision::Brackets(g), cut)) => {
+                let [force, task] = grasp_intervals(g, cut);
+                bounds.cannot_move(2, force.0, force.1) && bounds.cannot_move(3, task.0, task.1)
+            }
+            None => false,
+        }
+    }
+
+    /// What the grasp matrix's singular values must satisfy for `force_ratio` and
+    /// `task_isotropy` to certainly leave `bounds` unchanged (`None` before the bounds hold
+    /// a finite force ratio).
+    #[inline]
+    fn grasp_need(bounds: &Bounds) -> Option<SingularLimits> {
         // force = 1 / sigma_min in (min, max); task = sigma_min / sigma_max in (min, max).
         let need = SingularLimits {
             lo_abs: (1.0 / bounds.max[idx::FORCE_RATIO]) * (1.0 + 1e-15),
@@ -408,15 +426,7 @@ impl<'a> GenericKernel<'a> {
             hi_rel: bounds.max[idx::TASK_ISOTROPY],
             any: false,
         };
-        let need = need.lo_abs.is_finite().then_some(need);
-        match self.blocks.decide(Mapping::Grasp, digits, need) {
-            Some((Decision::Certain, _)) => true,
-            Some((Decision::Brackets(g), cut)) => {
-                let [force, task] = grasp_intervals(g, cut);
-                bounds.cannot_move(2, force.0, force.1) && bounds.cannot_move(3, task.0, task.1)
-            }
-            None => false,
-        }
+        need.lo_abs.is_finite().then_some(need)
     }
 
     /// What the stiffness mapping's singular values must satisfy for `stiffness_isotropy`
@@ -486,15 +496,16 @@ impl<'a> GenericKernel<'a> {
         }
     }
 
-    /// [`Kernel::include_some`], with `stiffness_settled(bounds)` the test that the
-    /// stiffness isotropy cannot move `bounds` (it may compute more than asked; the
-    /// exact value otherwise).
+    /// [`Kernel::include_some`], with `grasp_settled(bounds)` and `stiffness_settled(bounds)`
+    /// the tests that the grasp matrix's indices and the stiffness isotropy cannot move
+    /// `bounds` (they may compute more than asked; the exact values otherwise).
     #[inline(always)]
     fn include_with(
         &self,
         digits: &[usize],
         bounds: &mut Bounds,
         wanted: &[bool; N_INDICES],
+        grasp_settled: impl FnOnce(&Bounds) -> bool,
         stiffness_settled: impl FnOnce(&Bounds) -> bool,
     ) -> bool {
         let mut p = [[0.0; 3]; MAX_FINGERS];
@@ -517,7 +528,7 @@ impl<'a> GenericKernel<'a> {
         let p = &p[..nf];
         let singular = |kind| self.singular_at(kind, digits);
         if (wanted[idx::FORCE_RATIO] || wanted[idx::TASK_ISOTROPY])
-            && (singular(Mapping::Grasp) || !self.grasp_inside(digits, bounds))
+            && (singular(Mapping::Grasp) || !grasp_settled(bounds))
         {
             let normals = self.normals(digits);
             let n = normals.as_ref().map(|n| &n[..nf]);
@@ -538,31 +549,59 @@ impl<'a> GenericKernel<'a> {
     /// [`Kernel::include_cell`] along rows of the cell (the last finger's samples), with the
     /// stiffness test of [`rows`] for the stiffness mapping's column-layout Gram
     /// matrices with `M` rows per contact.
-    fn include_rows<const P: usize, const M: usize>(
+    fn include_rows<const P: usize, const M: usize, const GRASP_ROWS: bool>(
         &self,
         lo: &[usize],
         hi: &[usize],
         bounds: &mut Bounds,
         wanted: &[bool; N_INDICES],
+        stiffness_rows: bool,
     ) -> u64 {
         let nf = lo.len();
         let last = nf - 1;
-        let mut row = rows::Row::<P, M>::new(self.blocks, Mapping::Stiffness, nf);
+        // The rows of each mapping whose Gram matrices have the column layout (the same
+        // `P` and `M` for both: they depend only on `m` and the finger count); the
+        // grasp matrix's with frictionless contacts (`m = 1`, `G` 6 x 4 per candidate).
+        let mut row =
+            stiffness_rows.then(|| rows::Row::<P, M>::new(self.blocks, Mapping::Stiffness, nf));
+        // (A compile-time choice: the closure below stays as small as before where the
+        // grasp matrix has no rows.)
+        let mut grasp_row =
+            GRASP_ROWS.then(|| rows::Row::<P, M>::new(self.blocks, Mapping::Grasp, nf));
         let mut excluded = 0;
         each_digits(&lo[..last], &hi[..last], |prefix| {
             let mut digits = [0usize; MAX_FINGERS];
             digits[..last].copy_from_slice(prefix);
             let mut state = rows::RowStart::Untried;
+            let mut grasp_state = rows::RowStart::Untried;
             for j in lo[last]..hi[last] {
                 digits[last] = j;
                 let d = &digits[..nf];
-                let included = self.include_with(d, bounds, wanted, |b| {
-                    if state == rows::RowStart::Untried {
-                        let need = Self::stiffness_need(b);
-                        state = row.start(self.blocks, prefix, lo[last]..hi[last], need);
+                let grasp = |b: &Bounds| {
+                    if let Some(g) = grasp_row.as_mut().filter(|_| GRASP_ROWS) {
+                        if grasp_state == rows::RowStart::Untried {
+                            if let Some(need) = Self::grasp_need(b) {
+                                let samples = lo[last]..hi[last];
+                                grasp_state = g.start(self.blocks, prefix, samples, need);
+                            }
+                        }
+                        if grasp_state == rows::RowStart::Ready && g.settles(self.blocks, j) {
+                            return true;
+                        }
                     }
-                    (state == rows::RowStart::Ready && row.settles(self.blocks, j))
-                        || self.stiffness_inside(d, b)
+                    self.grasp_inside(d, b)
+                };
+                let included = self.include_with(d, bounds, wanted, grasp, |b| {
+                    if let Some(row) = row.as_mut() {
+                        if state == rows::RowStart::Untried {
+                            let need = Self::stiffness_need(b);
+                            state = row.start(self.blocks, prefix, lo[last]..hi[last], need);
+                        }
+                        if state == rows::RowStart::Ready && row.settles(self.blocks, j) {
+                            return true;
+                        }
+                    }
+                    self.stiffness_inside(d, b)
                 });
                 if !included {
                     excluded += 1;
@@ -584,7 +623,13 @@ impl Kernel for GenericKernel<'_> {
         bounds: &mut Bounds,
         wanted: &[bool; N_INDICES],
     ) -> bool {
-        self.include_with(digits, bounds, wanted, |b| self.stiffness_inside(digits, b))
+        self.include_with(
+            digits,
+            bounds,
+            wanted,
+            |b| self.grasp_inside(digits, b),
+            |b| self.stiffness_inside(digits, b),
+        )
     }
 
     fn include_cell(
@@ -595,19 +640,30 @@ impl Kernel for GenericKernel<'_> {
         wanted: &[bool; N_INDICES],
     ) -> u64 {
         let nf = lo.len();
-        // Rows of one candidate share nothing.
-        let rows = wanted[idx::STIFFNESS_ISOTROPY]
-            && !self.blocks.structurally_singular(Mapping::Stiffness)
-            && hi[nf - 1] - lo[nf - 1] >= 2
-            && rows::applies(self.blocks, Mapping::Stiffness, nf);
-        if !rows {
+        // The mappings whose tests run along rows: wanted, not structurally singular,
+        // with the column layout. (Rows of one candidate share nothing.)
+        let along = |kind: Mapping, want: bool| {
+            want && !self.blocks.structurally_singular(kind) && rows::applies(self.blocks, kind, nf)
+        };
+        let kinds = [
+            along(
+                Mapping::Grasp,
+                wanted[idx::FORCE_RATIO] || wanted[idx::TASK_ISOTROPY],
+            ),
+            along(Mapping::Stiffness, wanted[idx::STIFFNESS_ISOTROPY]),
+        ];
+        if !kinds.contains(&true) || hi[nf - 1] - lo[nf - 1] < 2 {
             return include_each(self, lo, hi, bounds, wanted);
         }
         let lead = self.blocks.m * (nf - 1);
         rows::with_row_sizes!(
             self.blocks.m,
             lead,
-            |P, M| self.include_rows::<P, M>(lo, hi, bounds, wanted),
+            |P, M| if kinds[0] {
+                self.include_rows::<P, M, true>(lo, hi, bounds, wanted, kinds[1])
+            } else {
+                self.include_rows::<P, M, false>(lo, hi, bounds, wanted, kinds[1])
+            },
             include_each(self, lo, hi, bounds, wanted)
         )
     }

@@ -511,6 +511,92 @@ mod tests {
         }
     }
 
+    /// The grasp matrix's rows (frictionless contacts: its Gram matrices have the column
+    /// layout): a settled candidate has the kernels' exact `sigma_min = 1 / force_ratio`
+    /// and `task_isotropy` inside the requirements, for requirements around them (some
+    /// just excluding them), with warm vectors of the candidate itself; most comfortable
+    /// ones are settled.
+    #[test]
+    fn grasp_rows_settle_only_what_holds() {
+        let mut checked = 0;
+        for (problem, _) in problems() {
+            let s = Sampled::new(&problem).unwrap();
+            let blocks = s.blocks().clone();
+            let nf = s.fingers();
+            if !applies(&blocks, Mapping::Grasp, nf) {
+                continue;
+            }
+            let lead = blocks.m * (nf - 1);
+            let (comfortable, settled) = with_row_sizes!(
+                blocks.m,
+                lead,
+                |P, M| check_grasp::<P, M>(&s),
+                unreachable!()
+            );
+            assert!(
+                comfortable > 100 && settled * 10 >= comfortable * 9,
+                "{settled} of {comfortable}"
+            );
+            checked += 1;
+        }
+        assert!(checked > 0, "no problem with rows of the grasp matrix");
+    }
+
+    fn check_grasp<const P: usize, const M: usize>(s: &Sampled) -> (usize, usize) {
+        let kern = GenericKernel::new(s);
+        let blocks = s.blocks().clone();
+        let nf = s.fingers();
+        let last = nf - 1;
+        let lo: Vec<usize> = vec![0; last];
+        let hi: Vec<usize> = s.counts[..last].to_vec();
+        let range = 0..s.counts[last];
+        let mut row = Row::<P, M>::new(&blocks, Mapping::Grasp, nf);
+        let (mut comfortable, mut settled) = (0, 0);
+        each_digits(&lo, &hi, |prefix| {
+            let mut digits = prefix.to_vec();
+            digits.push(0);
+            for j in range.clone() {
+                digits[last] = j;
+                let raw = kern.raw(&digits).unwrap();
+                let (force, task) = (raw[idx::FORCE_RATIO], raw[idx::TASK_ISOTROPY]);
+                if !force.is_finite() {
+                    continue;
+                }
+                let smin = 1.0 / force;
+                blocks.decide(Mapping::Grasp, &digits, None).unwrap();
+                let limits = [(0.5, 2.0), (0.999, 1.001), (1.001, 2.0), (0.5, 0.999)];
+                for (k, &(a, b)) in limits.iter().enumerate() {
+                    for abs in [false, true] {
+                        let need = SingularLimits {
+                            lo_abs: if abs { smin * a } else { smin * 0.5 },
+                            hi_abs: if abs { smin * b } else { smin * 2.0 },
+                            lo_rel: if abs { task * 0.5 } else { task * a },
+                            hi_rel: if abs { (task * 2.0).min(2.0) } else { task * b },
+                            any: false,
+                        };
+                        if row.start(&blocks, prefix, range.clone(), need) != RowStart::Ready {
+                            continue;
+                        }
+                        let ok = row.settles(&blocks, j);
+                        let holds = need.lo_abs < smin
+                            && smin < need.hi_abs
+                            && need.lo_rel < task
+                            && task < need.hi_rel;
+                        assert!(
+                            !ok || holds,
+                            "{prefix:?} {j}: {smin:e}, {task:e} settled inside {need:?}"
+                        );
+                        if k == 0 && !abs {
+                            comfortable += 1;
+                            settled += ok as usize;
+                        }
+                    }
+                }
+            }
+        });
+        (comfortable, settled)
+    }
+
     /// What `settles` certifies holds for the kernels' exact values: for every candidate
     /// and requirements around its own stiffness isotropy `r` (some just excluding it), a
     /// settled candidate has `lo < r < hi`, also along whole rows from one warm start; and
