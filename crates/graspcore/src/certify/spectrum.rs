@@ -315,6 +315,15 @@ pub(crate) fn solve_rounding(n: usize, trace: f64) -> f64 {
     64.0 * (n as f64 + 1.0) * f64::EPSILON * trace
 }
 
+/// The half inverse step's bound `lambda_min(M) <= ||b||^2 / (b^T M^-1 b)` for an `n x n`
+/// factored `M`, from `bb = ||b||^2` and the computed `q = sum_i y_i^2 / d_i` (`y = L^-1 b`),
+/// widened by the sum's own rounding (relative, `2 (n + 2) eps`; docs/performance.md,
+/// section 3). The solve's backward error is the caller's `solve_rounding`.
+#[inline]
+pub(crate) fn half_step_bound(bb: f64, q: f64, n: usize) -> f64 {
+    bb / q * (1.0 + 2.0 * (n as f64 + 2.0) * f64::EPSILON)
+}
+
 /// `L D L^T` factors, in place, of the symmetric matrix whose lower triangle `c` holds by
 /// columns (`c[k][i] = a_ik`, `i >= k`): right-looking, column `k` holds `d_k L_ik` below
 /// the pivot until it is scaled; on return `c[k][i] = L_ik` (`i > k`), the diagonal holds
@@ -404,6 +413,14 @@ impl<const N: usize> Sym<N> {
 
     fn trace(&self) -> f64 {
         (0..self.n).map(|i| self.at(i, i)).sum()
+    }
+
+    /// Gershgorin's bound of the largest eigenvalue: the largest absolute row sum.
+    fn gershgorin(&self) -> f64 {
+        let n = self.n;
+        (0..n)
+            .map(|i| self.a[i][..n].iter().map(|v| v.abs()).sum::<f64>())
+            .fold(0.0, f64::max)
     }
 
     /// `y = A x`.
@@ -528,10 +545,8 @@ impl<const N: usize> Sym<N> {
             return false;
         };
         if req.bound_matters(delta) {
-            let rows = (0..N)
-                .map(|i| self.a[i].iter().map(|v| v.abs()).sum::<f64>())
-                .fold(0.0, f64::max);
-            let Some(tighter) = Requirements::new(need, rows.min(trace) + delta, cut) else {
+            let max_hi = self.gershgorin().min(trace) + delta;
+            let Some(tighter) = Requirements::new(need, max_hi, cut) else {
                 return false;
             };
             req = tighter;
@@ -552,7 +567,7 @@ impl<const N: usize> Sym<N> {
         y.copy_from_slice(&warm.bottom[..N]);
         let q = Self::forward_ldl(&l, &inv, &mut y);
         let bb: f64 = warm.bottom[..N].iter().map(|a| a * a).sum();
-        let half = bb / q * (1.0 + 2.0 * (n as f64 + 2.0) * f64::EPSILON);
+        let half = half_step_bound(bb, q, n);
         if q > 0.0 && req.met(half + tau + solve_err + delta, diag_lo) {
             return true;
         }
@@ -620,10 +635,7 @@ impl<const N: usize> Sym<N> {
         };
         // Gershgorin's bound is nearly tight on these Gram matrices (the rows of equal-sized
         // channels sum alike) and costs no factorization; then tests just above max_lo.
-        let gershgorin = (0..n)
-            .map(|i| self.a[i][..n].iter().map(|v| v.abs()).sum::<f64>())
-            .fold(0.0, f64::max);
-        let mut max_hi = gershgorin.min(tr) + delta;
+        let mut max_hi = self.gershgorin().min(tr) + delta;
         for step in [1e-3 * max_lo, 3e-2 * max_lo] {
             let tau = max_lo + step + 2.0 * delta;
             if tau >= max_hi {
@@ -738,6 +750,37 @@ mod tests {
         decide(Mapping::Grasp, n, inner, fill, need)
     }
 
+    /// A random `rows x cols` matrix (row-major), its rows scaled over `grade` decades;
+    /// with `repeat` (and two rows or more) its second row a copy of the first.
+    fn graded_matrix(
+        rng: &mut Rng,
+        rows: usize,
+        cols: usize,
+        grade: f64,
+        repeat: bool,
+    ) -> Vec<f64> {
+        let mut m = vec![0.0; rows * cols];
+        for r in 0..rows {
+            let scale = 10f64.powf(-grade * r as f64 / rows as f64);
+            for c in 0..cols {
+                m[r * cols + c] = rng.next() * scale;
+            }
+        }
+        if repeat && rows > 1 {
+            let (a, b) = m.split_at_mut(cols);
+            b[..cols].copy_from_slice(a);
+        }
+        m
+    }
+
+    /// The SVD's smallest and largest singular values of `m` (row-major).
+    fn svd_extremes(rows: usize, cols: usize, m: &[f64]) -> (f64, f64) {
+        let sv = DMatrix::from_row_slice(rows, cols, m).singular_values();
+        let smin = sv.iter().copied().fold(f64::INFINITY, f64::min);
+        let smax = sv.iter().copied().fold(0.0, f64::max);
+        (smin, smax)
+    }
+
     struct Rng(u64);
     impl Rng {
         fn next(&mut self) -> f64 {
@@ -757,21 +800,9 @@ mod tests {
             let rows = 1 + (t % 21);
             let cols = 1 + (t / 21) % 21;
             let grade = (t % 5) as f64 * 2.5; // decades
-            let mut m = vec![0.0; rows * cols];
-            for r in 0..rows {
-                let scale = 10f64.powf(-grade * r as f64 / rows as f64);
-                for c in 0..cols {
-                    m[r * cols + c] = rng.next() * scale;
-                }
-            }
-            if t % 7 == 0 && rows > 1 {
-                // A repeated row: rank-deficient when rows <= cols.
-                let (a, b) = m.split_at_mut(cols);
-                b[..cols].copy_from_slice(a);
-            }
-            let sv = DMatrix::from_row_slice(rows, cols, &m).singular_values();
-            let smin = sv.iter().copied().fold(f64::INFINITY, f64::min);
-            let smax = sv.iter().copied().fold(0.0, f64::max);
+                                              // Every seventh with a repeated row: rank-deficient when rows <= cols.
+            let m = graded_matrix(&mut rng, rows, cols, grade, t % 7 == 0);
+            let (smin, smax) = svd_extremes(rows, cols, &m);
             let b = singular_brackets(rows, cols, &m).unwrap();
             // The SVD itself is only good to ~n eps smax in absolute terms.
             let slack = 64.0 * f64::EPSILON * smax;
@@ -806,9 +837,7 @@ mod tests {
                 let (a, b) = m.split_at_mut(cols);
                 b[..cols].copy_from_slice(a);
             }
-            let sv = DMatrix::from_row_slice(rows, cols, &m).singular_values();
-            let smin = sv.iter().copied().fold(f64::INFINITY, f64::min);
-            let smax = sv.iter().copied().fold(0.0, f64::max);
+            let (smin, smax) = svd_extremes(rows, cols, &m);
             let ratio = smin / smax;
             // Warm vectors of this matrix, as the kernels' previous candidate leaves them.
             decide_matrix(rows, cols, &m, None).unwrap();
@@ -848,20 +877,8 @@ mod tests {
             let rows = 1 + (t % 21);
             let cols = 1 + (t / 21) % 21;
             let grade = (t % 4) as f64 * 2.0; // decades
-            let mut m = vec![0.0; rows * cols];
-            for r in 0..rows {
-                let scale = 10f64.powf(-grade * r as f64 / rows as f64);
-                for c in 0..cols {
-                    m[r * cols + c] = rng.next() * scale;
-                }
-            }
-            if t % 9 == 0 && rows > 1 {
-                let (a, b) = m.split_at_mut(cols);
-                b[..cols].copy_from_slice(a);
-            }
-            let sv = DMatrix::from_row_slice(rows, cols, &m).singular_values();
-            let smin = sv.iter().copied().fold(f64::INFINITY, f64::min);
-            let smax = sv.iter().copied().fold(0.0, f64::max);
+            let m = graded_matrix(&mut rng, rows, cols, grade, t % 9 == 0);
+            let (smin, smax) = svd_extremes(rows, cols, &m);
             let ratio = smin / smax;
             decide_matrix(rows, cols, &m, None).unwrap();
             // Limits at these factors of the exact values: comfortable, close, one
