@@ -577,32 +577,22 @@ impl<'a> GenericKernel<'a> {
             for j in lo[last]..hi[last] {
                 digits[last] = j;
                 let d = &digits[..nf];
+                let at = || (prefix, lo[last]..hi[last]);
                 let grasp = |b: &Bounds| {
-                    if let Some(g) = grasp_row.as_mut().filter(|_| GRASP_ROWS) {
-                        if grasp_state == rows::RowStart::Untried {
-                            if let Some(need) = Self::grasp_need(b) {
-                                let samples = lo[last]..hi[last];
-                                grasp_state = g.start(self.blocks, prefix, samples, need);
-                            }
-                        }
-                        if grasp_state == rows::RowStart::Ready && g.settles(self.blocks, j) {
-                            return true;
-                        }
-                    }
-                    self.grasp_inside(d, b)
+                    grasp_row.as_mut().filter(|_| GRASP_ROWS).is_some_and(|g| {
+                        g.settles_started(&mut grasp_state, self.blocks, at(), j, || {
+                            Self::grasp_need(b)
+                        })
+                    }) || self.grasp_inside(d, b)
                 };
-                let included = self.include_with(d, bounds, wanted, grasp, |b| {
-                    if let Some(row) = row.as_mut() {
-                        if state == rows::RowStart::Untried {
-                            let need = Self::stiffness_need(b);
-                            state = row.start(self.blocks, prefix, lo[last]..hi[last], need);
-                        }
-                        if state == rows::RowStart::Ready && row.settles(self.blocks, j) {
-                            return true;
-                        }
-                    }
-                    self.stiffness_inside(d, b)
-                });
+                let stiffness = |b: &Bounds| {
+                    row.as_mut().is_some_and(|r| {
+                        r.settles_started(&mut state, self.blocks, at(), j, || {
+                            Some(Self::stiffness_need(b))
+                        })
+                    }) || self.stiffness_inside(d, b)
+                };
+                let included = self.include_with(d, bounds, wanted, grasp, stiffness);
                 if !included {
                     excluded += 1;
                 }
@@ -911,6 +901,16 @@ impl<const NF: usize> Kernel for PlanarKernel<'_, NF> {
 mod tests {
     use super::*;
 
+    /// Uniform numbers in `[-0.5, 0.5)` from an xorshift generator seeded with `state`.
+    fn uniform(mut state: u64) -> impl FnMut() -> f64 {
+        move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        }
+    }
+
     /// [`GenericKernel::score_above`] gives the exact path's answer, bit for bit, where a
     /// term is exactly 0 and it stops early: frictionless contacts with radial normals on
     /// a sphere (`G` singular by its pattern, every composite 0) and point contacts on
@@ -921,13 +921,7 @@ mod tests {
         use crate::model::composite::{Bounds, Scorer};
         use crate::model::geometry::{Region, Segment};
         use crate::model::problem::{Problem, Task};
-        let mut state = 0x2545_f491_4f6c_dd1du64;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut next = uniform(0x2545_f491_4f6c_dd1d);
         let dirs = [
             [1.0, 0.2, 0.1],
             [-1.0, -0.1, 0.2],
@@ -1014,13 +1008,7 @@ mod tests {
     /// the exact one is.
     #[test]
     fn approximate_stability_is_within_its_error() {
-        let mut state = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut next = uniform(0x9e37_79b9_7f4a_7c15);
         let mut worst = 0.0f64;
         for t in 0..20_000 {
             let nf = 3 + t % 4;

@@ -9,8 +9,8 @@
 #![allow(clippy::needless_range_loop)]
 
 use crate::certify::spectrum::{
-    cut_off, ldl_columns, rounding, solve_rounding, with_warm, Mapping, Requirements,
-    SingularLimits, MAX_N,
+    cut_off, half_step_bound, ldl_columns, rounding, solve_rounding, with_warm, Mapping,
+    Requirements, SingularLimits, MAX_N,
 };
 use crate::kernel::blocks::Blocks;
 use crate::model::geometry::dot_n as dot;
@@ -229,6 +229,26 @@ impl<const P: usize, const M: usize> Row<P, M> {
         RowStart::Ready
     }
 
+    /// [`Row::settles`] for the candidate at sample `j` of the row `prefix` (last finger
+    /// at `last`), the row started at its first use with `need()` (not while that is
+    /// `None`); `state` is the row's [`RowStart`], `Untried` when it begins.
+    #[inline]
+    pub(crate) fn settles_started(
+        &mut self,
+        state: &mut RowStart,
+        blocks: &Blocks,
+        (prefix, last): (&[usize], std::ops::Range<usize>),
+        j: usize,
+        need: impl FnOnce() -> Option<SingularLimits>,
+    ) -> bool {
+        if *state == RowStart::Untried {
+            if let Some(need) = need() {
+                *state = self.start(blocks, prefix, last, need);
+            }
+        }
+        *state == RowStart::Ready && self.settles(blocks, j)
+    }
+
     /// Whether the test settles the candidate of the row whose last finger is at sample
     /// `j`: its exact extreme singular values then certainly satisfy the row's `need`.
     #[inline]
@@ -286,7 +306,7 @@ impl<const P: usize, const M: usize> Row<P, M> {
             + (0..M)
                 .map(|b| self.y_border[b] * self.y_border[b] * self.inv_border[b])
                 .sum::<f64>();
-        let half = self.bb / q * (1.0 + 2.0 * (n as f64 + 2.0) * f64::EPSILON);
+        let half = half_step_bound(self.bb, q, n);
         if q > 0.0 && req.met(half + self.tau + solve_err + delta, max_lo) {
             return true;
         }
