@@ -259,6 +259,56 @@ impl Blocks {
         (if n == 0 { 0 } else { distinct }) < self.dims(kind, digits.len()).0
     }
 
+    /// [`Blocks::repeated_lines`] for a candidate of a row (candidates that differ in the
+    /// last finger's sample only): the distinct classes of the fingers before the last are
+    /// found once per row (`row`, found again once its `ready` is reset), each candidate's own
+    /// counted against them. The same count, so the same answer.
+    #[inline]
+    pub(crate) fn repeated_lines_in_row(
+        &self,
+        kind: Mapping,
+        digits: &[usize],
+        row: &mut RowLines,
+    ) -> bool {
+        let classes = &self.line_class[kind as usize];
+        if classes.is_empty() {
+            return false;
+        }
+        let (m, last) = (self.m, digits.len() - 1);
+        if !row.ready {
+            let mut n = 0;
+            for (f, &j) in digits[..last].iter().enumerate() {
+                for &id in &classes[f][j * m..(j + 1) * m] {
+                    if id != ZERO_LINE {
+                        row.ids[n] = id;
+                        n += 1;
+                    }
+                }
+            }
+            let ids = &mut row.ids[..n];
+            ids.sort_unstable();
+            // Distinct, in order.
+            let mut d = 0;
+            for i in 0..n {
+                if d == 0 || row.ids[i] != row.ids[d - 1] {
+                    row.ids[d] = row.ids[i];
+                    d += 1;
+                }
+            }
+            row.distinct = d;
+            row.ready = true;
+        }
+        let lead = &row.ids[..row.distinct];
+        let own = &classes[last][digits[last] * m..(digits[last] + 1) * m];
+        let mut distinct = row.distinct;
+        for (a, &id) in own.iter().enumerate() {
+            if id != ZERO_LINE && lead.binary_search(&id).is_err() && !own[..a].contains(&id) {
+                distinct += 1;
+            }
+        }
+        distinct < self.dims(kind, digits.len()).0
+    }
+
     /// Whether every candidate's matrix of this kind is
     /// [`crate::model::indices::structurally_singular`], by the
     /// union of their patterns ([`Blocks::union_rank`]): its smallest singular value is then
@@ -392,6 +442,76 @@ impl Blocks {
         Some((d, cut_off(n, inner)))
     }
 
+    /// Row layout ([`GramTable`]): whether the candidate's Gram matrix of this kind is a
+    /// sum of per-sample tables, so that a row of candidates (differing in the last
+    /// finger's sample) shares the sum over the fingers before the last ([`Blocks::lead_gram`]).
+    #[inline]
+    pub(crate) fn row_layout(&self, kind: Mapping) -> bool {
+        self.grams()[kind as usize].rows_layout
+    }
+
+    /// Row layout: the sum of the tables of the fingers before the last, at the samples
+    /// `prefix`, into `out` (`q0 x q0`, resized), added in the order [`Blocks::gram`]
+    /// adds them, so that [`Blocks::decide_after`] forms the same Gram matrix bit for bit.
+    pub(crate) fn lead_gram(&self, kind: Mapping, prefix: &[usize], out: &mut Vec<f64>) {
+        let table = &self.grams()[kind as usize];
+        debug_assert!(table.rows_layout);
+        let q = self.q0(kind);
+        out.clear();
+        out.resize(q * q, 0.0);
+        for (f, &j) in prefix.iter().enumerate() {
+            for (o, v) in out.iter_mut().zip(&table.diag[f][j * q * q..][..q * q]) {
+                *o += v;
+            }
+        }
+    }
+
+    /// [`Blocks::decide`] for a candidate of a row whose fingers before the last sum to
+    /// `lead` ([`Blocks::lead_gram`]): the Gram matrix is `lead` plus the last finger's
+    /// table, the same sums as [`Blocks::gram`]'s (one table added instead of `nf`).
+    #[inline]
+    pub(crate) fn decide_after(
+        &self,
+        kind: Mapping,
+        digits: &[usize],
+        lead: &[f64],
+        need: Option<SingularLimits>,
+    ) -> Option<(Decision, f64)> {
+        let (n, inner) = self.dims(kind, digits.len());
+        let d = decide(
+            kind,
+            n,
+            inner,
+            |a, stride| self.gram_after(kind, digits, lead, a, stride),
+            need,
+        )?;
+        Some((d, cut_off(n, inner)))
+    }
+
+    /// Row layout: [`Blocks::gram`] from the row's `lead` ([`Blocks::lead_gram`]) and the
+    /// last finger's table, the same bits.
+    #[inline]
+    fn gram_after(
+        &self,
+        kind: Mapping,
+        digits: &[usize],
+        lead: &[f64],
+        out: &mut [f64],
+        stride: usize,
+    ) {
+        let table = &self.grams()[kind as usize];
+        debug_assert!(table.rows_layout);
+        let q = self.q0(kind);
+        let last = digits.len() - 1;
+        let own = &table.diag[last][digits[last] * q * q..][..q * q];
+        for i in 0..q {
+            let row = &mut out[i * stride..][..q];
+            for ((o, l), v) in row.iter_mut().zip(&lead[i * q..][..q]).zip(&own[i * q..]) {
+                *o = l + v;
+            }
+        }
+    }
+
     /// Certified brackets of the extreme singular values of the candidate's matrix of this
     /// kind, with the rank cut-off factor.
     #[inline]
@@ -403,6 +523,24 @@ impl Blocks {
         match self.decide(kind, digits, None)? {
             (Decision::Brackets(b), cut) => Some((b, cut)),
             (Decision::Certain, _) => None, // not reached: nothing was asked
+        }
+    }
+}
+
+/// The distinct line classes of a row's fingers before the last, sorted
+/// ([`Blocks::repeated_lines_in_row`]), found at the row's first candidate (`ready`).
+pub(crate) struct RowLines {
+    ids: [u32; MAX_FINGERS * 4],
+    distinct: usize,
+    pub(crate) ready: bool,
+}
+
+impl Default for RowLines {
+    fn default() -> Self {
+        RowLines {
+            ids: [0; MAX_FINGERS * 4],
+            distinct: 0,
+            ready: false,
         }
     }
 }
@@ -684,7 +822,11 @@ mod tests {
             let s = Sampled::new(&problem).unwrap();
             let blocks = s.blocks();
             let mut found = [0; 2];
+            let mut rows = [RowLines::default(), RowLines::default()];
             each_digits(&[0; 4], &s.counts, |d| {
+                if d[3] == 0 {
+                    rows.iter_mut().for_each(|r| r.ready = false);
+                }
                 let p = s.positions(d);
                 let n: Option<Vec<Point>> = s
                     .normals
@@ -703,6 +845,9 @@ mod tests {
                         "{contact:?} {kind:?} {d:?}"
                     );
                     found[k] += usize::from(fast);
+                    // Along a row: the same answer.
+                    let in_row = blocks.repeated_lines_in_row(kind, d, &mut rows[k]);
+                    assert_eq!(in_row, fast, "{contact:?} {kind:?} {d:?}");
                 }
             });
             match contact {
@@ -710,6 +855,69 @@ mod tests {
                 _ => assert!(found[1] > 0, "{found:?}"),
             }
         }
+    }
+
+    /// A row's sum of the tables before the last finger plus the last one's is the
+    /// candidate's Gram matrix to the bit, for both row-layout mappings (point contacts:
+    /// `G`, 6 x 6; soft fingers: `G` and `B`, 15 x 15), at every stride the kernels use.
+    #[test]
+    fn row_sums_give_the_same_gram_matrices() {
+        use crate::kernel::sampled::each_digits;
+        use crate::model::contact::ContactModel;
+        let mut next = {
+            let mut state = 0x2545_f491_4f6c_dd1du64;
+            move || {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+            }
+        };
+        let mut cloud = |k: usize| {
+            let points: Vec<[f64; 3]> = (0..k).map(|_| [next(), next(), next()]).collect();
+            let normals: Vec<[f64; 3]> = (0..k)
+                .map(|_| {
+                    let n = [next(), next(), next() + 0.7];
+                    let r = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+                    [n[0] / r, n[1] / r, n[2] / r]
+                })
+                .collect();
+            Region::Points {
+                points,
+                normals: Some(normals),
+                reference: None,
+            }
+        };
+        let regions: Vec<Region> = (0..4).map(|_| cloud(3)).collect();
+        let mut checked = 0;
+        for contact in [ContactModel::PointFriction, ContactModel::SoftFinger] {
+            let problem = Problem::new(Dim::Spatial, regions.clone(), vec![1; 4])
+                .unwrap()
+                .with_contact(contact)
+                .unwrap();
+            let s = Sampled::new(&problem).unwrap();
+            let blocks = s.blocks();
+            for kind in [Mapping::Grasp, Mapping::Stiffness] {
+                if !blocks.row_layout(kind) {
+                    continue;
+                }
+                let q = blocks.q0(kind);
+                let mut lead = Vec::new();
+                each_digits(&[0; 4], &s.counts, |d| {
+                    blocks.lead_gram(kind, &d[..3], &mut lead);
+                    for stride in [q, q + 3] {
+                        let (mut a, mut b) = (vec![0.0; q * stride], vec![0.0; q * stride]);
+                        blocks.gram(kind, d, &mut a, stride);
+                        blocks.gram_after(kind, d, &lead, &mut b, stride);
+                        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                        assert_eq!(bits(&a), bits(&b), "{contact:?} {kind:?} {d:?}");
+                    }
+                    checked += 1;
+                });
+            }
+        }
+        // G for point contacts; G and B for soft fingers.
+        assert_eq!(checked, 3 * 81);
     }
 
     /// Without pair tables (beyond the cap) the Gram matrices are the tabled ones to the

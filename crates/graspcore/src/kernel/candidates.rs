@@ -12,7 +12,7 @@
 use crate::certify::spectrum::{
     grasp_intervals, ratio_interval, Decision, Mapping, SingularLimits, MARGIN,
 };
-use crate::kernel::blocks::Blocks;
+use crate::kernel::blocks::{Blocks, RowLines};
 use crate::kernel::planar;
 use crate::kernel::rows;
 use crate::kernel::sampled::each_digits;
@@ -395,15 +395,36 @@ impl<'a> GenericKernel<'a> {
         }
     }
 
+    /// [`Blocks::decide`] for the candidate's matrix of this kind, from the row's `lead`
+    /// sum where given ([`Blocks::decide_after`]: the same Gram matrix).
+    #[inline]
+    fn decide_kind(
+        &self,
+        kind: Mapping,
+        digits: &[usize],
+        need: Option<SingularLimits>,
+        lead: Option<&mut LeadGram>,
+    ) -> Option<(Decision, f64)> {
+        match lead {
+            Some(lead) => {
+                if !lead.ready {
+                    let last = digits.len() - 1;
+                    self.blocks.lead_gram(kind, &digits[..last], &mut lead.sum);
+                    lead.ready = true;
+                }
+                self.blocks.decide_after(kind, digits, &lead.sum, need)
+            }
+            None => self.blocks.decide(kind, digits, need),
+        }
+    }
+
     /// Whether `force_ratio` and `task_isotropy` certainly cannot move `bounds` ([`Bounds::cannot_move`]):
     /// one Gram matrix of `G`, a single-factorization test, then its brackets
     /// ([`Blocks::decide`]).
+    /// With `lead`, a row's sum of the Gram tables before the last finger.
     #[inline]
-    fn grasp_inside(&self, digits: &[usize], bounds: &Bounds) -> bool {
-        match self
-            .blocks
-            .decide(Mapping::Grasp, digits, Self::grasp_need(bounds))
-        {
+    fn grasp_inside(&self, digits: &[usize], bounds: &Bounds, lead: Option<&mut LeadGram>) -> bool {
+        match self.decide_kind(Mapping::Grasp, digits, Self::grasp_need(bounds), lead) {
             Some((Decision::Certain, _)) => true,
             Some((Decision::Brackets(g), cut)) => {
                 let [force, task] = grasp_intervals(g, cut);
@@ -445,9 +466,14 @@ impl<'a> GenericKernel<'a> {
     /// Whether `stiffness_isotropy` certainly cannot move `bounds`, as
     /// [`GenericKernel::grasp_inside`].
     #[inline]
-    fn stiffness_inside(&self, digits: &[usize], bounds: &Bounds) -> bool {
+    fn stiffness_inside(
+        &self,
+        digits: &[usize],
+        bounds: &Bounds,
+        lead: Option<&mut LeadGram>,
+    ) -> bool {
         let need = Self::stiffness_need(bounds);
-        match self.blocks.decide(Mapping::Stiffness, digits, Some(need)) {
+        match self.decide_kind(Mapping::Stiffness, digits, Some(need), lead) {
             Some((Decision::Certain, _)) => true,
             Some((Decision::Brackets(b), cut)) => {
                 let si = ratio_interval(b, cut);
@@ -496,15 +522,17 @@ impl<'a> GenericKernel<'a> {
         }
     }
 
-    /// [`Kernel::include_some`], with `grasp_settled(bounds)` and `stiffness_settled(bounds)`
-    /// the tests that the grasp matrix's indices and the stiffness isotropy cannot move
-    /// `bounds` (they may compute more than asked; the exact values otherwise).
+    /// [`Kernel::include_some`], with `singular(kind)` [`GenericKernel::singular_at`] for
+    /// the candidate, and `grasp_settled(bounds)` and `stiffness_settled(bounds)` the tests
+    /// that the grasp matrix's indices and the stiffness isotropy cannot move `bounds`
+    /// (they may compute more than asked; the exact values otherwise).
     #[inline(always)]
     fn include_with(
         &self,
         digits: &[usize],
         bounds: &mut Bounds,
         wanted: &[bool; N_INDICES],
+        mut singular: impl FnMut(Mapping) -> bool,
         grasp_settled: impl FnOnce(&Bounds) -> bool,
         stiffness_settled: impl FnOnce(&Bounds) -> bool,
     ) -> bool {
@@ -526,7 +554,6 @@ impl<'a> GenericKernel<'a> {
         // The exact values only where the tests and brackets cannot rule out a change of
         // the bounds (and the normals they need only then: a copy of `MAX_FINGERS`).
         let p = &p[..nf];
-        let singular = |kind| self.singular_at(kind, digits);
         if (wanted[idx::FORCE_RATIO] || wanted[idx::TASK_ISOTROPY])
             && (singular(Mapping::Grasp) || !grasp_settled(bounds))
         {
@@ -546,9 +573,11 @@ impl<'a> GenericKernel<'a> {
         true
     }
 
-    /// [`Kernel::include_cell`] along rows of the cell (the last finger's samples), with the
-    /// stiffness test of [`rows`] for the stiffness mapping's column-layout Gram
-    /// matrices with `M` rows per contact.
+    /// [`Kernel::include_cell`] along rows of the cell (the last finger's samples): with the
+    /// test of [`rows`] for the mappings whose Gram matrices have the column layout with `M`
+    /// rows per contact (the stiffness mapping where `stiffness_rows`, the grasp matrix
+    /// where `GRASP_ROWS`), and the row's sum of the Gram tables before the last finger
+    /// ([`LeadGram`]) for those with the row layout.
     fn include_rows<const P: usize, const M: usize, const GRASP_ROWS: bool>(
         &self,
         lo: &[usize],
@@ -568,12 +597,21 @@ impl<'a> GenericKernel<'a> {
         // grasp matrix has no rows.)
         let mut grasp_row =
             GRASP_ROWS.then(|| rows::Row::<P, M>::new(self.blocks, Mapping::Grasp, nf));
+        let lead_grasp = !GRASP_ROWS && self.blocks.row_layout(Mapping::Grasp);
+        let lead_stiffness = !stiffness_rows && self.blocks.row_layout(Mapping::Stiffness);
+        let (mut grasp_sum, mut stiffness_sum) = (LeadGram::default(), LeadGram::default());
+        let mut lines = [RowLines::default(), RowLines::default()];
         let mut excluded = 0;
         each_digits(&lo[..last], &hi[..last], |prefix| {
             let mut digits = [0usize; MAX_FINGERS];
             digits[..last].copy_from_slice(prefix);
             let mut state = rows::RowStart::Untried;
             let mut grasp_state = rows::RowStart::Untried;
+            grasp_sum.ready = false;
+            stiffness_sum.ready = false;
+            for l in &mut lines {
+                l.ready = false;
+            }
             for j in lo[last]..hi[last] {
                 digits[last] = j;
                 let d = &digits[..nf];
@@ -583,16 +621,22 @@ impl<'a> GenericKernel<'a> {
                         g.settles_started(&mut grasp_state, self.blocks, at(), j, || {
                             Self::grasp_need(b)
                         })
-                    }) || self.grasp_inside(d, b)
+                    }) || self.grasp_inside(d, b, lead_grasp.then_some(&mut grasp_sum))
                 };
                 let stiffness = |b: &Bounds| {
                     row.as_mut().is_some_and(|r| {
                         r.settles_started(&mut state, self.blocks, at(), j, || {
                             Some(Self::stiffness_need(b))
                         })
-                    }) || self.stiffness_inside(d, b)
+                    }) || self.stiffness_inside(d, b, lead_stiffness.then_some(&mut stiffness_sum))
                 };
-                let included = self.include_with(d, bounds, wanted, grasp, stiffness);
+                let singular = |kind: Mapping| {
+                    self.blocks.structurally_singular(kind)
+                        || self
+                            .blocks
+                            .repeated_lines_in_row(kind, d, &mut lines[kind as usize])
+                };
+                let included = self.include_with(d, bounds, wanted, singular, grasp, stiffness);
                 if !included {
                     excluded += 1;
                 }
@@ -600,6 +644,14 @@ impl<'a> GenericKernel<'a> {
         });
         excluded
     }
+}
+
+/// A row's sum of a row-layout mapping's Gram tables over the fingers before the last
+/// ([`Blocks::lead_gram`]), formed at the row's first test of that mapping (`ready`).
+#[derive(Default)]
+struct LeadGram {
+    sum: Vec<f64>,
+    ready: bool,
 }
 
 impl Kernel for GenericKernel<'_> {
@@ -617,8 +669,9 @@ impl Kernel for GenericKernel<'_> {
             digits,
             bounds,
             wanted,
-            |b| self.grasp_inside(digits, b),
-            |b| self.stiffness_inside(digits, b),
+            |kind| self.singular_at(kind, digits),
+            |b| self.grasp_inside(digits, b, None),
+            |b| self.stiffness_inside(digits, b, None),
         )
     }
 
@@ -635,14 +688,27 @@ impl Kernel for GenericKernel<'_> {
         let along = |kind: Mapping, want: bool| {
             want && !self.blocks.structurally_singular(kind) && rows::applies(self.blocks, kind, nf)
         };
-        let kinds = [
-            along(
-                Mapping::Grasp,
-                wanted[idx::FORCE_RATIO] || wanted[idx::TASK_ISOTROPY],
-            ),
-            along(Mapping::Stiffness, wanted[idx::STIFFNESS_ISOTROPY]),
+        let want = [
+            wanted[idx::FORCE_RATIO] || wanted[idx::TASK_ISOTROPY],
+            wanted[idx::STIFFNESS_ISOTROPY],
         ];
-        if !kinds.contains(&true) || hi[nf - 1] - lo[nf - 1] < 2 {
+        let kinds = [
+            along(Mapping::Grasp, want[0]),
+            along(Mapping::Stiffness, want[1]),
+        ];
+        // Or row-layout Gram matrices, whose sums over the fingers before the last the
+        // rows share.
+        let summed = |kind: Mapping, want: bool| {
+            want && !self.blocks.structurally_singular(kind) && self.blocks.row_layout(kind)
+        };
+        if hi[nf - 1] - lo[nf - 1] < 2 {
+            return include_each(self, lo, hi, bounds, wanted);
+        }
+        if !kinds.contains(&true) {
+            if summed(Mapping::Grasp, want[0]) || summed(Mapping::Stiffness, want[1]) {
+                // No row factorizations (`P` and `M` unused).
+                return self.include_rows::<1, 1, false>(lo, hi, bounds, wanted, false);
+            }
             return include_each(self, lo, hi, bounds, wanted);
         }
         let lead = self.blocks.m * (nf - 1);
