@@ -298,6 +298,14 @@ impl Blocks {
             row.distinct = d;
             row.ready = true;
         }
+        // The row's own lines add at most `m` classes, and none removes one.
+        let small = self.dims(kind, digits.len()).0;
+        if row.distinct >= small {
+            return false;
+        }
+        if row.distinct + m < small {
+            return true;
+        }
         let lead = &row.ids[..row.distinct];
         let own = &classes[last][digits[last] * m..(digits[last] + 1) * m];
         let mut distinct = row.distinct;
@@ -306,7 +314,7 @@ impl Blocks {
                 distinct += 1;
             }
         }
-        distinct < self.dims(kind, digits.len()).0
+        distinct < small
     }
 
     /// Whether every candidate's matrix of this kind is

@@ -249,18 +249,72 @@ fn approx_triangle_stability(x: &[f64], y: &[f64]) -> (f64, f64) {
 #[inline]
 fn approx_stability(p: &[Point]) -> Option<(f64, f64)> {
     let nf = p.len();
-    let (bar, max) = stability_constants(nf);
     let mut sum = 0.0;
     for i in 0..nf {
-        let (cross, dot) = vertex_terms(&p[(i + nf - 1) % nf], &p[i], &p[(i + 1) % nf])?;
-        sum += (approx_atan2(cross, dot).to_degrees() - bar).abs();
+        sum += approx_vertex_term(p, i)?;
     }
+    Some(approx_stability_of_sum(sum, nf))
+}
+
+/// Vertex `i`'s term `|theta_i - theta_bar|` of [`approx_stability`].
+#[inline(always)]
+fn approx_vertex_term(p: &[Point], i: usize) -> Option<f64> {
+    let nf = p.len();
+    let (bar, _) = stability_constants(nf);
+    let (cross, dot) = vertex_terms(&p[(i + nf - 1) % nf], &p[i], &p[(i + 1) % nf])?;
+    Some((approx_atan2(cross, dot).to_degrees() - bar).abs())
+}
+
+/// [`approx_stability`]'s `(value, err)` from the sum of its `nf` vertex terms.
+#[inline(always)]
+fn approx_stability_of_sum(sum: f64, nf: usize) -> (f64, f64) {
+    let (_, max) = stability_constants(nf);
     // Each angle is off by at most E degrees; plus rounding (angles of at most 180
     // degrees, sums of nf terms).
-    Some((
+    (
         sum / max,
         nf as f64 * APPROX_ATAN2_ERROR.to_degrees() / max + 1e-12,
-    ))
+    )
+}
+
+/// [`approx_stability`] for a candidate of a row (the fingers before the last fixed): the
+/// terms of the vertices whose neighbours are all before the last finger (`1..nf - 2`)
+/// are the row's, found at its first candidate (`row`); the same terms, summed in the
+/// same order.
+#[inline]
+fn approx_stability_in_row(p: &[Point], row: &mut RowAngles) -> Option<(f64, f64)> {
+    let nf = p.len();
+    let fixed = 1..nf.saturating_sub(2);
+    if !row.ready {
+        row.defined = true;
+        for i in fixed.clone() {
+            match approx_vertex_term(p, i) {
+                Some(t) => row.terms[i] = t,
+                None => row.defined = false,
+            }
+        }
+        row.ready = true;
+    }
+    if !row.defined {
+        return None;
+    }
+    let mut sum = 0.0;
+    for i in 0..nf {
+        sum += if fixed.contains(&i) {
+            row.terms[i]
+        } else {
+            approx_vertex_term(p, i)?
+        };
+    }
+    Some(approx_stability_of_sum(sum, nf))
+}
+
+/// A row's vertex terms of [`approx_stability_in_row`] (`ready` once found; `defined`
+/// unless one of them is undefined).
+struct RowAngles {
+    terms: [f64; MAX_FINGERS],
+    ready: bool,
+    defined: bool,
 }
 
 /// Test access to the approximation and its exact counterpart.
@@ -347,9 +401,13 @@ impl<'a> GenericKernel<'a> {
     /// The stability index within an error, `(value, err)`: the exact value (`err` 0)
     /// where no approximation applies.
     #[inline]
-    fn stability_bracket(&self, p: &[Point]) -> (f64, f64) {
+    fn stability_bracket(&self, p: &[Point], row: Option<&mut RowAngles>) -> (f64, f64) {
         if !self.closed_form() {
-            if let Some(v) = approx_stability(p) {
+            let approx = match row {
+                Some(row) => approx_stability_in_row(p, row),
+                None => approx_stability(p),
+            };
+            if let Some(v) = approx {
                 return v;
             }
         }
@@ -522,16 +580,19 @@ impl<'a> GenericKernel<'a> {
         }
     }
 
-    /// [`Kernel::include_some`], with `singular(kind)` [`GenericKernel::singular_at`] for
-    /// the candidate, and `grasp_settled(bounds)` and `stiffness_settled(bounds)` the tests
-    /// that the grasp matrix's indices and the stiffness isotropy cannot move `bounds`
-    /// (they may compute more than asked; the exact values otherwise).
+    /// [`Kernel::include_some`], with `angles` the row's stability terms (if in a row),
+    /// `singular(kind)` [`GenericKernel::singular_at`] for the candidate, and
+    /// `grasp_settled(bounds)` and `stiffness_settled(bounds)` the tests that the grasp
+    /// matrix's indices and the stiffness isotropy cannot move `bounds` (they may compute
+    /// more than asked; the exact values otherwise).
+    #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn include_with(
         &self,
         digits: &[usize],
         bounds: &mut Bounds,
         wanted: &[bool; N_INDICES],
+        angles: Option<&mut RowAngles>,
         mut singular: impl FnMut(Mapping) -> bool,
         grasp_settled: impl FnOnce(&Bounds) -> bool,
         stiffness_settled: impl FnOnce(&Bounds) -> bool,
@@ -543,7 +604,7 @@ impl<'a> GenericKernel<'a> {
         let nf = self.s.fingers();
         if wanted[idx::STABILITY] {
             // The exact angles only when the bracket could move the bounds.
-            let (v, err) = self.stability_bracket(&p[..nf]);
+            let (v, err) = self.stability_bracket(&p[..nf], angles);
             if err == 0.0 {
                 bounds.include_one(0, v);
             } else if !bounds.cannot_move(0, v - err, v + err) {
@@ -601,6 +662,11 @@ impl<'a> GenericKernel<'a> {
         let lead_stiffness = !stiffness_rows && self.blocks.row_layout(Mapping::Stiffness);
         let (mut grasp_sum, mut stiffness_sum) = (LeadGram::default(), LeadGram::default());
         let mut lines = [RowLines::default(), RowLines::default()];
+        let mut angles = RowAngles {
+            terms: [0.0; MAX_FINGERS],
+            ready: false,
+            defined: true,
+        };
         let mut excluded = 0;
         each_digits(&lo[..last], &hi[..last], |prefix| {
             let mut digits = [0usize; MAX_FINGERS];
@@ -612,6 +678,7 @@ impl<'a> GenericKernel<'a> {
             for l in &mut lines {
                 l.ready = false;
             }
+            angles.ready = false;
             for j in lo[last]..hi[last] {
                 digits[last] = j;
                 let d = &digits[..nf];
@@ -636,7 +703,15 @@ impl<'a> GenericKernel<'a> {
                             .blocks
                             .repeated_lines_in_row(kind, d, &mut lines[kind as usize])
                 };
-                let included = self.include_with(d, bounds, wanted, singular, grasp, stiffness);
+                let included = self.include_with(
+                    d,
+                    bounds,
+                    wanted,
+                    Some(&mut angles),
+                    singular,
+                    grasp,
+                    stiffness,
+                );
                 if !included {
                     excluded += 1;
                 }
@@ -669,6 +744,7 @@ impl Kernel for GenericKernel<'_> {
             digits,
             bounds,
             wanted,
+            None,
             |kind| self.singular_at(kind, digits),
             |b| self.grasp_inside(digits, b, None),
             |b| self.stiffness_inside(digits, b, None),
@@ -759,7 +835,7 @@ impl Kernel for GenericKernel<'_> {
         // (Stability is minimized: its term is at most the one of its lower bound.)
         if !take(1, unc)
             || (nf >= 3 && {
-                let (v, err) = self.stability_bracket(&p[..nf]);
+                let (v, err) = self.stability_bracket(&p[..nf], None);
                 !take(0, v - err)
             })
         {
@@ -1094,5 +1170,37 @@ mod tests {
         assert!(worst > 1e-3, "worst {worst:e} of the error");
         let repeated = [[0.0; 3], [0.0; 3], [1.0, 0.0, 0.0]];
         assert!(approx_stability(&repeated).is_none() && stability(&repeated).is_nan());
+    }
+
+    /// Along a row (the fingers before the last fixed), the row's cached vertex terms give
+    /// [`approx_stability`]'s value to the bit, undefined rows included.
+    #[test]
+    fn row_stability_is_the_candidates() {
+        let mut next = uniform(0x51ab_1e5e_ed00_0001);
+        let mut rows = 0;
+        for t in 0..3_000 {
+            let nf = 3 + t % 4;
+            let mut p: Vec<Point> = (0..nf)
+                .map(|_| [0.1 * next(), 0.1 * next(), 0.1 * next()])
+                .collect();
+            if t % 50 == 0 {
+                // An undefined vertex among the row's own (two fixed contacts coincide).
+                p[1] = p[0];
+            }
+            let mut row = RowAngles {
+                terms: [0.0; MAX_FINGERS],
+                ready: false,
+                defined: true,
+            };
+            for _ in 0..5 {
+                p[nf - 1] = [0.1 * next(), 0.1 * next(), 0.1 * next()];
+                let whole = approx_stability(&p).map(|(v, e)| (v.to_bits(), e.to_bits()));
+                let in_row =
+                    approx_stability_in_row(&p, &mut row).map(|(v, e)| (v.to_bits(), e.to_bits()));
+                assert_eq!(whole, in_row, "{p:?}");
+            }
+            rows += usize::from(row.ready);
+        }
+        assert_eq!(rows, 3_000);
     }
 }
