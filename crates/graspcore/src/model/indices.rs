@@ -235,7 +235,9 @@ pub fn line_key(values: impl Iterator<Item = f64> + Clone) -> Option<Vec<u64>> {
 
 /// Whether `m` has fewer distinct nonzero rows, or columns, up to sign ([`line_key`]) than
 /// `min(rows, cols)`: its rank is at most that number, so its smallest singular value is
-/// exactly 0, whatever the rounding of its SVD. The case that needs it: two frictionless
+/// exactly 0, whatever the rounding of its SVD (a case of [`proportional_lines`], the rule
+/// [`singular_extremes`] applies; this one the kernels apply per candidate from classes
+/// of the samples' lines). The case that needs it: two frictionless
 /// contacts on opposite faces of a box along one line of action, whose rows of `G` are
 /// exact opposites.
 pub fn repeated_lines(m: &DMatrix<f64>) -> bool {
@@ -259,16 +261,70 @@ pub fn repeated_lines(m: &DMatrix<f64>) -> bool {
     rows.min(cols) < r.min(c)
 }
 
+/// Whether `m` has fewer nonzero rows, or columns, that are not exact multiples of one
+/// another than `min(rows, cols)`: its rank is at most their number, so its smallest
+/// singular value is exactly 0. Lines `u` and `v` with the same zeros are multiples when
+/// `u_i v_k = u_k v_i` exactly for every `i` (`k` the first nonzero entry), each product
+/// compared with its rounding error (`TwoProduct` by a fused multiply-add, exact where the
+/// products do not underflow: below `2^-968` they count as not equal). [`repeated_lines`]
+/// is the case of the factor `-1` or `1`; the case that needs the others: frictionless
+/// contacts on two pairs of opposite faces of a box at equal heights, whose moment columns
+/// are multiples of the force columns.
+pub fn proportional_lines(m: &DMatrix<f64>) -> bool {
+    let (r, c) = m.shape();
+    let small = r.min(c);
+    let classes = |count: usize, len: usize, at: &dyn Fn(usize, usize) -> f64| {
+        // Representatives of the classes found so far; stop once there are `small`.
+        let mut reps: Vec<usize> = Vec::new();
+        for line in 0..count {
+            let Some(k) = (0..len).find(|&i| at(line, i) != 0.0) else {
+                continue;
+            };
+            let multiple = |rep: usize| {
+                (0..len).all(|i| {
+                    let (u, v) = (at(line, i), at(rep, i));
+                    if (u == 0.0) != (v == 0.0) {
+                        return false;
+                    }
+                    u == 0.0 || same_product(u, at(rep, k), at(line, k), v)
+                })
+            };
+            if !reps.iter().any(|&rep| multiple(rep)) {
+                reps.push(line);
+                if reps.len() >= small {
+                    return small;
+                }
+            }
+        }
+        reps.len()
+    };
+    classes(r, c, &|i, j| m[(i, j)]) < small || classes(c, r, &|j, i| m[(i, j)]) < small
+}
+
+/// Whether `a b = c d` exactly: the rounded products and their exact rounding errors
+/// agree. `false` where that cannot be told (a product below `2^-968`, whose error may
+/// not be representable, or not finite).
+fn same_product(a: f64, b: f64, c: f64, d: f64) -> bool {
+    const TINY: f64 = 4.5e-292; // above 2^-968
+    let (p, q) = (a * b, c * d);
+    p == q && p.is_finite() && p.abs() > TINY && a.mul_add(b, -p) == c.mul_add(d, -q)
+}
+
 /// The smallest and largest of the `min(rows, cols)` singular values of `m`.
 ///
 /// A smallest value at or below the [`rank_cut_off`] times the largest is rounding noise of
 /// an exactly rank-deficient matrix (e.g. collinear spatial contacts) and is returned as 0;
 /// so is the smallest value of a [`structurally_singular`] matrix, e.g. the stiffness
 /// mapping of soft fingers whose torsion axes repeat, or the grasp matrix of frictionless
-/// contacts with radial normals on a sphere, and of a matrix with [`repeated_lines`].
+/// contacts with radial normals on a sphere, and of a matrix with [`proportional_lines`].
+/// Those are known to be singular without an SVD, which they skip: they return `(0, 0)`
+/// (the indices do not depend on the largest value when the smallest is 0: the force
+/// ratio is infinite and the isotropies 0, [`force_and_task`], [`ratio`]).
 pub fn singular_extremes(m: DMatrix<f64>) -> (f64, f64) {
+    if structurally_singular(&m) || proportional_lines(&m) {
+        return (0.0, 0.0);
+    }
     let cut = rank_cut_off(m.nrows(), m.ncols());
-    let structural_zero = structurally_singular(&m) || repeated_lines(&m);
     let s = m.singular_values();
     let mut lo = f64::INFINITY;
     let mut hi = 0.0_f64;
@@ -276,7 +332,7 @@ pub fn singular_extremes(m: DMatrix<f64>) -> (f64, f64) {
         lo = lo.min(v);
         hi = hi.max(v);
     }
-    if structural_zero || lo <= cut * hi {
+    if lo <= cut * hi {
         lo = 0.0;
     }
     (lo, hi)
@@ -428,6 +484,68 @@ mod tests {
             line_key([-0.0, 2.0, -1.0].into_iter())
         );
         assert_eq!(line_key([0.0, -0.0].into_iter()), None);
+    }
+
+    /// Lines that are exact multiples of one another bound the rank; products equal only
+    /// after rounding do not make lines multiples.
+    #[test]
+    fn proportional_lines_bound_the_rank() {
+        // Rows 2 and 1 are multiples (factor 2), repeated_lines leaves that to the cut-off.
+        let m = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 4.0]);
+        assert!(proportional_lines(&m) && !repeated_lines(&m));
+        assert_eq!(singular_extremes(m), (0.0, 0.0));
+        // Every repeated line is a proportional one.
+        let m = DMatrix::from_row_slice(2, 3, &[0.3, -1.7, 2.0, -0.3, 1.7, -2.0]);
+        assert!(proportional_lines(&m));
+        // Full rank, and the same pattern: not.
+        let m = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 4.5]);
+        assert!(!proportional_lines(&m));
+        assert!(singular_extremes(m).0 > 0.0);
+        assert!(!proportional_lines(&DMatrix::<f64>::identity(4, 4)));
+        // (1 + e)(1 - e) = 1 - e^2 rounds to 1 = 1 * 1, but is not 1.
+        let e = f64::EPSILON;
+        assert_eq!((1.0 + e) * (1.0 - e), 1.0);
+        assert!(!same_product(1.0 + e, 1.0 - e, 1.0, 1.0));
+        assert!(same_product(3.0, 0.1, 0.1, 3.0) && same_product(-0.5, 0.3, 0.15, -1.0));
+        // Products that underflow cannot be told apart.
+        assert!(!same_product(1e-200, 1e-200, 1e-200, 1e-200));
+        // Frictionless contacts on opposite faces of a box at equal heights (z), on both
+        // pairs: the moment columns are multiples of the force columns, the rank 3 of 4,
+        // whatever the other coordinates (no two rows repeat).
+        let positions = [
+            [0.04, 0.013, 0.007],
+            [-0.04, -0.009, 0.007],
+            [0.021, 0.03, -0.011],
+            [-0.017, -0.03, -0.011],
+        ];
+        let normals = [
+            [-1.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, -1.0, 0.0],
+            [0.0, 1.0, 0.0],
+        ];
+        let g = grasp_matrix_model(
+            &positions,
+            Some(&normals),
+            Dim::Spatial,
+            ContactModel::Frictionless,
+        );
+        assert!(!repeated_lines(&g) && !structurally_singular(&g));
+        assert!(proportional_lines(&g));
+        let s = g.singular_values();
+        assert!(s.min() < 1e-15 * s.max(), "{s:?}");
+        assert_eq!(singular_extremes(g), (0.0, 0.0));
+        // One height moved: full rank.
+        let mut moved = positions;
+        moved[3][2] = -0.012;
+        let g = grasp_matrix_model(
+            &moved,
+            Some(&normals),
+            Dim::Spatial,
+            ContactModel::Frictionless,
+        );
+        assert!(!proportional_lines(&g));
+        assert!(singular_extremes(g).0 > 1e-4);
     }
 
     /// Entries at or below the negligible level count as zeros, and what they leave is
