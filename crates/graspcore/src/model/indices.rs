@@ -273,32 +273,43 @@ pub fn repeated_lines(m: &DMatrix<f64>) -> bool {
 pub fn proportional_lines(m: &DMatrix<f64>) -> bool {
     let (r, c) = m.shape();
     let small = r.min(c);
-    let classes = |count: usize, len: usize, at: &dyn Fn(usize, usize) -> f64| {
-        // Representatives of the classes found so far; stop once there are `small`.
-        let mut reps: Vec<usize> = Vec::new();
-        for line in 0..count {
-            let Some(k) = (0..len).find(|&i| at(line, i) != 0.0) else {
-                continue;
-            };
-            let multiple = |rep: usize| {
-                (0..len).all(|i| {
-                    let (u, v) = (at(line, i), at(rep, i));
-                    if (u == 0.0) != (v == 0.0) {
-                        return false;
-                    }
-                    u == 0.0 || same_product(u, at(rep, k), at(line, k), v)
+    // The columns as stored (column-major), the rows copied out.
+    let rows: Vec<f64> = (0..r)
+        .flat_map(|i| (0..c).map(move |j| m[(i, j)]))
+        .collect();
+    directions(&rows, r, c, small) < small || directions(m.as_slice(), c, r, small) < small
+}
+
+/// The number of distinct directions (classes of exact multiples) among the nonzero ones of
+/// the `count` lines of `len` entries in `lines` (line `l` at `l * len..`), counted up to
+/// `enough`.
+fn directions(lines: &[f64], count: usize, len: usize, enough: usize) -> usize {
+    let line = |l: usize| &lines[l * len..(l + 1) * len];
+    let mut reps: Vec<usize> = Vec::with_capacity(enough);
+    for l in 0..count {
+        let u = line(l);
+        let Some(k) = u.iter().position(|&x| x != 0.0) else {
+            continue;
+        };
+        // `u = (u_k / v_k) v` exactly: the same zeros, and `u_i v_k = u_k v_i` for every
+        // `i` (trivially at `k`; a product that differs after rounding differs exactly, so
+        // most lines fail at their first entry past `k` without a fused multiply-add).
+        let multiple = |rep: usize| {
+            let v = line(rep);
+            v[k] != 0.0
+                && u.iter().zip(v).enumerate().all(|(i, (&a, &b))| {
+                    (a == 0.0) == (b == 0.0)
+                        && (i == k || a == 0.0 || same_product(a, v[k], u[k], b))
                 })
-            };
-            if !reps.iter().any(|&rep| multiple(rep)) {
-                reps.push(line);
-                if reps.len() >= small {
-                    return small;
-                }
+        };
+        if !reps.iter().any(|&rep| multiple(rep)) {
+            reps.push(l);
+            if reps.len() >= enough {
+                break;
             }
         }
-        reps.len()
-    };
-    classes(r, c, &|i, j| m[(i, j)]) < small || classes(c, r, &|j, i| m[(i, j)]) < small
+    }
+    reps.len()
 }
 
 /// Whether `a b = c d` exactly: the rounded products and their exact rounding errors
