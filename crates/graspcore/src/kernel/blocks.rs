@@ -439,14 +439,23 @@ impl Blocks {
         digits: &[usize],
         need: Option<SingularLimits>,
     ) -> Option<(Decision, f64)> {
+        self.decide_filled(kind, digits, need, |a, stride| {
+            self.gram(kind, digits, a, stride)
+        })
+    }
+
+    /// [`decide`] for the candidate's Gram matrix of this kind as `fill` writes it, with
+    /// the rank cut-off factor.
+    #[inline(always)]
+    fn decide_filled(
+        &self,
+        kind: Mapping,
+        digits: &[usize],
+        need: Option<SingularLimits>,
+        fill: impl Fn(&mut [f64], usize),
+    ) -> Option<(Decision, f64)> {
         let (n, inner) = self.dims(kind, digits.len());
-        let d = decide(
-            kind,
-            n,
-            inner,
-            |a, stride| self.gram(kind, digits, a, stride),
-            need,
-        )?;
+        let d = decide(kind, n, inner, fill, need)?;
         Some((d, cut_off(n, inner)))
     }
 
@@ -485,15 +494,9 @@ impl Blocks {
         lead: &[f64],
         need: Option<SingularLimits>,
     ) -> Option<(Decision, f64)> {
-        let (n, inner) = self.dims(kind, digits.len());
-        let d = decide(
-            kind,
-            n,
-            inner,
-            |a, stride| self.gram_after(kind, digits, lead, a, stride),
-            need,
-        )?;
-        Some((d, cut_off(n, inner)))
+        self.decide_filled(kind, digits, need, |a, stride| {
+            self.gram_after(kind, digits, lead, a, stride)
+        })
     }
 
     /// Row layout: [`Blocks::gram`] from the row's `lead` ([`Blocks::lead_gram`]) and the

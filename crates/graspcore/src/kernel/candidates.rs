@@ -249,18 +249,19 @@ fn approx_triangle_stability(x: &[f64], y: &[f64]) -> (f64, f64) {
 #[inline]
 fn approx_stability(p: &[Point]) -> Option<(f64, f64)> {
     let nf = p.len();
+    let (bar, _) = stability_constants(nf);
     let mut sum = 0.0;
     for i in 0..nf {
-        sum += approx_vertex_term(p, i)?;
+        sum += approx_vertex_term(p, i, bar)?;
     }
     Some(approx_stability_of_sum(sum, nf))
 }
 
-/// Vertex `i`'s term `|theta_i - theta_bar|` of [`approx_stability`].
+/// Vertex `i`'s term `|theta_i - theta_bar|` of [`approx_stability`] (`bar` its
+/// `theta_bar`).
 #[inline(always)]
-fn approx_vertex_term(p: &[Point], i: usize) -> Option<f64> {
+fn approx_vertex_term(p: &[Point], i: usize, bar: f64) -> Option<f64> {
     let nf = p.len();
-    let (bar, _) = stability_constants(nf);
     let (cross, dot) = vertex_terms(&p[(i + nf - 1) % nf], &p[i], &p[(i + 1) % nf])?;
     Some((approx_atan2(cross, dot).to_degrees() - bar).abs())
 }
@@ -284,11 +285,12 @@ fn approx_stability_of_sum(sum: f64, nf: usize) -> (f64, f64) {
 #[inline]
 fn approx_stability_in_row(p: &[Point], row: &mut RowAngles) -> Option<(f64, f64)> {
     let nf = p.len();
+    let (bar, _) = stability_constants(nf);
     let fixed = 1..nf.saturating_sub(2);
     if !row.ready {
         row.defined = true;
         for i in fixed.clone() {
-            match approx_vertex_term(p, i) {
+            match approx_vertex_term(p, i, bar) {
                 Some(t) => row.terms[i] = t,
                 None => row.defined = false,
             }
@@ -303,7 +305,7 @@ fn approx_stability_in_row(p: &[Point], row: &mut RowAngles) -> Option<(f64, f64
         sum += if fixed.contains(&i) {
             row.terms[i]
         } else {
-            approx_vertex_term(p, i)?
+            approx_vertex_term(p, i, bar)?
         };
     }
     Some(approx_stability_of_sum(sum, nf))
@@ -315,6 +317,16 @@ struct RowAngles {
     terms: [f64; MAX_FINGERS],
     ready: bool,
     defined: bool,
+}
+
+impl Default for RowAngles {
+    fn default() -> Self {
+        RowAngles {
+            terms: [0.0; MAX_FINGERS],
+            ready: false,
+            defined: true,
+        }
+    }
 }
 
 /// Test access to the approximation and its exact counterpart.
@@ -478,8 +490,8 @@ impl<'a> GenericKernel<'a> {
 
     /// Whether `force_ratio` and `task_isotropy` certainly cannot move `bounds` ([`Bounds::cannot_move`]):
     /// one Gram matrix of `G`, a single-factorization test, then its brackets
-    /// ([`Blocks::decide`]).
-    /// With `lead`, a row's sum of the Gram tables before the last finger.
+    /// ([`Blocks::decide`]; with `lead`, from a row's sum of the Gram tables before the
+    /// last finger).
     #[inline]
     fn grasp_inside(&self, digits: &[usize], bounds: &Bounds, lead: Option<&mut LeadGram>) -> bool {
         match self.decide_kind(Mapping::Grasp, digits, Self::grasp_need(bounds), lead) {
@@ -662,11 +674,7 @@ impl<'a> GenericKernel<'a> {
         let lead_stiffness = !stiffness_rows && self.blocks.row_layout(Mapping::Stiffness);
         let (mut grasp_sum, mut stiffness_sum) = (LeadGram::default(), LeadGram::default());
         let mut lines = [RowLines::default(), RowLines::default()];
-        let mut angles = RowAngles {
-            terms: [0.0; MAX_FINGERS],
-            ready: false,
-            defined: true,
-        };
+        let mut angles = RowAngles::default();
         let mut excluded = 0;
         each_digits(&lo[..last], &hi[..last], |prefix| {
             let mut digits = [0usize; MAX_FINGERS];
@@ -1187,11 +1195,7 @@ mod tests {
                 // An undefined vertex among the row's own (two fixed contacts coincide).
                 p[1] = p[0];
             }
-            let mut row = RowAngles {
-                terms: [0.0; MAX_FINGERS],
-                ready: false,
-                defined: true,
-            };
+            let mut row = RowAngles::default();
             for _ in 0..5 {
                 p[nf - 1] = [0.1 * next(), 0.1 * next(), 0.1 * next()];
                 let whole = approx_stability(&p).map(|(v, e)| (v.to_bits(), e.to_bits()));
