@@ -24,7 +24,7 @@ use crate::search::cells::Cell;
 /// Absolute margin on the stability index (degrees of rounding are far below it).
 pub(crate) const ANGLE_MARGIN: f64 = 1e-10;
 
-/// What [`CellBounds::bound`] knows of a cell.
+/// What [`CellBounds::bound_with`] knows of a cell.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct CellInfo {
     /// Lower ends of the raw-index intervals.
@@ -38,6 +38,9 @@ pub(crate) struct CellInfo {
     pub(crate) split: Option<usize>,
     /// Whether the Jacobians' intervals were computed (brackets at the middle candidate).
     pub(crate) bracketed: bool,
+    /// Whether the grasp matrix's intervals (force ratio, task isotropy) came from
+    /// brackets of `G` (not structural constants, nor left unknown).
+    pub(crate) grasp_bracketed: bool,
     /// Whether the stiffness isotropy's interval came from brackets of `B` (not a
     /// structural constant, nor left unknown).
     pub(crate) stiffness_bracketed: bool,
@@ -46,14 +49,12 @@ pub(crate) struct CellInfo {
 /// Which intervals [`CellBounds::bound_with`] may leave out.
 #[derive(Clone, Copy)]
 pub(crate) enum Omit<'s> {
-    /// None.
-    Nothing,
     /// All but the split where the cell is split anyway ([`CellBounds::bound_or_split`]);
     /// `true`: also where the stiffness isotropy's brackets do not pay.
     WhenSplit(bool),
-    /// The stiffness isotropy's brackets (its interval unknown), the others computed
-    /// ([`CellBounds::bound_leaf`]).
-    Stiffness,
+    /// At a leaf of pass 1 ([`CellBounds::bound_leaf`]): the brackets of `G` unless
+    /// `grasp`, those of `B` unless `stiffness` (their intervals unknown).
+    Leaf { grasp: bool, stiffness: bool },
     /// All but the cheap ones where those prune the cell, or where the brackets are not
     /// wanted (`false`) ([`CellBounds::bound_below`]).
     WhenBelow(&'s Scorer, f64, bool),
@@ -67,7 +68,7 @@ pub(crate) struct CellBounds<'a> {
     /// Whether the relative bounds apply to `B` ([`relative`]); if not, Weyl's alone.
     pub(crate) b_relative: bool,
     /// A stiffness isotropy no cell interval with a larger upper end can help with (the
-    /// pass's bounds' maximum), infinity when unknown; see [`CellBounds::bound`].
+    /// pass's bounds' maximum), infinity when unknown; see [`CellBounds::bound_with`].
     pub(crate) stiffness_cap: f64,
     /// Whether cells are split along the last finger only once it has more than [`ROW`]
     /// samples or no other finger can be split (see [`CellBounds::keep_rows`]).
@@ -110,12 +111,14 @@ impl<'a> CellBounds<'a> {
         self.long_rows = crate::kernel::rows::applies(self.blocks, Mapping::Stiffness, self.nf);
     }
 
-    /// Certified intervals of every raw index over the cell.
+    /// Certified intervals of every raw index over the cell (the tests' reference: the
+    /// passes ask for those they use).
+    #[cfg(test)]
     pub(crate) fn bound(&self, cell: &Cell) -> CellInfo {
-        self.bound_with(cell, Omit::Nothing)
+        self.bound_leaf(cell, true, true)
     }
 
-    /// [`CellBounds::bound`] for pass 2 at the running `threshold`: where the cheap
+    /// [`CellBounds::bound_with`] for pass 2 at the running `threshold`: where the cheap
     /// intervals (stability, uncertainty, structurally constant indices) already put every
     /// composite of the cell below it (and no contacts can coincide) or at exactly 0
     /// ([`certainly_zero`]), or where `brackets` is false, only those; the
@@ -131,7 +134,7 @@ impl<'a> CellBounds<'a> {
         self.bound_with(cell, Omit::WhenBelow(scorer, threshold, brackets))
     }
 
-    /// [`CellBounds::bound`] for a cell that pass 1 splits unless every interval settles
+    /// [`CellBounds::bound_with`] for a cell that pass 1 splits unless every interval settles
     /// its index: where the stiffness isotropy's interval is certainly unknown (Weyl's
     /// useless, see [`CellBounds::cap_stiffness`], and no relative bound; or `stiffness`
     /// false: its brackets do not pay, [`crate::search::policy::BracketPolicy`]), that index
@@ -141,16 +144,13 @@ impl<'a> CellBounds<'a> {
         self.bound_with(cell, Omit::WhenSplit(!stiffness))
     }
 
-    /// [`CellBounds::bound`] for a leaf of pass 1, whose indices the intervals settle one
-    /// by one: with `stiffness` false the stiffness isotropy's brackets are not computed
-    /// (their interval is unknown; they do not pay,
-    /// [`crate::search::policy::BracketPolicy`]).
-    pub(crate) fn bound_leaf(&self, cell: &Cell, stiffness: bool) -> CellInfo {
-        if stiffness {
-            self.bound(cell)
-        } else {
-            self.bound_with(cell, Omit::Stiffness)
-        }
+    /// [`CellBounds::bound_with`] for a leaf of pass 1, whose indices the intervals settle one
+    /// by one: with `grasp` false the brackets of `G` are not computed (the force ratio's
+    /// and the task isotropy's intervals are unknown), with `stiffness` false those of `B`
+    /// (the stiffness isotropy's): where they do not pay,
+    /// [`crate::search::policy::BracketPolicy`].
+    pub(crate) fn bound_leaf(&self, cell: &Cell, grasp: bool, stiffness: bool) -> CellInfo {
+        self.bound_with(cell, Omit::Leaf { grasp, stiffness })
     }
 
     pub(crate) fn bound_with(&self, cell: &Cell, omit: Omit) -> CellInfo {
@@ -163,7 +163,11 @@ impl<'a> CellBounds<'a> {
         let mut split: Option<(usize, f64, usize)> = None;
         // The Jacobians' perturbation radii only for their brackets (without them the
         // split goes by the positions' radii alone).
-        let radii = !matches!(omit, Omit::WhenBelow(_, _, false));
+        let (g_radius, b_radius) = match omit {
+            Omit::WhenBelow(_, _, brackets) => (brackets, brackets),
+            Omit::Leaf { grasp, stiffness } => (grasp, stiffness),
+            Omit::WhenSplit(_) => (true, true),
+        };
         for f in 0..nf {
             let (a, z) = (cell.lo[f], cell.hi[f]);
             let c = a + (z - a) / 2;
@@ -177,11 +181,16 @@ impl<'a> CellBounds<'a> {
                 umin = umin.min(unc[j]);
                 umax = umax.max(unc[j]);
             }
-            if radii {
-                let (gc, bc) = (self.blocks.g(f, c), self.blocks.b(f, c));
-                b_mid2 += bc.iter().map(|v| v * v).sum::<f64>();
+            if g_radius {
+                let gc = self.blocks.g(f, c);
                 for j in a..z {
                     g2 = g2.max(sq_diff(self.blocks.g(f, j), gc));
+                }
+            }
+            if b_radius {
+                let bc = self.blocks.b(f, c);
+                b_mid2 += bc.iter().map(|v| v * v).sum::<f64>();
+                for j in a..z {
                     b2 = b2.max(sq_diff(self.blocks.b(f, j), bc));
                 }
             }
@@ -220,8 +229,16 @@ impl<'a> CellBounds<'a> {
         let rb = rb2.sqrt();
         let singular = |kind| self.blocks.structurally_singular(kind);
         let b_unknown = !singular(Mapping::Stiffness)
-            && (matches!(omit, Omit::WhenSplit(true) | Omit::Stiffness)
-                || (!self.b_relative && rb >= self.stiffness_cap * (b_mid2.sqrt() + rb)));
+            && (matches!(
+                omit,
+                Omit::WhenSplit(true)
+                    | Omit::Leaf {
+                        stiffness: false,
+                        ..
+                    }
+            ) || (!self.b_relative && rb >= self.stiffness_cap * (b_mid2.sqrt() + rb)));
+        let g_unknown =
+            !singular(Mapping::Grasp) && matches!(omit, Omit::Leaf { grasp: false, .. });
         let split = split.map(|s| s.0);
         if matches!(omit, Omit::WhenSplit(_)) && b_unknown {
             return CellInfo {
@@ -230,6 +247,7 @@ impl<'a> CellBounds<'a> {
                 coincide,
                 split,
                 bracketed: false,
+                grasp_bracketed: false,
                 stiffness_bracketed: false,
             };
         }
@@ -257,6 +275,7 @@ impl<'a> CellBounds<'a> {
                 coincide,
                 split,
                 bracketed: false,
+                grasp_bracketed: false,
                 stiffness_bracketed: false,
             };
             // (Nor where every composite is exactly 0: no bracket can lower it further.)
@@ -282,7 +301,11 @@ impl<'a> CellBounds<'a> {
             None => (SingularBrackets::UNKNOWN, 0.0),
         };
         if !singular(Mapping::Grasp) {
-            let (g, cut_g) = widened(Mapping::Grasp, rg2.sqrt());
+            let (g, cut_g) = if g_unknown {
+                (SingularBrackets::UNKNOWN, 0.0)
+            } else {
+                widened(Mapping::Grasp, rg2.sqrt())
+            };
             [
                 (lo[idx::FORCE_RATIO], hi[idx::FORCE_RATIO]),
                 (lo[idx::TASK_ISOTROPY], hi[idx::TASK_ISOTROPY]),
@@ -301,7 +324,8 @@ impl<'a> CellBounds<'a> {
             hi,
             coincide,
             split,
-            bracketed: true,
+            bracketed: !(g_unknown && b_unknown),
+            grasp_bracketed: !singular(Mapping::Grasp) && !g_unknown,
             stiffness_bracketed: !singular(Mapping::Stiffness) && !b_unknown,
         }
     }
@@ -491,8 +515,9 @@ mod tests {
                 );
                 // Pass 1's leaves without the stiffness brackets: that interval unknown
                 // (unless structural), the others computed.
-                let leaf = cb.bound_leaf(&cell, false);
+                let leaf = cb.bound_leaf(&cell, true, false);
                 assert!(leaf.bracketed && !leaf.stiffness_bracketed);
+                assert_eq!(leaf.grasp_bracketed, info.grasp_bracketed);
                 assert_eq!(
                     (&leaf.lo[..2], &leaf.hi[..2]),
                     (&info.lo[..2], &info.hi[..2])
@@ -502,6 +527,27 @@ mod tests {
                     assert_eq!((leaf.lo[si], leaf.hi[si]), (0.0, 0.0));
                 } else {
                     assert!(leaf.lo[si] <= 0.0 && leaf.hi[si] >= 1.0, "{:?}", leaf);
+                }
+                // And without those of `G`: the force ratio and task isotropy unknown
+                // (unless structural), the cheap intervals the same.
+                let (fi, ti) = (idx::FORCE_RATIO, idx::TASK_ISOTROPY);
+                for stiffness in [false, true] {
+                    let open = cb.bound_leaf(&cell, false, stiffness);
+                    assert!(!open.grasp_bracketed);
+                    assert_eq!(
+                        open.stiffness_bracketed,
+                        stiffness && info.stiffness_bracketed
+                    );
+                    assert_eq!(
+                        (&open.lo[..2], &open.hi[..2]),
+                        (&info.lo[..2], &info.hi[..2])
+                    );
+                    if cb.blocks.structurally_singular(Mapping::Grasp) {
+                        assert_eq!((open.lo[fi], open.hi[ti]), (info.lo[fi], info.hi[ti]));
+                    } else {
+                        assert!(open.lo[fi] <= 0.0 && open.hi[fi] == f64::INFINITY);
+                        assert!(open.lo[ti] <= 0.0 && open.hi[ti] >= 1.0, "{:?}", open);
+                    }
                 }
                 // Without brackets (pass 2's choice where they do not pay): the cheap
                 // intervals, the same, and nothing else.

@@ -6,7 +6,9 @@ use crate::model::composite::Bounds;
 use crate::model::indices::idx;
 use crate::search::cells::Cell;
 use crate::search::intervals::{wanted, CellBounds};
-use crate::search::policy::{BracketPolicy, LEAF_STIFFNESS_COST, STIFFNESS_BRACKET_COST};
+use crate::search::policy::{
+    BracketPolicy, LEAF_GRASP_COST, LEAF_STIFFNESS_COST, STIFFNESS_BRACKET_COST,
+};
 use crate::search::progress::Progress;
 use crate::search::shared::SharedBounds;
 use crate::search::work::{each_seed, map_units, unit_limit, BatchedProgress};
@@ -43,6 +45,9 @@ pub(crate) fn pruned_bounds<K: Kernel>(
     // stiffness interval saves the leaf's candidates their test of `B` only where it
     // settles that index.
     let leaf_policy = BracketPolicy::new(LEAF_STIFFNESS_COST);
+    // And those of `G`: on box patches they settle the force ratio and the task isotropy
+    // of almost no leaf (docs/performance.md, section 11).
+    let leaf_grasp_policy = BracketPolicy::new(LEAF_GRASP_COST);
     let excluded = map_units(
         nf,
         cells,
@@ -63,7 +68,7 @@ pub(crate) fn pruned_bounds<K: Kernel>(
                 let info = if split {
                     cb.bound_or_split(&cell, policy.worth(vol))
                 } else {
-                    cb.bound_leaf(&cell, leaf_policy.worth(vol))
+                    cb.bound_leaf(&cell, leaf_grasp_policy.worth(vol), leaf_policy.worth(vol))
                 };
                 bounds = bounds.merge(&shared.load());
                 let want = wanted(&info, &bounds, nf);
@@ -75,6 +80,10 @@ pub(crate) fn pruned_bounds<K: Kernel>(
                     let stiffness_settled = settled || !want[idx::STIFFNESS_ISOTROPY];
                     leaf_policy.tried_if(info.stiffness_bracketed, vol);
                     leaf_policy.pruned_if(info.stiffness_bracketed && stiffness_settled, vol);
+                    let grasp_settled =
+                        settled || !(want[idx::FORCE_RATIO] || want[idx::TASK_ISOTROPY]);
+                    leaf_grasp_policy.tried_if(info.grasp_bracketed, vol);
+                    leaf_grasp_policy.pruned_if(info.grasp_bracketed && grasp_settled, vol);
                 }
                 if settled {
                     pending.add(vol);

@@ -12,9 +12,9 @@ use std::sync::atomic::{AtomicU64, Ordering};
 /// not depend on it. What a bracketed cell costs and prunes: docs/performance.md, section 6.
 /// Pass 1 asks it whether to bracket a cell it splits unless the cell is settled whole (the
 /// stiffness mapping's brackets, and with them the others'), and counts the cells settled
-/// so ([`BracketPolicy::tried_if`], [`BracketPolicy::pruned_if`]); and, with a policy of
-/// its own, whether to bracket a leaf's stiffness mapping, counting the leaves whose
-/// stiffness isotropy that settles.
+/// so ([`BracketPolicy::tried_if`], [`BracketPolicy::pruned_if`]); and, with policies of
+/// their own, whether to bracket a leaf's stiffness mapping and its grasp matrix, counting
+/// the leaves whose stiffness isotropy (or force ratio and task isotropy) that settles.
 pub(crate) struct BracketPolicy {
     pub(crate) asked: [AtomicU64; 64],
     pub(crate) tried: [AtomicU64; 64],
@@ -33,6 +33,10 @@ pub(crate) const STIFFNESS_BRACKET_COST: u64 = 4;
 /// stiffness mapping was bracketed, for pass 1 to go on bracketing it at leaves (the
 /// brackets and the relative bounds cost several candidates' tests).
 pub(crate) const LEAF_STIFFNESS_COST: u64 = 8;
+/// The same for the brackets of `G` at a leaf of pass 1, which save the candidates their
+/// test of `G` where they settle both the force ratio and the task isotropy (the brackets
+/// and the relative bounds of the small `G` cost a few candidates' tests).
+pub(crate) const LEAF_GRASP_COST: u64 = 4;
 
 /// Cells of each size bracketed before [`BRACKET_COST`] is applied.
 pub(crate) const BRACKET_TRIAL: u64 = 8;
