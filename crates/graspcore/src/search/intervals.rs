@@ -36,7 +36,8 @@ pub(crate) struct CellInfo {
     pub(crate) coincide: bool,
     /// The finger to split next, `None` for a single candidate.
     pub(crate) split: Option<usize>,
-    /// Whether the Jacobians' intervals were computed (brackets at the middle candidate).
+    /// Whether some Jacobian's intervals were computed (brackets at the middle candidate of
+    /// a mapping not structurally singular).
     pub(crate) bracketed: bool,
     /// Whether the grasp matrix's intervals (force ratio, task isotropy) came from
     /// brackets of `G` (not structural constants, nor left unknown).
@@ -50,7 +51,7 @@ pub(crate) struct CellInfo {
 #[derive(Clone, Copy)]
 pub(crate) enum Omit<'s> {
     /// All but the split where the cell is split anyway ([`CellBounds::bound_or_split`]);
-    /// `true`: also where the stiffness isotropy's brackets do not pay.
+    /// `true`: also where the brackets do not pay.
     WhenSplit(bool),
     /// At a leaf of pass 1 ([`CellBounds::bound_leaf`]): the brackets of `G` unless
     /// `grasp`, those of `B` unless `stiffness` (their intervals unknown).
@@ -136,12 +137,13 @@ impl<'a> CellBounds<'a> {
 
     /// [`CellBounds::bound_with`] for a cell that pass 1 splits unless every interval settles
     /// its index: where the stiffness isotropy's interval is certainly unknown (Weyl's
-    /// useless, see [`CellBounds::cap_stiffness`], and no relative bound; or `stiffness`
-    /// false: its brackets do not pay, [`crate::search::policy::BracketPolicy`]), that index
-    /// is open and the other intervals (brackets and relative bounds at the middle
+    /// useless, see [`CellBounds::cap_stiffness`], and no relative bound), or where
+    /// `brackets` is false (they do not pay, [`crate::search::policy::BracketPolicy`]) and
+    /// some mapping would need them (one of `G` and `B` is not structurally singular), the
+    /// cell is open and the other intervals (brackets and relative bounds at the middle
     /// candidate, angles) are not computed: left unknown.
-    pub(crate) fn bound_or_split(&self, cell: &Cell, stiffness: bool) -> CellInfo {
-        self.bound_with(cell, Omit::WhenSplit(!stiffness))
+    pub(crate) fn bound_or_split(&self, cell: &Cell, brackets: bool) -> CellInfo {
+        self.bound_with(cell, Omit::WhenSplit(!brackets))
     }
 
     /// [`CellBounds::bound_with`] for a leaf of pass 1, whose indices the intervals settle one
@@ -240,7 +242,9 @@ impl<'a> CellBounds<'a> {
         let g_unknown =
             !singular(Mapping::Grasp) && matches!(omit, Omit::Leaf { grasp: false, .. });
         let split = split.map(|s| s.0);
-        if matches!(omit, Omit::WhenSplit(_)) && b_unknown {
+        // (With `B` structurally singular, the brackets not paying are those of `G`.)
+        let g_skipped = matches!(omit, Omit::WhenSplit(true)) && !singular(Mapping::Grasp);
+        if matches!(omit, Omit::WhenSplit(_)) && (b_unknown || g_skipped) {
             return CellInfo {
                 lo: [f64::NEG_INFINITY; N_INDICES],
                 hi: [f64::INFINITY; N_INDICES],
@@ -319,14 +323,16 @@ impl<'a> CellBounds<'a> {
                 ratio_interval(b, cut_b)
             };
         }
+        let grasp_bracketed = !singular(Mapping::Grasp) && !g_unknown;
+        let stiffness_bracketed = !singular(Mapping::Stiffness) && !b_unknown;
         CellInfo {
             lo,
             hi,
             coincide,
             split,
-            bracketed: !(g_unknown && b_unknown),
-            grasp_bracketed: !singular(Mapping::Grasp) && !g_unknown,
-            stiffness_bracketed: !singular(Mapping::Stiffness) && !b_unknown,
+            bracketed: grasp_bracketed || stiffness_bracketed,
+            grasp_bracketed,
+            stiffness_bracketed,
         }
     }
 
@@ -497,21 +503,33 @@ mod tests {
             while let Some(cell) = cells.pop() {
                 let info = cb.bound(&cell);
                 // Pass 1's split cells where their brackets do not pay: nothing computed
-                // (unless the stiffness isotropy is a structural constant); where they do,
-                // the intervals of `bound`.
+                // (unless both mappings are structurally singular: then the cheap
+                // intervals settle the cell or nothing does); where they do, the intervals
+                // of `bound`.
                 let skipped = cb.bound_or_split(&cell, false);
                 assert_eq!(skipped.split, info.split);
-                if cb.blocks.structurally_singular(Mapping::Stiffness) {
+                assert!(
+                    !skipped.bracketed && !skipped.grasp_bracketed && !skipped.stiffness_bracketed
+                );
+                let singular = |kind| cb.blocks.structurally_singular(kind);
+                if singular(Mapping::Grasp) && singular(Mapping::Stiffness) {
                     assert_eq!(skipped.lo[..2], info.lo[..2]);
                 } else {
-                    assert!(!skipped.bracketed && !skipped.stiffness_bracketed);
                     assert!(skipped.lo.iter().all(|v| *v == f64::NEG_INFINITY));
                 }
                 // (The brackets' warm vectors differ from call to call: so may the ends.)
                 let paying = cb.bound_or_split(&cell, true);
                 assert_eq!(
-                    (paying.bracketed, paying.stiffness_bracketed),
-                    (info.bracketed, info.stiffness_bracketed)
+                    (
+                        paying.bracketed,
+                        paying.grasp_bracketed,
+                        paying.stiffness_bracketed
+                    ),
+                    (
+                        info.bracketed,
+                        info.grasp_bracketed,
+                        info.stiffness_bracketed
+                    )
                 );
                 // Pass 1's leaves without the stiffness brackets: that interval unknown
                 // (unless structural), the others computed.

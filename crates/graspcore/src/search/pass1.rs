@@ -37,9 +37,10 @@ pub(crate) fn pruned_bounds<K: Kernel>(
     cb.cap_stiffness(seeded.max[idx::STIFFNESS_ISOTROPY]);
     cb.keep_rows();
     let cb = &cb;
-    // Whether a cell that is split unless it is settled whole is worth bracketing (its
-    // stiffness mapping's brackets and with them the others): on point clouds with soft
-    // fingers such cells are never settled (docs/performance.md, section 11).
+    // Whether a cell that is split unless it is settled whole is worth bracketing (the
+    // brackets of `G` and `B`): on point clouds with soft fingers such cells are never
+    // settled, nor on box patches with soft fingers, whose `B` is structurally singular
+    // (docs/performance.md, section 11).
     let policy = BracketPolicy::new(STIFFNESS_BRACKET_COST);
     // Whether a leaf's stiffness brackets pay: a leaf is settled index by index, and its
     // stiffness interval saves the leaf's candidates their test of `B` only where it
@@ -74,8 +75,8 @@ pub(crate) fn pruned_bounds<K: Kernel>(
                 let want = wanted(&info, &bounds, nf);
                 let settled = !info.coincide && !want.contains(&true);
                 if split {
-                    policy.tried_if(info.stiffness_bracketed, vol);
-                    policy.pruned_if(info.stiffness_bracketed && settled, vol);
+                    policy.tried_if(info.bracketed, vol);
+                    policy.pruned_if(info.bracketed && settled, vol);
                 } else {
                     let stiffness_settled = settled || !want[idx::STIFFNESS_ISOTROPY];
                     leaf_policy.tried_if(info.stiffness_bracketed, vol);
