@@ -43,8 +43,10 @@ pub enum Scored {
 pub trait Kernel: Sync {
     /// Pass 1 of the pruned search stops splitting cells of this many candidates; each
     /// candidate then computes only the indices its cell leaves open. Small when a
-    /// candidate costs much more than bounding a cell.
-    const PASS1_LEAF: u64 = 64;
+    /// candidate costs much more than bounding a cell (a spatial candidate's tests cost
+    /// about what a cell's bounds do, and smaller leaves settled too few indices to pay
+    /// for their bounds: docs/performance.md, section 11).
+    const PASS1_LEAF: u64 = 256;
 
     /// The sampled problem.
     fn sampled(&self) -> &Sampled;
@@ -954,8 +956,6 @@ impl<'a, const NF: usize> PlanarKernel<'a, NF> {
 }
 
 impl<const NF: usize> Kernel for PlanarKernel<'_, NF> {
-    const PASS1_LEAF: u64 = 256;
-
     fn sampled(&self) -> &Sampled {
         self.s
     }
