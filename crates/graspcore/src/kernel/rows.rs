@@ -167,7 +167,6 @@ impl<const P: usize, const M: usize> Row<P, M> {
             }
         }
         let lead = &self.lead;
-        let at = |i: usize, k: usize| lead[i.min(k)][i.max(k)];
         self.trace_lead = (0..p).map(|i| lead[i][i]).sum();
         let x = &self.x;
         self.xx = dot(x, x) + dot(&self.x_border, &self.x_border);
@@ -186,9 +185,20 @@ impl<const P: usize, const M: usize> Row<P, M> {
         // largest eigenvalue at most `lambda_max(A_11) + lambda_max(A_22)` (A is the Gram
         // matrix of the concatenation of two blocks of columns), each at most its
         // Gershgorin bound (the largest absolute row sum).
-        let lead_rows = (0..p)
-            .map(|i| (0..p).map(|k| at(i, k).abs()).sum::<f64>())
-            .fold(0.0, f64::max);
+        // (The row sums by columns of the lower triangle, over the whole capacity: the
+        // entries past `p` are zero but for the padding's diagonal, which only rows past
+        // `p` see. Compile-time lengths; the loop by `at` was a quarter of the start.)
+        let mut sums = [0.0f64; P];
+        for k in 0..P {
+            let col = &lead[k];
+            sums[k] += col[k].abs();
+            for i in k + 1..P {
+                let v = col[i].abs();
+                sums[i] += v;
+                sums[k] += v;
+            }
+        }
+        let lead_rows = sums[..p].iter().fold(0.0, |m: f64, &v| m.max(v));
         let (mut last_trace, mut last_rows) = (0.0f64, 0.0f64);
         for j in last {
             let own = blocks.gram_block::<M>(self.kind, (nf - 1, j), (nf - 1, j));
