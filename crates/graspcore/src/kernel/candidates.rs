@@ -638,8 +638,11 @@ impl<'a> GenericKernel<'a> {
             bounds.include_one(2, force);
             bounds.include_one(3, task);
         }
+        // (The stiffness mapping's test first, its repeated lines only where that fails:
+        // a matrix singular by them is settled by the test as any other whose isotropy
+        // cannot move the bounds, and its exact value applies the rule.)
         if wanted[idx::STIFFNESS_ISOTROPY]
-            && (singular(Mapping::Stiffness) || !stiffness_settled(bounds))
+            && (self.blocks.structurally_singular(Mapping::Stiffness) || !stiffness_settled(bounds))
         {
             let normals = self.normals(digits);
             let n = normals.as_ref().map(|n| &n[..nf]);
