@@ -19,11 +19,11 @@ use crate::kernel::sampled::each_digits;
 pub use crate::kernel::sampled::{Sampled, COINCIDENCE_TOLERANCE};
 use crate::model::composite::{Bounds, Scorer};
 use crate::model::contact::ContactModel;
-use crate::model::geometry::{Dim, Point};
+use crate::model::geometry::{distance, Dim, Point};
 use crate::model::indices::idx;
 use crate::model::indices::{
     force_and_task, ratio, reference_raw, singular_extremes, stability, stability_constants,
-    vertex_terms, Raw, N_INDICES,
+    stability_interval, vertex_terms, Raw, N_INDICES,
 };
 use crate::model::jacobian::{grasp_matrix_model, stiffness_matrix, stiffness_matrix_model};
 use crate::model::problem::MAX_FINGERS;
@@ -651,6 +651,27 @@ impl<'a> GenericKernel<'a> {
         true
     }
 
+    /// [`stability_interval`] over a row: the fingers before the last at the samples
+    /// `prefix`, the last finger's samples `last` within their largest distance of the
+    /// middle one.
+    fn row_stability(&self, prefix: &[usize], last: std::ops::Range<usize>) -> (f64, f64) {
+        let nf = prefix.len() + 1;
+        let mut c = [[0.0; 3]; MAX_FINGERS];
+        let mut rp = [0.0; MAX_FINGERS];
+        for (f, &j) in prefix.iter().enumerate() {
+            c[f] = self.s.points[f][j];
+        }
+        let pts = &self.s.points[nf - 1];
+        let mid = last.start + (last.end - last.start) / 2;
+        c[nf - 1] = pts[mid];
+        let r = last
+            .map(|j| distance(&pts[j], &pts[mid]))
+            .fold(0.0, f64::max);
+        // (As the cells' radii: a relative margin for the distances' rounding.)
+        rp[nf - 1] = r * (1.0 + 1e-12);
+        stability_interval(&c[..nf], &rp[..nf])
+    }
+
     /// [`Kernel::include_cell`] along rows of the cell (the last finger's samples): with the
     /// test of [`rows`] for the mappings whose Gram matrices have the column layout with `M`
     /// rows per contact (the stiffness mapping where `stiffness_rows`, the grasp matrix
@@ -692,6 +713,14 @@ impl<'a> GenericKernel<'a> {
                 l.ready = false;
             }
             angles.ready = false;
+            // Stability only where the row's interval (the last finger's samples within
+            // their radius of the middle one, the others fixed) could move the bounds.
+            let mut wanted = *wanted;
+            if wanted[idx::STABILITY] {
+                let (lo_s, hi_s) = self.row_stability(prefix, lo[last]..hi[last]);
+                wanted[idx::STABILITY] = !bounds.cannot_move(idx::STABILITY, lo_s, hi_s);
+            }
+            let wanted = &wanted;
             for j in lo[last]..hi[last] {
                 digits[last] = j;
                 let d = &digits[..nf];
@@ -1181,6 +1210,58 @@ mod tests {
         assert!(worst > 1e-3, "worst {worst:e} of the error");
         let repeated = [[0.0; 3], [0.0; 3], [1.0, 0.0, 0.0]];
         assert!(approx_stability(&repeated).is_none() && stability(&repeated).is_nan());
+    }
+
+    /// A row's stability interval ([`GenericKernel::row_stability`]) holds the stability
+    /// index of every candidate of the row as the kernel computes it, for every range of
+    /// the last finger's samples, on random point clouds of 3 to 5 fingers.
+    #[test]
+    fn row_stability_holds_the_rows_candidates() {
+        use crate::model::geometry::Region;
+        use crate::model::problem::Problem;
+        let mut next = uniform(0x7a3c_19e2_5d40_b6f1);
+        let mut checked = 0;
+        for t in 0..9 {
+            let nf = 3 + t % 3;
+            let n = 5;
+            let regions = (0..nf)
+                .map(|f| {
+                    let angle = f as f64 * std::f64::consts::TAU / nf as f64;
+                    let (cx, cy) = (0.05 * angle.cos(), 0.05 * angle.sin());
+                    let spread = if t % 2 == 0 { 0.01 } else { 0.04 };
+                    Region::Points {
+                        points: (0..n)
+                            .map(|_| [cx + spread * next(), cy + spread * next(), spread * next()])
+                            .collect(),
+                        normals: Some(vec![[-angle.cos(), -angle.sin(), 0.0]; n]),
+                        reference: None,
+                    }
+                })
+                .collect();
+            let problem = Problem::new(Dim::Spatial, regions, vec![n; nf]).unwrap();
+            let s = Sampled::new(&problem).unwrap();
+            let kern = GenericKernel::new(&s);
+            let lo = vec![0; nf - 1];
+            let hi = vec![n; nf - 1];
+            each_digits(&lo, &hi, |prefix| {
+                for a in 0..n {
+                    for z in a + 1..=n {
+                        let (i_lo, i_hi) = kern.row_stability(prefix, a..z);
+                        for j in a..z {
+                            let mut d = prefix.to_vec();
+                            d.push(j);
+                            let v = kern.raw(&d).unwrap()[idx::STABILITY];
+                            assert!(
+                                v.is_nan() || (i_lo <= v && v <= i_hi),
+                                "{v} not in [{i_lo}, {i_hi}] for {d:?} in {a}..{z}"
+                            );
+                            checked += 1;
+                        }
+                    }
+                }
+            });
+        }
+        assert!(checked > 30_000, "{checked}");
     }
 
     /// Along a row (the fingers before the last fixed), the row's cached vertex terms give

@@ -106,6 +106,50 @@ pub(crate) fn vertex_terms(prev: &Point, cur: &Point, next: &Point) -> Option<(f
     Some((cross, dot))
 }
 
+/// Absolute margin on the stability index of [`stability_interval`] (degrees of rounding
+/// are far below it).
+pub(crate) const ANGLE_MARGIN: f64 = 1e-10;
+
+/// An upper bound of `asin(x)` for `0 <= x < 1`, without the library's `asin`: its series
+/// `x + x^3 / 6 + 3 x^5 / 40 + ...` has coefficients of at most `1 / 6` after the first,
+/// so `asin(x) <= x + x^3 / (6 (1 - x^2))` (0.02 % above it at `x = 0.2`).
+#[inline]
+fn asin_upper(x: f64) -> f64 {
+    let x2 = x * x;
+    x + x * x2 / (6.0 * (1.0 - x2))
+}
+
+/// An interval holding the stability index of every polygon whose vertex `i` lies within
+/// `rp[i]` of `c[i]` (`(NaN, NaN)` below three fingers): each vertex angle of the polygon `c`
+/// turns by at most `asin(ru / du) + asin(rv / dv)` (`du`, `dv` its edges, `ru`, `rv` the
+/// sums of their ends' radii; bounded by [`asin_upper`]), docs/performance.md, section 1.
+pub(crate) fn stability_interval(c: &[Point], rp: &[f64]) -> (f64, f64) {
+    let nf = c.len();
+    if nf < 3 {
+        return (f64::NAN, f64::NAN);
+    }
+    let (bar, max) = stability_constants(nf);
+    let (mut lo, mut hi) = (0.0, 0.0);
+    for i in 0..nf {
+        let (j, k) = ((i + nf - 1) % nf, (i + 1) % nf);
+        let theta = vertex_angle(&c[j], &c[i], &c[k]);
+        let (ru, rv) = (rp[j] + rp[i], rp[k] + rp[i]);
+        let (du, dv) = (distance(&c[j], &c[i]), distance(&c[k], &c[i]));
+        let (t_lo, t_hi) = if theta.is_finite() && ru < du && rv < dv {
+            let turn = (asin_upper(ru / du) + asin_upper(rv / dv)).to_degrees();
+            ((theta - turn).max(0.0), (theta + turn).min(180.0))
+        } else {
+            (0.0, 180.0)
+        };
+        let (a, b) = ((t_lo - bar).abs(), (t_hi - bar).abs());
+        hi += a.max(b);
+        if t_lo > bar || t_hi < bar {
+            lo += a.min(b);
+        }
+    }
+    ((lo / max - ANGLE_MARGIN).max(0.0), hi / max + ANGLE_MARGIN)
+}
+
 /// `theta_bar` and `theta_max` of the stability index for `nf >= 3` fingers.
 pub fn stability_constants(nf: usize) -> (f64, f64) {
     let n = nf as f64;
@@ -562,6 +606,25 @@ mod tests {
     /// Entries at or below the negligible level count as zeros, and what they leave is
     /// within half the cut-off: frictionless contacts on a sphere centred at the origin
     /// (radial normals, every moment rounding noise) have a rank-3 pattern of 4 columns.
+    /// The cheap bound of the vertex turns is above the library's `asin` on a dense grid of
+    /// `[0, 1)`: strictly where its margin (`~0.09 x^5`) exceeds the rounding, within a few
+    /// ulps below (which `ANGLE_MARGIN` covers, as it covers the library's) elsewhere; and
+    /// close to it where turns are small.
+    #[test]
+    fn asin_upper_bounds_asin() {
+        for i in 0..100_000 {
+            let x = i as f64 / 100_000.0;
+            let (b, a) = (asin_upper(x), x.asin());
+            assert!(b >= a * (1.0 - 4.0 * f64::EPSILON), "{x}: {b} < {a}");
+            if x >= 0.01 {
+                assert!(b > a, "{x}: {b} <= {a}");
+            }
+            if x <= 0.5 {
+                assert!(b <= a * 1.01, "{x}: {b} far above {a}");
+            }
+        }
+    }
+
     #[test]
     fn negligible_entries_count_as_zeros() {
         let dirs: [[f64; 3]; 4] = [

@@ -16,13 +16,10 @@ use crate::model::composite::{Bounds, Scorer};
 use crate::model::geometry::distance;
 use crate::model::indices::idx;
 use crate::model::indices::{
-    force_and_task, stability_constants, vertex_angle, Direction, Raw, DIRECTIONS, N_INDICES,
+    force_and_task, stability_interval, Direction, Raw, DIRECTIONS, N_INDICES,
 };
 use crate::model::problem::MAX_FINGERS;
 use crate::search::cells::Cell;
-
-/// Absolute margin on the stability index (degrees of rounding are far below it).
-pub(crate) const ANGLE_MARGIN: f64 = 1e-10;
 
 /// What [`CellBounds::bound_with`] knows of a cell.
 #[derive(Debug, Clone, Copy)]
@@ -258,7 +255,7 @@ impl<'a> CellBounds<'a> {
         // The cheap intervals first.
         let mut lo = [f64::NAN; N_INDICES];
         let mut hi = [f64::NAN; N_INDICES];
-        (lo[idx::STABILITY], hi[idx::STABILITY]) = self.stability(positions, &rp);
+        (lo[idx::STABILITY], hi[idx::STABILITY]) = stability_interval(positions, &rp);
         let n = nf as f64;
         lo[idx::UNCERTAINTY] = (ulo / n) * (1.0 - 1e-15);
         hi[idx::UNCERTAINTY] = (uhi / n) * (1.0 + 1e-15);
@@ -334,34 +331,6 @@ impl<'a> CellBounds<'a> {
             grasp_bracketed,
             stiffness_bracketed,
         }
-    }
-
-    /// The stability interval of the cell from its middle polygon and position radii.
-    pub(crate) fn stability(&self, c: &[crate::model::geometry::Point], rp: &[f64]) -> (f64, f64) {
-        let nf = self.nf;
-        if nf < 3 {
-            return (f64::NAN, f64::NAN);
-        }
-        let (bar, max) = stability_constants(nf);
-        let (mut lo, mut hi) = (0.0, 0.0);
-        for i in 0..nf {
-            let (j, k) = ((i + nf - 1) % nf, (i + 1) % nf);
-            let theta = vertex_angle(&c[j], &c[i], &c[k]);
-            let (ru, rv) = (rp[j] + rp[i], rp[k] + rp[i]);
-            let (du, dv) = (distance(&c[j], &c[i]), distance(&c[k], &c[i]));
-            let (t_lo, t_hi) = if theta.is_finite() && ru < du && rv < dv {
-                let turn = ((ru / du).asin() + (rv / dv).asin()).to_degrees();
-                ((theta - turn).max(0.0), (theta + turn).min(180.0))
-            } else {
-                (0.0, 180.0)
-            };
-            let (a, b) = ((t_lo - bar).abs(), (t_hi - bar).abs());
-            hi += a.max(b);
-            if t_lo > bar || t_hi < bar {
-                lo += a.min(b);
-            }
-        }
-        ((lo / max - ANGLE_MARGIN).max(0.0), hi / max + ANGLE_MARGIN)
     }
 
     /// The user's flat index of the candidate with these digits ([`Sampled::user_index`]).
