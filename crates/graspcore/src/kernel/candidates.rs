@@ -16,10 +16,11 @@ use crate::kernel::blocks::{Blocks, RowLines};
 use crate::kernel::planar;
 use crate::kernel::rows;
 use crate::kernel::sampled::each_digits;
+use crate::kernel::sampled::RADIUS_MARGIN;
 pub use crate::kernel::sampled::{Sampled, COINCIDENCE_TOLERANCE};
 use crate::model::composite::{Bounds, Scorer};
 use crate::model::contact::ContactModel;
-use crate::model::geometry::{distance, Dim, Point};
+use crate::model::geometry::{Dim, Point};
 use crate::model::indices::idx;
 use crate::model::indices::{
     force_and_task, ratio, reference_raw, singular_extremes, stability, stability_constants,
@@ -595,7 +596,7 @@ impl<'a> GenericKernel<'a> {
     }
 
     /// [`Kernel::include_some`], with `angles` the row's stability terms (if in a row),
-    /// `singular(kind)` [`GenericKernel::singular_at`] for the candidate, and
+    /// `grasp_singular()` [`GenericKernel::singular_at`] for the candidate's grasp matrix, and
     /// `grasp_settled(bounds)` and `stiffness_settled(bounds)` the tests that the grasp
     /// matrix's indices and the stiffness isotropy cannot move `bounds` (they may compute
     /// more than asked; the exact values otherwise).
@@ -607,7 +608,7 @@ impl<'a> GenericKernel<'a> {
         bounds: &mut Bounds,
         wanted: &[bool; N_INDICES],
         angles: Option<&mut RowAngles>,
-        mut singular: impl FnMut(Mapping) -> bool,
+        grasp_singular: impl FnOnce() -> bool,
         grasp_settled: impl FnOnce(&Bounds) -> bool,
         stiffness_settled: impl FnOnce(&Bounds) -> bool,
     ) -> bool {
@@ -630,7 +631,7 @@ impl<'a> GenericKernel<'a> {
         // the bounds (and the normals they need only then: a copy of `MAX_FINGERS`).
         let p = &p[..nf];
         if (wanted[idx::FORCE_RATIO] || wanted[idx::TASK_ISOTROPY])
-            && (singular(Mapping::Grasp) || !grasp_settled(bounds))
+            && (grasp_singular() || !grasp_settled(bounds))
         {
             let normals = self.normals(digits);
             let n = normals.as_ref().map(|n| &n[..nf]);
@@ -661,14 +662,9 @@ impl<'a> GenericKernel<'a> {
         for (f, &j) in prefix.iter().enumerate() {
             c[f] = self.s.points[f][j];
         }
-        let pts = &self.s.points[nf - 1];
-        let mid = last.start + (last.end - last.start) / 2;
-        c[nf - 1] = pts[mid];
-        let r = last
-            .map(|j| distance(&pts[j], &pts[mid]))
-            .fold(0.0, f64::max);
-        // (As the cells' radii: a relative margin for the distances' rounding.)
-        rp[nf - 1] = r * (1.0 + 1e-12);
+        let (mid, r) = self.s.spread(nf - 1, last);
+        c[nf - 1] = self.s.points[nf - 1][mid];
+        rp[nf - 1] = r * (1.0 + RADIUS_MARGIN);
         stability_interval(&c[..nf], &rp[..nf])
     }
 
@@ -699,7 +695,7 @@ impl<'a> GenericKernel<'a> {
         let lead_grasp = !GRASP_ROWS && self.blocks.row_layout(Mapping::Grasp);
         let lead_stiffness = !stiffness_rows && self.blocks.row_layout(Mapping::Stiffness);
         let (mut grasp_sum, mut stiffness_sum) = (LeadGram::default(), LeadGram::default());
-        let mut lines = [RowLines::default(), RowLines::default()];
+        let mut lines = RowLines::default();
         let mut angles = RowAngles::default();
         let mut excluded = 0;
         each_digits(&lo[..last], &hi[..last], |prefix| {
@@ -709,9 +705,7 @@ impl<'a> GenericKernel<'a> {
             let mut grasp_state = rows::RowStart::Untried;
             grasp_sum.ready = false;
             stiffness_sum.ready = false;
-            for l in &mut lines {
-                l.ready = false;
-            }
+            lines.ready = false;
             angles.ready = false;
             // Stability only where the row's interval (the last finger's samples within
             // their radius of the middle one, the others fixed) could move the bounds.
@@ -739,18 +733,18 @@ impl<'a> GenericKernel<'a> {
                         })
                     }) || self.stiffness_inside(d, b, lead_stiffness.then_some(&mut stiffness_sum))
                 };
-                let singular = |kind: Mapping| {
-                    self.blocks.structurally_singular(kind)
+                let grasp_singular = || {
+                    self.blocks.structurally_singular(Mapping::Grasp)
                         || self
                             .blocks
-                            .repeated_lines_in_row(kind, d, &mut lines[kind as usize])
+                            .repeated_lines_in_row(Mapping::Grasp, d, &mut lines)
                 };
                 let included = self.include_with(
                     d,
                     bounds,
                     wanted,
                     Some(&mut angles),
-                    singular,
+                    grasp_singular,
                     grasp,
                     stiffness,
                 );
@@ -787,7 +781,7 @@ impl Kernel for GenericKernel<'_> {
             bounds,
             wanted,
             None,
-            |kind| self.singular_at(kind, digits),
+            || self.singular_at(Mapping::Grasp, digits),
             |b| self.grasp_inside(digits, b, None),
             |b| self.stiffness_inside(digits, b, None),
         )

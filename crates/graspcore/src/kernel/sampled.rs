@@ -13,6 +13,10 @@ use crate::model::problem::{Problem, MAX_FINGERS};
 /// Two contacts closer than this (metres) coincide: the candidate is excluded.
 pub const COINCIDENCE_TOLERANCE: f64 = 1e-12;
 
+/// The relative margin on a [`Sampled::spread`] distance for its rounding, where it serves
+/// as the radius of the vertex-angle intervals (`r * (1 + RADIUS_MARGIN)`).
+pub(crate) const RADIUS_MARGIN: f64 = 1e-12;
+
 /// The problem sampled once: what each sample contributes to every candidate.
 #[derive(Debug, Clone)]
 pub struct Sampled {
@@ -179,6 +183,16 @@ impl Sampled {
             .enumerate()
             .map(|(f, &d)| self.points[f][d])
             .collect()
+    }
+
+    /// The middle sample of finger `f`'s samples `range` (non-empty) and their largest
+    /// distance from it: the cells' and the rows' position radii.
+    #[inline]
+    pub(crate) fn spread(&self, f: usize, range: std::ops::Range<usize>) -> (usize, f64) {
+        let pts = &self.points[f];
+        let mid = range.start + (range.end - range.start) / 2;
+        let r = range.fold(0.0f64, |r, j| r.max(distance(&pts[j], &pts[mid])));
+        (mid, r)
     }
 
     #[inline]

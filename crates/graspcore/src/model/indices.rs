@@ -603,9 +603,6 @@ mod tests {
         assert!(singular_extremes(g).0 > 1e-4);
     }
 
-    /// Entries at or below the negligible level count as zeros, and what they leave is
-    /// within half the cut-off: frictionless contacts on a sphere centred at the origin
-    /// (radial normals, every moment rounding noise) have a rank-3 pattern of 4 columns.
     /// The cheap bound of the vertex turns is above the library's `asin` on a dense grid of
     /// `[0, 1)`: strictly where its margin (`~0.09 x^5`) exceeds the rounding, within a few
     /// ulps below (which `ANGLE_MARGIN` covers, as it covers the library's) elsewhere; and
@@ -625,6 +622,9 @@ mod tests {
         }
     }
 
+    /// Entries at or below the negligible level count as zeros, and what they leave is
+    /// within half the cut-off: frictionless contacts on a sphere centred at the origin
+    /// (radial normals, every moment rounding noise) have a rank-3 pattern of 4 columns.
     #[test]
     fn negligible_entries_count_as_zeros() {
         let dirs: [[f64; 3]; 4] = [

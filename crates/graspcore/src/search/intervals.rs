@@ -11,7 +11,7 @@ use crate::certify::spectrum::{
 };
 use crate::kernel::blocks::Blocks;
 use crate::kernel::relative_bounds;
-use crate::kernel::sampled::{each_digits, Sampled, COINCIDENCE_TOLERANCE};
+use crate::kernel::sampled::{each_digits, Sampled, COINCIDENCE_TOLERANCE, RADIUS_MARGIN};
 use crate::model::composite::{Bounds, Scorer};
 use crate::model::geometry::distance;
 use crate::model::indices::idx;
@@ -169,16 +169,14 @@ impl<'a> CellBounds<'a> {
         };
         for f in 0..nf {
             let (a, z) = (cell.lo[f], cell.hi[f]);
-            let c = a + (z - a) / 2;
+            let (c, p2) = self.s.spread(f, a..z);
             mid[f] = c;
-            let pts = &self.s.points[f];
             let unc = &self.s.uncertainty[f];
-            let (mut p2, mut g2, mut b2) = (0.0f64, 0.0f64, 0.0f64);
+            let (mut g2, mut b2) = (0.0f64, 0.0f64);
             let (mut umin, mut umax) = (f64::INFINITY, f64::NEG_INFINITY);
-            for j in a..z {
-                p2 = p2.max(distance(&pts[j], &pts[c]));
-                umin = umin.min(unc[j]);
-                umax = umax.max(unc[j]);
+            for &u in &unc[a..z] {
+                umin = umin.min(u);
+                umax = umax.max(u);
             }
             if g_radius {
                 let gc = self.blocks.g(f, c);
@@ -193,7 +191,7 @@ impl<'a> CellBounds<'a> {
                     b2 = b2.max(sq_diff(self.blocks.b(f, j), bc));
                 }
             }
-            rp[f] = p2 * (1.0 + 1e-12);
+            rp[f] = p2 * (1.0 + RADIUS_MARGIN);
             rg2 += g2;
             rb2 += b2;
             ulo += umin;
