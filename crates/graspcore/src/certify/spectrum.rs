@@ -382,6 +382,33 @@ pub(crate) fn decide(
     fill: impl Fn(&mut [f64], usize),
     need: Option<SingularLimits>,
 ) -> Option<Decision> {
+    decide_or_not(kind, n, inner, fill, need, true).flatten()
+}
+
+/// [`decide`]'s single-factorization test alone: whether it shows `need` (`false` where
+/// it does not, without the brackets). `None` when `n` exceeds [`MAX_N`].
+#[inline]
+pub(crate) fn certain(
+    kind: Mapping,
+    n: usize,
+    inner: usize,
+    fill: impl Fn(&mut [f64], usize),
+    need: SingularLimits,
+) -> Option<bool> {
+    decide_or_not(kind, n, inner, fill, Some(need), false).map(|d| d.is_some())
+}
+
+/// [`decide`], the brackets computed only if `brackets` (else `Some(None)` where the
+/// test does not settle it).
+#[inline(always)]
+fn decide_or_not(
+    kind: Mapping,
+    n: usize,
+    inner: usize,
+    fill: impl Fn(&mut [f64], usize),
+    need: Option<SingularLimits>,
+    brackets: bool,
+) -> Option<Option<Decision>> {
     if n == 0 || n > MAX_N {
         return None;
     }
@@ -397,9 +424,9 @@ pub(crate) fn decide(
             let certain =
                 need.is_some_and(|need| warm.n == n && gram.inside(warm, need, cut_off(n, inner)));
             if certain {
-                Decision::Certain
+                Some(Decision::Certain)
             } else {
-                Decision::Brackets(gram.brackets(warm))
+                brackets.then(|| Decision::Brackets(gram.brackets(warm)))
             }
         })
     }))

@@ -4,7 +4,7 @@
 //! per-sample blocks computed once, for any dimension and contact model.
 
 use crate::certify::spectrum::{
-    cut_off, decide, Decision, Mapping, SingularBrackets, SingularLimits,
+    certain, cut_off, decide, Decision, Mapping, SingularBrackets, SingularLimits,
 };
 use crate::model::contact::ContactModel;
 use crate::model::geometry::{Dim, Point};
@@ -481,6 +481,25 @@ impl Blocks {
                 *o += v;
             }
         }
+    }
+
+    /// [`Blocks::decide`]'s single-factorization test alone ([`certain`]): whether it
+    /// shows `need` for the candidate's matrix of this kind (`None`: too large a matrix).
+    #[inline]
+    pub(crate) fn certain(
+        &self,
+        kind: Mapping,
+        digits: &[usize],
+        need: SingularLimits,
+    ) -> Option<bool> {
+        let (n, inner) = self.dims(kind, digits.len());
+        certain(
+            kind,
+            n,
+            inner,
+            |a, stride| self.gram(kind, digits, a, stride),
+            need,
+        )
     }
 
     /// [`Blocks::decide`] for a candidate of a row whose fingers before the last sum to

@@ -556,26 +556,25 @@ impl<'a> GenericKernel<'a> {
         }
     }
 
-    /// Upper bounds of the composite's terms from the candidate's matrix of this kind:
-    /// `Some(0.0)` when a term is certainly at most the threshold (`sigma_min < sigma` or
-    /// `sigma_min < ratio sigma_max`, 0: no such alternative), else the smallest upper bound
-    /// of its terms from the brackets (`None`: nothing known).
+    /// Whether the single-factorization test shows a composite term of the candidate's
+    /// matrix of this kind certainly at most the threshold: `sigma_min < sigma` or
+    /// `sigma_min < ratio sigma_max` (0: no such alternative; `false` for neither).
     #[inline]
-    fn term_bound(
-        &self,
-        kind: Mapping,
-        digits: &[usize],
-        scorer: &Scorer,
-        sigma: f64,
-        ratio: f64,
-    ) -> Option<f64> {
-        let need = (sigma > 0.0 || ratio > 0.0).then_some(SingularLimits {
+    fn term_certain(&self, kind: Mapping, digits: &[usize], sigma: f64, ratio: f64) -> bool {
+        let need = SingularLimits {
             lo_abs: 0.0,
             lo_rel: 0.0,
             hi_abs: sigma,
             hi_rel: ratio,
             any: true,
-        });
+        };
+        (sigma > 0.0 || ratio > 0.0) && self.blocks.certain(kind, digits, need) == Some(true)
+    }
+
+    /// The smallest upper bound of the composite's terms of the candidate's matrix of this
+    /// kind, from its brackets (`None`: nothing known).
+    #[inline]
+    fn term_brackets(&self, kind: Mapping, digits: &[usize], scorer: &Scorer) -> Option<f64> {
         let upper = |k: usize, v: f64| {
             if scorer.used(k) {
                 scorer.weighted(k, scorer.normalize_one(k, v)) * (1.0 + MARGIN) + MARGIN
@@ -583,16 +582,14 @@ impl<'a> GenericKernel<'a> {
                 f64::INFINITY
             }
         };
-        match self.blocks.decide(kind, digits, need)? {
-            (Decision::Certain, _) => Some(0.0),
-            (Decision::Brackets(m), cut) => Some(match kind {
-                Mapping::Grasp => {
-                    let [force, task] = grasp_intervals(m, cut);
-                    upper(2, force.0).min(upper(3, task.1))
-                }
-                Mapping::Stiffness => upper(4, ratio_interval(m, cut).1),
-            }),
-        }
+        let (m, cut) = self.blocks.brackets(kind, digits)?;
+        Some(match kind {
+            Mapping::Grasp => {
+                let [force, task] = grasp_intervals(m, cut);
+                upper(2, force.0).min(upper(3, task.1))
+            }
+            Mapping::Stiffness => upper(4, ratio_interval(m, cut).1),
+        })
     }
 
     /// [`Kernel::include_some`], with `angles` the row's stability terms (if in a row),
@@ -877,13 +874,27 @@ impl Kernel for GenericKernel<'_> {
         {
             return Scored::Below;
         }
-        // The Jacobian terms: certainly at most the threshold by a single-factorization
-        // test, or bounded from above by the brackets of the same Gram matrix.
-        // A structurally singular mapping's terms are known exactly (its indices are
-        // constant).
+        // The Jacobian terms. A structurally singular mapping's terms are known exactly
+        // (its indices are constant). Then each term certainly at most the threshold by a
+        // single-factorization test, and only where neither test settles the candidate
+        // the terms' upper bounds from the brackets (several factorizations each): a
+        // candidate whose grasp terms are truly above the threshold is most often settled
+        // by the test of its stiffness term (docs/performance.md, section 6).
         // So far `best` is the minimum of exact terms and upper bounds of terms, all at
         // least 0: where it is 0, some term is exactly 0 (a non-finite index normalizes to
         // 0), and so is the composite, their minimum; nothing else need be computed.
+        let exact_zero = |best: f64| {
+            if best <= threshold {
+                Some(Scored::Below)
+            } else if best == 0.0 {
+                Some(Scored::Above(0.0))
+            } else {
+                None
+            }
+        };
+        // (sigma, ratio) of the grasp terms' test and the stiffness term's ratio, for the
+        // mappings whose terms are not known exactly.
+        let mut grasp = None;
         if self.singular_at(Mapping::Grasp, digits) {
             let (force, task) = force_and_task(0.0, 1.0);
             for (k, v) in [(2, force), (3, task)] {
@@ -891,39 +902,42 @@ impl Kernel for GenericKernel<'_> {
                     best = best.min(scorer.weighted(k, scorer.normalize_one(k, v)));
                 }
             }
-            if best <= threshold {
-                return Scored::Below;
-            }
-            if best == 0.0 {
-                return Scored::Above(0.0);
+            if let Some(scored) = exact_zero(best) {
+                return scored;
             }
         } else if scorer.used(2) || scorer.used(3) {
             let force_t = scorer.cutoff(2, threshold);
             let sigma = force_t.map_or(0.0, |f| (1.0 / f) * (1.0 - 1e-15));
-            let ratio = scorer.cutoff(3, threshold).unwrap_or(0.0);
-            if let Some(ub) = self.term_bound(Mapping::Grasp, digits, scorer, sigma, ratio) {
-                best = best.min(ub);
+            grasp = Some((sigma, scorer.cutoff(3, threshold).unwrap_or(0.0)));
+        }
+        let mut stiffness = None;
+        if self.singular_at(Mapping::Stiffness, digits) {
+            if scorer.used(4) {
+                best = best.min(scorer.weighted(4, scorer.normalize_one(4, 0.0)));
+            }
+            if let Some(scored) = exact_zero(best) {
+                return scored;
+            }
+        } else if scorer.used(4) {
+            stiffness = Some((0.0, scorer.cutoff(4, threshold).unwrap_or(0.0)));
+        }
+        let open = [(Mapping::Grasp, grasp), (Mapping::Stiffness, stiffness)];
+        for (kind, limits) in open {
+            if limits.is_some_and(|(sigma, ratio)| self.term_certain(kind, digits, sigma, ratio)) {
+                // The term is at most the threshold (as an upper bound of 0 would show).
+                best = best.min(0.0);
                 if best <= threshold {
                     return Scored::Below;
                 }
             }
         }
-        if self.singular_at(Mapping::Stiffness, digits) {
-            if scorer.used(4) {
-                best = best.min(scorer.weighted(4, scorer.normalize_one(4, 0.0)));
-            }
-            if best <= threshold {
-                return Scored::Below;
-            }
-            if best == 0.0 {
-                return Scored::Above(0.0);
-            }
-        } else if scorer.used(4) {
-            let ratio = scorer.cutoff(4, threshold).unwrap_or(0.0);
-            if let Some(ub) = self.term_bound(Mapping::Stiffness, digits, scorer, 0.0, ratio) {
-                best = best.min(ub);
-                if best <= threshold {
-                    return Scored::Below;
+        for (kind, limits) in open {
+            if limits.is_some() {
+                if let Some(ub) = self.term_brackets(kind, digits, scorer) {
+                    best = best.min(ub);
+                    if best <= threshold {
+                        return Scored::Below;
+                    }
                 }
             }
         }
@@ -1177,6 +1191,114 @@ mod tests {
             }
         }
         assert!(zeros > 625, "{zeros} composites of exactly 0");
+    }
+
+    /// [`GenericKernel::score_above`] gives the exact path's answer, bit for bit, at
+    /// thresholds at and just below the candidates' own composites (where the term tests
+    /// of `G` and `B` and their brackets decide the closest calls): point contacts and soft
+    /// fingers on box faces and on random point caps, every index weighted.
+    #[test]
+    fn scores_at_the_candidates_own_composites_are_exact() {
+        use crate::model::composite::{Bounds, Scorer};
+        use crate::model::geometry::{Region, Segment};
+        use crate::model::problem::{Problem, Task};
+        let mut next = uniform(0x9e37_79b9_7f4a_7c15);
+        let face = |a: [f64; 3], b: [f64; 3], n: [f64; 3]| {
+            Region::Segment(Segment::new(a, b).with_normal(n))
+        };
+        let faces = vec![
+            face([-0.05, -0.03, 0.0], [-0.05, 0.03, 0.02], [1.0, 0.0, 0.0]),
+            face([0.05, -0.03, 0.01], [0.05, 0.03, 0.0], [-1.0, 0.0, 0.0]),
+            face([-0.03, 0.05, 0.01], [0.03, 0.05, -0.01], [0.0, -1.0, 0.0]),
+            face([-0.03, -0.05, 0.0], [0.03, -0.05, 0.01], [0.0, 1.0, 0.0]),
+        ];
+        let dirs = [
+            [1.0, 0.2, 0.1],
+            [-1.0, -0.1, 0.2],
+            [0.1, 1.0, -0.2],
+            [-0.2, -0.3, -1.0],
+        ];
+        let caps: Vec<Region> = dirs
+            .iter()
+            .map(|d| {
+                let (mut points, mut normals) = (Vec::new(), Vec::new());
+                for _ in 0..5 {
+                    let u: Vec<f64> = d.iter().map(|a| a + 0.6 * next()).collect();
+                    let l = u.iter().map(|a| a * a).sum::<f64>().sqrt();
+                    // Normals tilted off the radial direction: lines of action that do
+                    // not meet at one point.
+                    let v: Vec<f64> = u.iter().map(|a| a + 0.2 * next()).collect();
+                    let m = v.iter().map(|a| a * a).sum::<f64>().sqrt();
+                    points.push([0.04 * u[0] / l, 0.04 * u[1] / l, 0.04 * u[2] / l]);
+                    normals.push([-v[0] / m, -v[1] / m, -v[2] / m]);
+                }
+                Region::Points {
+                    points,
+                    normals: Some(normals),
+                    reference: None,
+                }
+            })
+            .collect();
+        let mut problems = Vec::new();
+        for regions in [faces, caps] {
+            for contact in [ContactModel::PointFriction, ContactModel::SoftFinger] {
+                let p = Problem::new(Dim::Spatial, regions.clone(), vec![5; 4]).unwrap();
+                problems.push(p.with_contact(contact).unwrap());
+            }
+        }
+        let task = Task::new(&[1.0, 0.7, 1.3, 0.9, 1.1][..N_INDICES]).unwrap();
+        let mut decided = 0;
+        for problem in problems {
+            let s = Sampled::new(&problem).unwrap();
+            let kern = GenericKernel::new(&s);
+            let count = problem.candidate_count().unwrap();
+            let digits = |i: u64| {
+                let mut d = [0usize; MAX_FINGERS];
+                let mut r = i;
+                for f in (0..4).rev() {
+                    d[f] = (r % 5) as usize;
+                    r /= 5;
+                }
+                d
+            };
+            let mut bounds = Bounds::default();
+            for i in 0..count {
+                if let Some(raw) = kern.raw(&digits(i)[..4]) {
+                    bounds.include(&raw);
+                }
+            }
+            let scorer = Scorer::new(bounds, &task, 4).unwrap();
+            let exact: Vec<Option<f64>> = (0..count)
+                .map(|i| kern.raw(&digits(i)[..4]).map(|raw| scorer.score(&raw)))
+                .collect();
+            let mut levels: Vec<f64> = exact.iter().flatten().copied().collect();
+            levels.sort_by(f64::total_cmp);
+            let picks: Vec<f64> = [0.5, 0.9, 0.97, 0.995, 1.0]
+                .iter()
+                .map(|q| levels[((levels.len() - 1) as f64 * q) as usize])
+                .collect();
+            for i in (0..count).step_by(3) {
+                let d = digits(i);
+                let want_at = |t: f64| match exact[i as usize] {
+                    None => Scored::Excluded,
+                    Some(c) if c > t => Scored::Above(c),
+                    Some(_) => Scored::Below,
+                };
+                let own = exact[i as usize]
+                    .into_iter()
+                    .flat_map(|c| [c, c.next_down()]);
+                for t in picks.iter().copied().chain(own) {
+                    let (got, want) = (kern.score_above(&d[..4], &scorer, t), want_at(t));
+                    let same = match (got, want) {
+                        (Scored::Above(a), Scored::Above(b)) => a.to_bits() == b.to_bits(),
+                        (a, b) => a == b,
+                    };
+                    assert!(same, "candidate {i} at {t:e}: {got:?}, exactly {want:?}");
+                    decided += 1;
+                }
+            }
+        }
+        assert!(decided > 4 * 200 * 5, "{decided} decisions");
     }
 
     /// The approximate stability index is within its stated error of the exact one on
