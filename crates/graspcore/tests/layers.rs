@@ -33,7 +33,7 @@ const FOLDER_LAYERS: &[(&str, &[&str])] = &[
             "composite",
         ],
     ),
-    ("certify", &["spectrum"]),
+    ("certify", &["spectrum", "force_block"]),
     (
         "kernel",
         &[

@@ -3,6 +3,7 @@
 //! finger (docs/model.md, sections 2 and 3), so a candidate's matrices are assembled from
 //! per-sample blocks computed once, for any dimension and contact model.
 
+use crate::certify::force_block::{self, ForceBlockGram};
 use crate::certify::spectrum::{
     certain, cut_off, decide, Decision, Mapping, SingularBrackets, SingularLimits,
 };
@@ -439,9 +440,13 @@ impl Blocks {
         digits: &[usize],
         need: Option<SingularLimits>,
     ) -> Option<(Decision, f64)> {
-        self.decide_filled(kind, digits, need, |a, stride| {
-            self.gram(kind, digits, a, stride)
-        })
+        self.decide_filled(
+            kind,
+            digits,
+            need,
+            |a, stride| self.gram(kind, digits, a, stride),
+            None,
+        )
     }
 
     /// [`decide`] for the candidate's Gram matrix of this kind as `fill` writes it, with
@@ -453,10 +458,58 @@ impl Blocks {
         digits: &[usize],
         need: Option<SingularLimits>,
         fill: impl Fn(&mut [f64], usize),
+        lead: Option<&[f64]>,
     ) -> Option<(Decision, f64)> {
         let (n, inner) = self.dims(kind, digits.len());
-        let d = decide(kind, n, inner, fill, need)?;
-        Some((d, cut_off(n, inner)))
+        let cut = cut_off(n, inner);
+        if let Some(gram) = self.force_block(kind, digits, lead) {
+            // The test by the Schur complement, the brackets (where it fails) from the
+            // same Gram matrix, filled.
+            if need.is_some_and(|need| force_block::certain(&gram, need)) {
+                return Some((Decision::Certain, cut));
+            }
+            return Some((decide(kind, n, inner, fill, None)?, cut));
+        }
+        Some((decide(kind, n, inner, fill, need)?, cut))
+    }
+
+    /// The candidate's Gram matrix of `G` as a [`ForceBlockGram`] where its tables have
+    /// the force block ([`GramTable::force_identity`]), its entries those
+    /// [`Blocks::gram`] (or, from a row's `lead`, [`Blocks::decide_after`]) forms: the same
+    /// sums, bit for bit.
+    #[inline(always)]
+    fn force_block(
+        &self,
+        kind: Mapping,
+        digits: &[usize],
+        lead: Option<&[f64]>,
+    ) -> Option<ForceBlockGram> {
+        let table = &self.grams()[kind as usize];
+        if kind != Mapping::Grasp || !table.force_identity {
+            return None;
+        }
+        const Q: usize = 6;
+        let last = digits.len() - 1;
+        let own = &table.diag[last][digits[last] * Q * Q..][..Q * Q];
+        let entry = |i: usize, j: usize| match lead {
+            Some(lead) => lead[i * Q + j] + own[i * Q + j],
+            None => {
+                let mut v = 0.0;
+                for (f, &k) in digits.iter().enumerate() {
+                    v += table.diag[f][k * Q * Q + i * Q + j];
+                }
+                v
+            }
+        };
+        let (_, inner) = self.dims(kind, digits.len());
+        Some(ForceBlockGram {
+            a: entry(0, 0),
+            // The lower triangle, as the factorization reads it (the tables are symmetric,
+            // bit for bit).
+            c: std::array::from_fn(|k| std::array::from_fn(|j| entry(3 + j, k))),
+            d: std::array::from_fn(|i| std::array::from_fn(|l| entry(3 + i.max(l), 3 + i.min(l)))),
+            inner,
+        })
     }
 
     /// Row layout ([`GramTable`]): whether the candidate's Gram matrix of this kind is a
@@ -492,6 +545,9 @@ impl Blocks {
         digits: &[usize],
         need: SingularLimits,
     ) -> Option<bool> {
+        if let Some(gram) = self.force_block(kind, digits, None) {
+            return Some(force_block::certain(&gram, need));
+        }
         let (n, inner) = self.dims(kind, digits.len());
         certain(
             kind,
@@ -513,9 +569,13 @@ impl Blocks {
         lead: &[f64],
         need: Option<SingularLimits>,
     ) -> Option<(Decision, f64)> {
-        self.decide_filled(kind, digits, need, |a, stride| {
-            self.gram_after(kind, digits, lead, a, stride)
-        })
+        self.decide_filled(
+            kind,
+            digits,
+            need,
+            |a, stride| self.gram_after(kind, digits, lead, a, stride),
+            Some(lead),
+        )
     }
 
     /// Row layout: [`Blocks::gram`] from the row's `lead` ([`Blocks::lead_gram`]) and the
@@ -594,6 +654,12 @@ pub(crate) const MAX_PAIR_ENTRIES: usize = (64 << 20) / std::mem::size_of::<f64>
 #[derive(Clone)]
 struct GramTable {
     rows_layout: bool,
+    /// Row layout, 6 x 6 (spatial `G`): whether every table's force block (the leading
+    /// 3 x 3) is exactly the identity, as each contact's force rows `[I, K_f]` of point
+    /// contacts with friction and soft fingers make it. Then every candidate's is exactly
+    /// `nf I` (sums of ones and zeros) and its test runs on the 3 x 3 Schur complement
+    /// ([`ForceBlockGram`]).
+    force_identity: bool,
     /// Per finger, per sample: the `q0 x q0` (row layout) or `m x m` (column layout) block.
     diag: Vec<Vec<f64>>,
     /// Column layout, pair `f < g` at `f * nf + g`: `N_f(j) N_g(k)^T` at `(j n_g + k) m^2`.
@@ -668,8 +734,17 @@ impl GramTable {
                 }
             }
         }
+        let force_identity = rows_layout
+            && kind == Mapping::Grasp
+            && q0 == 6
+            && diag.iter().all(|tables| {
+                tables.chunks_exact(q0 * q0).all(|t| {
+                    (0..3).all(|i| (0..3).all(|j| t[i * q0 + j] == if i == j { 1.0 } else { 0.0 }))
+                })
+            });
         GramTable {
             rows_layout,
+            force_identity,
             diag,
             pairs,
             counts: counts.to_vec(),
@@ -819,6 +894,141 @@ mod tests {
     use crate::kernel::sampled::Sampled;
     use crate::model::geometry::{Dim, Region, Segment};
     use crate::model::problem::Problem;
+
+    /// The grasp matrix's test by the Schur complement ([`ForceBlockGram`]) decides every
+    /// candidate as the general test on the filled 6 x 6 Gram matrix does and leaves the
+    /// same warm vectors, bit for bit: point contacts and soft fingers, three to five
+    /// fingers on random point sets, limits just inside and just outside the exact singular
+    /// values (SVD), warm vectors from earlier candidates; and a row's `lead` gives the same
+    /// matrix as the whole sum.
+    #[test]
+    fn force_block_test_is_the_general_one() {
+        use crate::certify::spectrum::{certain, with_warm, WarmStart};
+        use crate::model::contact::ContactModel;
+        use crate::model::indices::singular_extremes;
+        use crate::model::jacobian::grasp_matrix_model;
+        let mut state = 0x0123_4567_89ab_cdefu64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let (mut settled, mut open) = (0, 0);
+        for (nf, contact) in [
+            (3, ContactModel::PointFriction),
+            (4, ContactModel::PointFriction),
+            (5, ContactModel::PointFriction),
+            (3, ContactModel::SoftFinger),
+            (4, ContactModel::SoftFinger),
+        ] {
+            let regions: Vec<Region> = (0..nf)
+                .map(|_| {
+                    let (mut points, mut normals) = (Vec::new(), Vec::new());
+                    for _ in 0..6 {
+                        let u = [next(), next(), next()];
+                        let l = u.iter().map(|a| a * a).sum::<f64>().sqrt();
+                        points.push([0.05 * next(), 0.05 * next(), 0.05 * next()]);
+                        normals.push([u[0] / l, u[1] / l, u[2] / l]);
+                    }
+                    Region::Points {
+                        points,
+                        normals: Some(normals),
+                        reference: None,
+                    }
+                })
+                .collect();
+            let problem = Problem::new(Dim::Spatial, regions, vec![6; nf])
+                .unwrap()
+                .with_contact(contact)
+                .unwrap();
+            let s = Sampled::new(&problem).unwrap();
+            let blocks = s.blocks();
+            assert!(blocks.grams()[0].force_identity);
+            let (n, inner) = blocks.dims(Mapping::Grasp, nf);
+            let set = |w: WarmStart| with_warm(Mapping::Grasp, |v| *v = w);
+            let get = || with_warm(Mapping::Grasp, |v| *v);
+            let mut warm = WarmStart {
+                n,
+                top: [0.0; crate::certify::spectrum::MAX_N],
+                bottom: [0.0; crate::certify::spectrum::MAX_N],
+            };
+            for i in 0..n {
+                warm.top[i] = 1.0 + 0.1 * i as f64;
+                warm.bottom[i] = next();
+            }
+            for _ in 0..200 {
+                let digits: Vec<usize> = (0..nf).map(|_| ((next() + 0.5) * 6.0) as usize).collect();
+                let mut lead = Vec::new();
+                blocks.lead_gram(Mapping::Grasp, &digits[..nf - 1], &mut lead);
+                let whole = blocks.force_block(Mapping::Grasp, &digits, None).unwrap();
+                let row = blocks
+                    .force_block(Mapping::Grasp, &digits, Some(&lead))
+                    .unwrap();
+                let bits = |g: &ForceBlockGram| {
+                    let mut v = vec![g.a.to_bits()];
+                    v.extend(g.c.iter().chain(&g.d).flatten().map(|x| x.to_bits()));
+                    v
+                };
+                assert_eq!(bits(&whole), bits(&row));
+                let p: Vec<_> = (0..nf).map(|f| s.points[f][digits[f]]).collect();
+                let normals: Option<Vec<_>> = s
+                    .normals
+                    .as_ref()
+                    .map(|ns| (0..nf).map(|f| ns[f][digits[f]]).collect());
+                let g = grasp_matrix_model(&p, normals.as_deref(), s.dim, s.contact);
+                let (lo, hi) = singular_extremes(g);
+                for _ in 0..4 {
+                    // Within 1e-1 to 1e-7 of the exact value: every limit on its side of it
+                    // for half the tests, on either side for the others.
+                    let r: [f64; 10] = std::array::from_fn(|_| next());
+                    let inside = r[9] < 0.0;
+                    let near = |v: f64, k: usize, side: f64| {
+                        let e = [1e-1, 1e-3, 1e-7, 1e-2, 1e-5][((r[k] + 0.5) * 5.0) as usize];
+                        v * (1.0 + e * if inside { side } else { r[k + 4].signum() })
+                    };
+                    let need = SingularLimits {
+                        lo_abs: near(lo, 0, -1.0),
+                        hi_abs: near(lo, 1, 1.0),
+                        lo_rel: near(lo / hi, 2, -1.0),
+                        hi_rel: near(lo / hi, 3, 1.0),
+                        any: r[8] > 0.3,
+                    };
+                    set(warm);
+                    let general = certain(
+                        Mapping::Grasp,
+                        n,
+                        inner,
+                        |a, stride| blocks.gram(Mapping::Grasp, &digits, a, stride),
+                        need,
+                    );
+                    let after_general = get();
+                    set(warm);
+                    let by_block = blocks.certain(Mapping::Grasp, &digits, need);
+                    let after_block = get();
+                    assert_eq!(general, by_block, "{digits:?} {need:?}");
+                    let vectors = |w: &WarmStart| {
+                        w.top
+                            .iter()
+                            .chain(&w.bottom)
+                            .map(|x| x.to_bits())
+                            .collect::<Vec<_>>()
+                    };
+                    assert_eq!(vectors(&after_general), vectors(&after_block));
+                    if by_block == Some(true) {
+                        settled += 1;
+                    } else {
+                        open += 1;
+                    }
+                    warm = after_block;
+                }
+            }
+        }
+        assert!(
+            settled > 300 && open > 1000,
+            "{settled} settled, {open} open"
+        );
+    }
 
     /// The per-candidate test of repeated lines is the dense one's, on every candidate of
     /// box faces whose samples line up across opposite faces (frictionless and point
