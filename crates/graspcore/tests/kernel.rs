@@ -135,7 +135,7 @@ fn secular_bounds_bracket_the_solution() {
 
 #[test]
 fn approximate_atan2_stays_within_its_stated_error() {
-    use graspcore::kernel::candidates::{approx_atan2_for_tests, APPROX_ATAN2_ERROR};
+    use graspcore::model::indices::{approx_atan2_for_tests, APPROX_ATAN2_ERROR};
     let mut worst = 0.0f64;
     let n = 2_000_000;
     for i in 0..=n {

@@ -23,8 +23,8 @@ use crate::model::contact::ContactModel;
 use crate::model::geometry::{Dim, Point};
 use crate::model::indices::idx;
 use crate::model::indices::{
-    force_and_task, ratio, reference_raw, singular_extremes, stability, stability_constants,
-    stability_interval, vertex_terms, Raw, N_INDICES,
+    approx_atan2, force_and_task, ratio, reference_raw, singular_extremes, stability,
+    stability_constants, stability_interval, vertex_terms, Raw, APPROX_ATAN2_ERROR, N_INDICES,
 };
 use crate::model::jacobian::{grasp_matrix_model, stiffness_matrix, stiffness_matrix_model};
 use crate::model::problem::MAX_FINGERS;
@@ -200,36 +200,6 @@ pub fn planar_stability(x: &[f64], y: &[f64]) -> f64 {
     sum / max
 }
 
-/// `atan2(y, x)` for `y >= 0`, in `[0, pi]`, by an odd minimax polynomial of `atan` on
-/// `[0, 1]` after octant reduction: within [`APPROX_ATAN2_ERROR`] of the exact value, at a
-/// fraction of its cost. Only ever used to bracket a value, never as the value.
-#[inline]
-fn approx_atan2(y: f64, x: f64) -> f64 {
-    let ax = x.abs();
-    let (num, den, swap) = if y <= ax {
-        (y, ax, false)
-    } else {
-        (ax, y, true)
-    };
-    let a = num / den;
-    let s = a * a;
-    let mut r = a
-        * (0.999_977_26
-            + s * (-0.332_623_47
-                + s * (0.193_543_46
-                    + s * (-0.116_432_87 + s * (0.052_653_32 - s * 0.011_721_20)))));
-    if swap {
-        r = std::f64::consts::FRAC_PI_2 - r;
-    }
-    if x < 0.0 {
-        r = std::f64::consts::PI - r;
-    }
-    r
-}
-
-/// A bound (radians) on `|approx_atan2 - atan2|`; the tests check it on a dense grid.
-pub const APPROX_ATAN2_ERROR: f64 = 5e-6;
-
 /// The stability index of a planar triangle within `+- err`, cheaply.
 #[inline]
 fn approx_triangle_stability(x: &[f64], y: &[f64]) -> (f64, f64) {
@@ -330,12 +300,6 @@ impl Default for RowAngles {
             defined: true,
         }
     }
-}
-
-/// Test access to the approximation and its exact counterpart.
-#[doc(hidden)]
-pub fn approx_atan2_for_tests(y: f64, x: f64) -> f64 {
-    approx_atan2(y, x)
 }
 
 /// Any dimension, finger count and contact model: the reference definitions (SVDs of the

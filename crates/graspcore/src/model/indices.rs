@@ -106,6 +106,42 @@ pub(crate) fn vertex_terms(prev: &Point, cur: &Point, next: &Point) -> Option<(f
     Some((cross, dot))
 }
 
+/// `atan2(y, x)` for `y >= 0`, in `[0, pi]`, by an odd minimax polynomial of `atan` on
+/// `[0, 1]` after octant reduction: within [`APPROX_ATAN2_ERROR`] of the exact value, at a
+/// fraction of its cost. Only ever used to bracket a value, never as the value.
+#[inline]
+pub(crate) fn approx_atan2(y: f64, x: f64) -> f64 {
+    let ax = x.abs();
+    let (num, den, swap) = if y <= ax {
+        (y, ax, false)
+    } else {
+        (ax, y, true)
+    };
+    let a = num / den;
+    let s = a * a;
+    let mut r = a
+        * (0.999_977_26
+            + s * (-0.332_623_47
+                + s * (0.193_543_46
+                    + s * (-0.116_432_87 + s * (0.052_653_32 - s * 0.011_721_20)))));
+    if swap {
+        r = std::f64::consts::FRAC_PI_2 - r;
+    }
+    if x < 0.0 {
+        r = std::f64::consts::PI - r;
+    }
+    r
+}
+
+/// A bound (radians) on `|approx_atan2 - atan2|`; the tests check it on a dense grid.
+pub const APPROX_ATAN2_ERROR: f64 = 5e-6;
+
+/// Test access to the approximation and its exact counterpart.
+#[doc(hidden)]
+pub fn approx_atan2_for_tests(y: f64, x: f64) -> f64 {
+    approx_atan2(y, x)
+}
+
 /// Absolute margin on the stability index of [`stability_interval`] (degrees of rounding
 /// are far below it).
 pub(crate) const ANGLE_MARGIN: f64 = 1e-10;
@@ -121,8 +157,9 @@ fn asin_upper(x: f64) -> f64 {
 
 /// An interval holding the stability index of every polygon whose vertex `i` lies within
 /// `rp[i]` of `c[i]` (`(NaN, NaN)` below three fingers): each vertex angle of the polygon `c`
-/// turns by at most `asin(ru / du) + asin(rv / dv)` (`du`, `dv` its edges, `ru`, `rv` the
-/// sums of their ends' radii; bounded by [`asin_upper`]), docs/performance.md, section 1.
+/// (by [`approx_atan2`], within [`APPROX_ATAN2_ERROR`]) turns by at most
+/// `asin(ru / du) + asin(rv / dv)` (`du`, `dv` its edges, `ru`, `rv` the sums of their ends'
+/// radii; bounded by [`asin_upper`]), docs/performance.md, section 1.
 pub(crate) fn stability_interval(c: &[Point], rp: &[f64]) -> (f64, f64) {
     let nf = c.len();
     if nf < 3 {
@@ -132,11 +169,15 @@ pub(crate) fn stability_interval(c: &[Point], rp: &[f64]) -> (f64, f64) {
     let (mut lo, mut hi) = (0.0, 0.0);
     for i in 0..nf {
         let (j, k) = ((i + nf - 1) % nf, (i + 1) % nf);
-        let theta = vertex_angle(&c[j], &c[i], &c[k]);
+        // The angle of `c` by [`approx_atan2`], its error added to the turn.
+        let theta = vertex_terms(&c[j], &c[i], &c[k]).map_or(f64::NAN, |(cross, dot)| {
+            approx_atan2(cross, dot).to_degrees()
+        });
         let (ru, rv) = (rp[j] + rp[i], rp[k] + rp[i]);
         let (du, dv) = (distance(&c[j], &c[i]), distance(&c[k], &c[i]));
         let (t_lo, t_hi) = if theta.is_finite() && ru < du && rv < dv {
-            let turn = (asin_upper(ru / du) + asin_upper(rv / dv)).to_degrees();
+            let turn =
+                (asin_upper(ru / du) + asin_upper(rv / dv) + APPROX_ATAN2_ERROR).to_degrees();
             ((theta - turn).max(0.0), (theta + turn).min(180.0))
         } else {
             (0.0, 180.0)
