@@ -490,7 +490,14 @@ impl Blocks {
         }
         const Q: usize = 6;
         let last = digits.len() - 1;
-        let own = &table.diag[last][digits[last] * Q * Q..][..Q * Q];
+        // (As arrays: the entries' indices are then checked at compile time.)
+        let own: &[f64; Q * Q] = table.diag[last][digits[last] * Q * Q..][..Q * Q]
+            .try_into()
+            .ok()?;
+        let lead: Option<&[f64; Q * Q]> = match lead {
+            Some(lead) => Some(lead.get(..Q * Q)?.try_into().ok()?),
+            None => None,
+        };
         let entry = |i: usize, j: usize| match lead {
             Some(lead) => lead[i * Q + j] + own[i * Q + j],
             None => {
