@@ -23,7 +23,7 @@ use crate::model::contact::ContactModel;
 use crate::model::geometry::{Dim, Point};
 use crate::model::indices::idx;
 use crate::model::indices::{
-    approx_atan2, force_and_task, ratio, reference_raw, singular_extremes, stability,
+    approx_atan2, force_and_task, neighbours, ratio, reference_raw, singular_extremes, stability,
     stability_constants, stability_interval, vertex_terms, Raw, APPROX_ATAN2_ERROR, N_INDICES,
 };
 use crate::model::jacobian::{grasp_matrix_model, stiffness_matrix, stiffness_matrix_model};
@@ -175,7 +175,7 @@ pub fn planar_stability(x: &[f64], y: &[f64]) -> f64 {
     }
     let (bar, max) = stability_constants(nf);
     let angle = |i: usize| {
-        let (j, k) = ((i + nf - 1) % nf, (i + 1) % nf);
+        let (j, k) = neighbours(i, nf);
         let (ax, ay) = (x[j] - x[i], y[j] - y[i]);
         let (bx, by) = (x[k] - x[i], y[k] - y[i]);
         if (ax == 0.0 && ay == 0.0) || (bx == 0.0 && by == 0.0) {
@@ -235,7 +235,8 @@ fn approx_stability(p: &[Point]) -> Option<(f64, f64)> {
 #[inline(always)]
 fn approx_vertex_term(p: &[Point], i: usize, bar: f64) -> Option<f64> {
     let nf = p.len();
-    let (cross, dot) = vertex_terms(&p[(i + nf - 1) % nf], &p[i], &p[(i + 1) % nf])?;
+    let (j, k) = neighbours(i, nf);
+    let (cross, dot) = vertex_terms(&p[j], &p[i], &p[k])?;
     Some((approx_atan2(cross, dot).to_degrees() - bar).abs())
 }
 

@@ -168,7 +168,7 @@ pub(crate) fn stability_interval(c: &[Point], rp: &[f64]) -> (f64, f64) {
     let (bar, max) = stability_constants(nf);
     let (mut lo, mut hi) = (0.0, 0.0);
     for i in 0..nf {
-        let (j, k) = ((i + nf - 1) % nf, (i + 1) % nf);
+        let (j, k) = neighbours(i, nf);
         // The angle of `c` by [`approx_atan2`], its error added to the turn.
         let theta = vertex_terms(&c[j], &c[i], &c[k]).map_or(f64::NAN, |(cross, dot)| {
             approx_atan2(cross, dot).to_degrees()
@@ -191,6 +191,16 @@ pub(crate) fn stability_interval(c: &[Point], rp: &[f64]) -> (f64, f64) {
     ((lo / max - ANGLE_MARGIN).max(0.0), hi / max + ANGLE_MARGIN)
 }
 
+/// The vertices before and after vertex `i` of a closed polygon of `nf` vertices, without
+/// the integer divisions of `%` (a run-time `nf`: tens of cycles each, twice per vertex in
+/// every stability bracket and interval).
+#[inline(always)]
+pub(crate) fn neighbours(i: usize, nf: usize) -> (usize, usize) {
+    let prev = if i == 0 { nf - 1 } else { i - 1 };
+    let next = if i + 1 == nf { 0 } else { i + 1 };
+    (prev, next)
+}
+
 /// `theta_bar` and `theta_max` of the stability index for `nf >= 3` fingers.
 pub fn stability_constants(nf: usize) -> (f64, f64) {
     let n = nf as f64;
@@ -210,8 +220,8 @@ pub fn stability(positions: &[Point]) -> f64 {
     let (bar, max) = stability_constants(nf);
     let mut sum = 0.0;
     for i in 0..nf {
-        let prev = &positions[(i + nf - 1) % nf];
-        let next = &positions[(i + 1) % nf];
+        let (j, k) = neighbours(i, nf);
+        let (prev, next) = (&positions[j], &positions[k]);
         sum += (vertex_angle(prev, &positions[i], next) - bar).abs();
     }
     sum / max
