@@ -5,13 +5,13 @@ use crate::kernel::candidates::Kernel;
 use crate::model::composite::Bounds;
 use crate::model::indices::idx;
 use crate::search::cells::Cell;
-use crate::search::intervals::{wanted, CellBounds};
+use crate::search::intervals::{wanted, CellBounds, ROW};
 use crate::search::policy::{
     BracketPolicy, LEAF_GRASP_COST, LEAF_STIFFNESS_COST, STIFFNESS_BRACKET_COST,
 };
 use crate::search::progress::Progress;
 use crate::search::shared::SharedBounds;
-use crate::search::work::{each_seed, map_units, unit_limit, BatchedProgress};
+use crate::search::work::{each_seed, map_units, unit_size, BatchedProgress};
 
 /// Pass 1 over the cells: the bounds and the excluded count, exactly as the exhaustive
 /// pass gives them.
@@ -52,7 +52,7 @@ pub(crate) fn pruned_bounds<K: Kernel>(
     let excluded = map_units(
         nf,
         cells,
-        unit_limit(total),
+        unit_size(total, if cb.long_rows { ROW } else { 0 }),
         progress,
         || 0,
         |unit| {

@@ -10,7 +10,7 @@ use crate::search::policy::{BracketPolicy, BRACKET_COST};
 use crate::search::progress::Progress;
 use crate::search::shared::SharedF64;
 use crate::search::topk::{merge_top, TopK};
-use crate::search::work::{each_seed, map_units, unit_limit, BatchedProgress};
+use crate::search::work::{each_seed, map_units, unit_size, BatchedProgress};
 
 /// Pass 2 over the cells: the top `k` (exactly the exhaustive pass's) and the number
 /// scored.
@@ -49,7 +49,7 @@ pub(crate) fn pruned_top<K: Kernel>(
     let (top, scored) = map_units(
         nf,
         cells,
-        unit_limit(total),
+        unit_size(total, 0),
         progress,
         || (Vec::new(), 0),
         |unit| {

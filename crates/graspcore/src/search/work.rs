@@ -11,11 +11,15 @@ use rayon::prelude::*;
 pub(crate) const REPORT: u64 = 1 << 16;
 
 /// The finger along which [`units`] cuts a cell of more than `limit` candidates (the
-/// widest, the last of equals), `None` for a work unit.
+/// widest, the last of equals; not the last finger while it has at most `row` samples and
+/// another finger can be cut), `None` for a work unit.
 #[inline]
-fn unit_split(c: &Cell, nf: usize, limit: u64) -> Option<usize> {
-    match (0..nf).max_by_key(|&f| c.hi[f] - c.lo[f]) {
-        Some(f) if c.volume(nf) > limit && c.hi[f] - c.lo[f] > 1 => Some(f),
+fn unit_split(c: &Cell, nf: usize, limit: u64, row: usize) -> Option<usize> {
+    let extent = |f: usize| c.hi[f] - c.lo[f];
+    let keep_row = extent(nf - 1) <= row && (0..nf - 1).any(|f| extent(f) > 1);
+    let fingers = if keep_row { nf - 1 } else { nf };
+    match (0..fingers).max_by_key(|&f| extent(f)) {
+        Some(f) if c.volume(nf) > limit && extent(f) > 1 => Some(f),
         _ => None,
     }
 }
@@ -24,12 +28,12 @@ fn unit_split(c: &Cell, nf: usize, limit: u64) -> Option<usize> {
 /// Their number grows with the candidate count (a product of the sample counts): the
 /// passes walk them with [`map_units`] instead, which holds none of them.
 #[cfg(test)]
-fn units(nf: usize, cells: Vec<Cell>, limit: u64) -> Vec<Cell> {
+fn units(nf: usize, cells: Vec<Cell>, limit: u64, row: usize) -> Vec<Cell> {
     let mut out = Vec::new();
     let mut stack = cells;
     stack.reverse();
     while let Some(c) = stack.pop() {
-        match unit_split(&c, nf, limit) {
+        match unit_split(&c, nf, limit, row) {
             Some(f) => {
                 let (a, b) = c.halves(f);
                 stack.push(b);
@@ -49,7 +53,7 @@ fn units(nf: usize, cells: Vec<Cell>, limit: u64) -> Vec<Cell> {
 pub(crate) fn map_units<T: Send>(
     nf: usize,
     cells: Vec<Cell>,
-    limit: u64,
+    size: UnitSize,
     progress: &Progress,
     identity: impl Fn() -> T + Sync,
     map: impl Fn(&Cell) -> T + Sync,
@@ -58,7 +62,7 @@ pub(crate) fn map_units<T: Send>(
     fn walk<T: Send>(
         c: Cell,
         nf: usize,
-        limit: u64,
+        size: UnitSize,
         progress: &Progress,
         ops: &(
             impl Fn() -> T + Sync,
@@ -69,12 +73,12 @@ pub(crate) fn map_units<T: Send>(
         if progress.stopped() {
             return (ops.0)();
         }
-        match unit_split(&c, nf, limit) {
+        match unit_split(&c, nf, size.limit, size.row) {
             Some(f) => {
                 let (a, b) = c.halves(f);
                 let (x, y) = rayon::join(
-                    || walk(a, nf, limit, progress, ops),
-                    || walk(b, nf, limit, progress, ops),
+                    || walk(a, nf, size, progress, ops),
+                    || walk(b, nf, size, progress, ops),
                 );
                 (ops.2)(x, y)
             }
@@ -84,12 +88,24 @@ pub(crate) fn map_units<T: Send>(
     let ops = (identity, map, reduce);
     cells
         .into_par_iter()
-        .map(|c| walk(c, nf, limit, progress, &ops))
+        .map(|c| walk(c, nf, size, progress, &ops))
         .reduce(&ops.0, &ops.2)
 }
 
-pub(crate) fn unit_limit(total: u64) -> u64 {
-    (total / 256).clamp(1 << 12, 1 << 22)
+/// How [`map_units`] cuts cells into work units: into at most `limit` candidates, keeping
+/// the last finger's samples together up to `row` of them ([`unit_split`]; 0 for none).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct UnitSize {
+    pub(crate) limit: u64,
+    pub(crate) row: usize,
+}
+
+/// The work units' size for `total` candidates, keeping rows of up to `row` samples.
+pub(crate) fn unit_size(total: u64, row: usize) -> UnitSize {
+    UnitSize {
+        limit: (total / 256).clamp(1 << 12, 1 << 22),
+        row,
+    }
 }
 
 /// Local progress, flushed every [`REPORT`] candidates.
@@ -161,7 +177,8 @@ mod tests {
     use crate::search::progress::Silent;
     use std::sync::Mutex;
 
-    /// [`map_units`] visits exactly [`units`]' cells, each once, whatever the grouping.
+    /// [`map_units`] visits exactly [`units`]' cells, each once, whatever the grouping,
+    /// with and without rows kept together; kept rows are longer.
     #[test]
     fn map_units_visits_the_units() {
         for (counts, start, end, limit) in [
@@ -169,34 +186,63 @@ mod tests {
             (vec![7, 5, 9], 13, 301, 1),
             (vec![3, 4, 5, 6], 17, 299, 7),
             (vec![1000, 1000, 1000], 12_345, 987_654_321, 1 << 12),
+            (vec![25, 25, 25, 25], 0, 390_625, 1 << 12),
             (vec![4], 0, 4, 1),
         ] {
             let nf = counts.len();
-            let cells = range_cells(&counts, start, end);
-            let progress = Progress::new(&Silent, 1);
-            let seen = Mutex::new(Vec::new());
-            let total = map_units(
-                nf,
-                cells.clone(),
-                limit,
-                &progress,
-                || 0u64,
-                |c| {
-                    seen.lock().unwrap_or_else(|e| e.into_inner()).push(*c);
-                    c.volume(nf)
-                },
-                |a, b| a + b,
+            let mut mean_row = Vec::new();
+            for row in [0, 4, 16] {
+                let cells = range_cells(&counts, start, end);
+                let progress = Progress::new(&Silent, 1);
+                let seen = Mutex::new(Vec::new());
+                let size = UnitSize { limit, row };
+                let total = map_units(
+                    nf,
+                    cells.clone(),
+                    size,
+                    &progress,
+                    || 0u64,
+                    |c| {
+                        seen.lock().unwrap_or_else(|e| e.into_inner()).push(*c);
+                        c.volume(nf)
+                    },
+                    |a, b| a + b,
+                );
+                assert_eq!(total, end - start);
+                let mut seen = seen.into_inner().unwrap_or_else(|e| e.into_inner());
+                let mut want = units(nf, cells, limit, row);
+                let key = |c: &Cell| (c.lo, c.hi);
+                seen.sort_by_key(key);
+                want.sort_by_key(key);
+                assert_eq!(seen, want);
+                assert!(want
+                    .iter()
+                    .all(|c| c.volume(nf) <= limit || (0..nf).all(|f| c.hi[f] - c.lo[f] == 1)));
+                let rows: u64 = want
+                    .iter()
+                    .map(|c| c.volume(nf) / (c.hi[nf - 1] - c.lo[nf - 1]) as u64)
+                    .sum();
+                mean_row.push(total as f64 / rows as f64);
+            }
+            assert!(
+                mean_row[0] <= mean_row[1] && mean_row[1] <= mean_row[2],
+                "{mean_row:?}"
             );
-            assert_eq!(total, end - start);
-            let mut seen = seen.into_inner().unwrap_or_else(|e| e.into_inner());
-            let mut want = units(nf, cells, limit);
-            let key = |c: &Cell| (c.lo, c.hi);
-            seen.sort_by_key(key);
-            want.sort_by_key(key);
-            assert_eq!(seen, want);
-            assert!(want
-                .iter()
-                .all(|c| c.volume(nf) <= limit || (0..nf).all(|f| c.hi[f] - c.lo[f] == 1)));
         }
+        // The spatial four-finger boxes: rows of 6.5 without, 12.5 with rows kept.
+        let cells = range_cells(&[25; 4], 0, 390_625);
+        let row_mean = |row: usize| {
+            let u = units(4, cells.clone(), 1 << 12, row);
+            390_625.0
+                / u.iter()
+                    .map(|c| c.volume(4) / (c.hi[3] - c.lo[3]) as u64)
+                    .sum::<u64>() as f64
+        };
+        assert!(
+            row_mean(16) > 12.0 && row_mean(0) < 7.0,
+            "{} {}",
+            row_mean(0),
+            row_mean(16)
+        );
     }
 }
