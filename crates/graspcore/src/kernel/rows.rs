@@ -381,8 +381,9 @@ impl<const P: usize, const M: usize> Row<P, M> {
                 ub_row[k] = ub;
                 let l = ub * self.inv[k];
                 db -= ub * l;
-                // Entries up to k of the column are zero: w[k] becomes l below.
-                for (wi, li) in w.iter_mut().zip(&self.lead[k]) {
+                // Entries up to k of the column are zero (w[k] becomes l): only those
+                // below it are updated.
+                for (wi, li) in w[k + 1..].iter_mut().zip(&self.lead[k][k + 1..]) {
                     *wi -= ub * li;
                 }
                 w[k] = l;
