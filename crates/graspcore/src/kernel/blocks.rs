@@ -484,8 +484,11 @@ impl Blocks {
         digits: &[usize],
         lead: Option<&[f64]>,
     ) -> Option<ForceBlockGram> {
+        if kind != Mapping::Grasp {
+            return None;
+        }
         let table = &self.grams()[kind as usize];
-        if kind != Mapping::Grasp || !table.force_identity {
+        if !table.force_identity {
             return None;
         }
         const Q: usize = 6;
