@@ -6,7 +6,7 @@
 //! section 2).
 
 use crate::certify::spectrum::{
-    cut_off, half_step_bound, ldl_columns, rounding, solve_rounding, with_warm, Mapping,
+    cut_off, half_step_bound, ldl_columns, normalize, rounding, solve_rounding, with_warm, Mapping,
     Requirements, SingularLimits, WarmStart,
 };
 
@@ -94,16 +94,9 @@ impl ForceBlockGram {
         let (a, c, d) = (self.a, &self.c, &self.d);
         let trace = self.trace();
         let delta = rounding(N, self.inner, trace);
-        let Some(mut req) = Requirements::new(need, trace + delta, cut) else {
+        let Some(req) = Requirements::of_test(need, trace, delta, cut, || self.gershgorin()) else {
             return false;
         };
-        if req.bound_matters(delta) {
-            let max_hi = self.gershgorin().min(trace) + delta;
-            let Some(tighter) = Requirements::new(need, max_hi, cut) else {
-                return false;
-            };
-            req = tighter;
-        }
         let tau = req.tau(delta);
         let alpha = a - tau;
         if alpha.is_nan() || alpha <= 0.0 {
@@ -187,7 +180,7 @@ impl ForceBlockGram {
         let mut ax = self.apply(&x);
         let xy: f64 = x.iter().zip(&ax).map(|(u, v)| u * v).sum();
         let xx: f64 = x.iter().map(|v| v * v).sum();
-        if !(normalize(&mut z) && normalize(&mut ax) && xx > 0.0) {
+        if !(normalize(&mut z, N) && normalize(&mut ax, N) && xx > 0.0) {
             return false;
         }
         warm.bottom[..N].copy_from_slice(&z);
@@ -196,19 +189,6 @@ impl ForceBlockGram {
         let max_lo = (xy / xx - solve_err - delta).max(diag_lo);
         req.met(min_hi, max_lo)
     }
-}
-
-/// Scales `x` to unit length; `false` (unchanged) where its norm is 0 or not finite.
-fn normalize(x: &mut [f64; N]) -> bool {
-    let norm = x.iter().map(|v| v * v).sum::<f64>().sqrt();
-    if !(norm > 0.0 && norm.is_finite()) {
-        return false;
-    }
-    let r = 1.0 / norm;
-    for v in x.iter_mut() {
-        *v *= r;
-    }
-    true
 }
 
 /// Whether [`ForceBlockGram::inside`] shows `need` for `gram` with the grasp matrix's warm

@@ -255,6 +255,25 @@ impl Requirements {
         (req.any || (req.hi_abs > 0.0 && req.hi_rel > 0.0)).then_some(req)
     }
 
+    /// The requirements of a single-factorization test of a Gram matrix of trace `trace`
+    /// (rounding allowance `delta`): `lambda_max` bounded by the trace, or by the tighter
+    /// `gershgorin()` bound where the lower requirement is large enough for the difference
+    /// to matter ([`Requirements::bound_matters`]). `None` as for [`Requirements::new`].
+    #[inline(always)]
+    pub(crate) fn of_test(
+        need: SingularLimits,
+        trace: f64,
+        delta: f64,
+        cut: f64,
+        gershgorin: impl FnOnce() -> f64,
+    ) -> Option<Self> {
+        let req = Requirements::new(need, trace + delta, cut)?;
+        if req.bound_matters(delta) {
+            return Requirements::new(need, gershgorin().min(trace) + delta, cut);
+        }
+        Some(req)
+    }
+
     /// The shift `tau` whose test `lambda_min > tau` (a factorization of `A - tau I` with
     /// backward and Gram error at most `delta`) proves the lower requirements. Without
     /// lower requirements the factorization only serves the inverse step of the upper
@@ -280,7 +299,7 @@ impl Requirements {
     /// more than the rounding allowance `delta` does: only then is a tighter bound (by at
     /// most a factor `n`) worth its cost.
     #[inline]
-    pub(crate) fn bound_matters(&self, delta: f64) -> bool {
+    fn bound_matters(&self, delta: f64) -> bool {
         self.lower && self.lo_rel * self.lo_rel * self.max_hi > delta
     }
 
@@ -296,6 +315,21 @@ impl Requirements {
             abs_ok && rel_ok
         }
     }
+}
+
+/// Scales the first `n` entries of `x` to unit length; `false` (unchanged) when they
+/// vanish or overflow.
+#[inline]
+pub(crate) fn normalize<const N: usize>(x: &mut [f64; N], n: usize) -> bool {
+    let norm = x[..n].iter().map(|v| v * v).sum::<f64>().sqrt();
+    if !(norm > 0.0 && norm.is_finite()) {
+        return false;
+    }
+    let r = 1.0 / norm;
+    for v in &mut x[..n] {
+        *v *= r;
+    }
+    true
 }
 
 /// The rounding bound `delta` of the module docs for an `n x n` Gram matrix formed with
@@ -537,19 +571,6 @@ impl<const N: usize> Sym<N> {
         }
     }
 
-    /// Scales `x` to unit length; `false` when it vanishes or overflows.
-    fn normalize(x: &mut [f64; N], n: usize) -> bool {
-        let norm = x[..n].iter().map(|v| v * v).sum::<f64>().sqrt();
-        if !(norm > 0.0 && norm.is_finite()) {
-            return false;
-        }
-        let r = 1.0 / norm;
-        for v in &mut x[..n] {
-            *v *= r;
-        }
-        true
-    }
-
     /// The rounding bound `delta` of the module docs.
     fn delta(&self) -> f64 {
         rounding(self.n, self.inner, self.trace())
@@ -568,16 +589,9 @@ impl<const N: usize> Sym<N> {
         let trace = self.trace();
         let delta = rounding(n, self.inner, trace);
         // Exact eigenvalues: lambda_max <= max_hi (the trace, or Gershgorin's bound).
-        let Some(mut req) = Requirements::new(need, trace + delta, cut) else {
+        let Some(req) = Requirements::of_test(need, trace, delta, cut, || self.gershgorin()) else {
             return false;
         };
-        if req.bound_matters(delta) {
-            let max_hi = self.gershgorin().min(trace) + delta;
-            let Some(tighter) = Requirements::new(need, max_hi, cut) else {
-                return false;
-            };
-            req = tighter;
-        }
         // lambda_min > tau: a successful factorization of A - tau I.
         let tau = req.tau(delta);
         let mut l = [[0.0; N]; N];
@@ -615,7 +629,7 @@ impl<const N: usize> Sym<N> {
         self.apply(&x, &mut y);
         let xy: f64 = x.iter().zip(&y).map(|(a, b)| a * b).sum();
         let xx: f64 = x.iter().map(|a| a * a).sum();
-        if !(Self::normalize(&mut z, n) && Self::normalize(&mut y, n) && xx > 0.0) {
+        if !(normalize(&mut z, n) && normalize(&mut y, n) && xx > 0.0) {
             return false;
         }
         warm.bottom[..N].copy_from_slice(&z);
@@ -647,7 +661,7 @@ impl<const N: usize> Sym<N> {
         let mut y = [0.0; N];
         for _ in 0..if warm_start { WARM_STEPS } else { POWER_STEPS } {
             self.apply(&x, &mut y);
-            if !Self::normalize(&mut y, n) {
+            if !normalize(&mut y, n) {
                 break;
             }
             x = y;
@@ -699,7 +713,7 @@ impl<const N: usize> Sym<N> {
             } {
                 let mut z = x;
                 Self::solve_ldl(&l, &inv, &mut z);
-                if !Self::normalize(&mut z, n) {
+                if !normalize(&mut z, n) {
                     break;
                 }
                 x = z;
