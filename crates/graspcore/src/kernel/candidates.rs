@@ -1055,6 +1055,9 @@ impl<const NF: usize> Kernel for PlanarKernel<'_, NF> {
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
+    use crate::model::composite::{Bounds, Scorer};
+    use crate::model::geometry::{Region, Segment};
+    use crate::model::problem::{Problem, Task};
 
     /// Uniform numbers in `[-0.5, 0.5)` from an xorshift generator seeded with `state`.
     fn uniform(mut state: u64) -> impl FnMut() -> f64 {
@@ -1066,32 +1069,30 @@ mod tests {
         }
     }
 
-    /// [`GenericKernel::score_above`] gives the exact path's answer, bit for bit, where a
-    /// term is exactly 0 and it stops early: frictionless contacts with radial normals on
-    /// a sphere (`G` singular by its pattern, every composite 0) and point contacts on
-    /// opposite faces of a box (`B` singular by repeated lines for some candidates), at
-    /// thresholds below, at and above 0.
-    #[test]
-    fn early_zero_scores_are_exact() {
-        use crate::model::composite::{Bounds, Scorer};
-        use crate::model::geometry::{Region, Segment};
-        use crate::model::problem::{Problem, Task};
-        let mut next = uniform(0x2545_f491_4f6c_dd1d);
+    /// Caps of five random points on a sphere of 4 cm about `dirs`, their normals inward
+    /// (`tilt` 0: radial; else tilted off the radial direction by about that much, lines of
+    /// action that do not meet at one point).
+    fn point_caps(next: &mut impl FnMut() -> f64, tilt: f64) -> Vec<Region> {
         let dirs = [
             [1.0, 0.2, 0.1],
             [-1.0, -0.1, 0.2],
             [0.1, 1.0, -0.2],
             [-0.2, -0.3, -1.0],
         ];
-        let caps: Vec<Region> = dirs
-            .iter()
+        dirs.iter()
             .map(|d| {
                 let (mut points, mut normals) = (Vec::new(), Vec::new());
                 for _ in 0..5 {
                     let u: Vec<f64> = d.iter().map(|a| a + 0.6 * next()).collect();
                     let l = u.iter().map(|a| a * a).sum::<f64>().sqrt();
                     points.push([0.04 * u[0] / l, 0.04 * u[1] / l, 0.04 * u[2] / l]);
-                    normals.push([-u[0] / l, -u[1] / l, -u[2] / l]);
+                    if tilt == 0.0 {
+                        normals.push([-u[0] / l, -u[1] / l, -u[2] / l]);
+                    } else {
+                        let v: Vec<f64> = u.iter().map(|a| a + tilt * next()).collect();
+                        let m = v.iter().map(|a| a * a).sum::<f64>().sqrt();
+                        normals.push([-v[0] / m, -v[1] / m, -v[2] / m]);
+                    }
                 }
                 Region::Points {
                     points,
@@ -1099,59 +1100,95 @@ mod tests {
                     reference: None,
                 }
             })
+            .collect()
+    }
+
+    /// Segments with normals, one per face of a box.
+    fn faces(ends: [([f64; 3], [f64; 3], [f64; 3]); 4]) -> Vec<Region> {
+        ends.iter()
+            .map(|&(a, b, n)| Region::Segment(Segment::new(a, b).with_normal(n)))
+            .collect()
+    }
+
+    /// The samples of candidate `i` of four fingers of five samples each.
+    fn digits_of(i: u64) -> [usize; MAX_FINGERS] {
+        let mut d = [0usize; MAX_FINGERS];
+        let mut r = i;
+        for f in (0..4).rev() {
+            d[f] = (r % 5) as usize;
+            r /= 5;
+        }
+        d
+    }
+
+    /// The scorer of `task` over every candidate's exact raw values (four fingers of five
+    /// samples), and each candidate's exact composite (`None`: excluded).
+    fn exact_scores(kern: &GenericKernel, task: &Task) -> (Scorer, Vec<Option<f64>>) {
+        let count = kern.sampled().counts.iter().product::<usize>() as u64;
+        let mut bounds = Bounds::default();
+        for i in 0..count {
+            if let Some(raw) = kern.raw(&digits_of(i)[..4]) {
+                bounds.include(&raw);
+            }
+        }
+        let scorer = Scorer::new(bounds, task, 4).unwrap();
+        let exact = (0..count)
+            .map(|i| kern.raw(&digits_of(i)[..4]).map(|raw| scorer.score(&raw)))
             .collect();
-        let radial = Problem::new(Dim::Spatial, caps, vec![5; 4])
+        (scorer, exact)
+    }
+
+    /// Asserts that [`GenericKernel::score_above`] at threshold `t` gives for candidate `i`
+    /// what its exact composite `exact` does, bit for bit.
+    fn assert_scored_exactly(
+        kern: &GenericKernel,
+        scorer: &Scorer,
+        i: u64,
+        exact: Option<f64>,
+        t: f64,
+    ) {
+        let want = match exact {
+            None => Scored::Excluded,
+            Some(c) if c > t => Scored::Above(c),
+            Some(_) => Scored::Below,
+        };
+        let got = kern.score_above(&digits_of(i)[..4], scorer, t);
+        let same = match (got, want) {
+            (Scored::Above(a), Scored::Above(b)) => a.to_bits() == b.to_bits(),
+            (a, b) => a == b,
+        };
+        assert!(same, "candidate {i} at {t:e}: {got:?}, exactly {want:?}");
+    }
+
+    /// [`GenericKernel::score_above`] gives the exact path's answer, bit for bit, where a
+    /// term is exactly 0 and it stops early: frictionless contacts with radial normals on
+    /// a sphere (`G` singular by its pattern, every composite 0) and point contacts on
+    /// opposite faces of a box (`B` singular by repeated lines for some candidates), at
+    /// thresholds below, at and above 0.
+    #[test]
+    fn early_zero_scores_are_exact() {
+        let mut next = uniform(0x2545_f491_4f6c_dd1d);
+        let radial = Problem::new(Dim::Spatial, point_caps(&mut next, 0.0), vec![5; 4])
             .unwrap()
             .with_contact(ContactModel::Frictionless)
             .unwrap();
-        let face = |a: [f64; 3], b: [f64; 3], n: [f64; 3]| {
-            Region::Segment(Segment::new(a, b).with_normal(n))
-        };
-        let faces = vec![
-            face([-0.05, -0.03, 0.0], [-0.05, 0.03, 0.0], [1.0, 0.0, 0.0]),
-            face([0.05, -0.03, 0.0], [0.05, 0.03, 0.0], [-1.0, 0.0, 0.0]),
-            face([-0.03, 0.05, 0.01], [0.03, 0.05, 0.01], [0.0, -1.0, 0.0]),
-            face([-0.03, -0.05, 0.01], [0.03, -0.05, 0.01], [0.0, 1.0, 0.0]),
-        ];
-        let boxed = Problem::new(Dim::Spatial, faces, vec![5; 4]).unwrap();
+        let boxed = faces([
+            ([-0.05, -0.03, 0.0], [-0.05, 0.03, 0.0], [1.0, 0.0, 0.0]),
+            ([0.05, -0.03, 0.0], [0.05, 0.03, 0.0], [-1.0, 0.0, 0.0]),
+            ([-0.03, 0.05, 0.01], [0.03, 0.05, 0.01], [0.0, -1.0, 0.0]),
+            ([-0.03, -0.05, 0.01], [0.03, -0.05, 0.01], [0.0, 1.0, 0.0]),
+        ]);
+        let boxed = Problem::new(Dim::Spatial, boxed, vec![5; 4]).unwrap();
         let task = Task::new(&[1.0; N_INDICES]).unwrap();
         let mut zeros = 0;
         for problem in [radial, boxed] {
             let s = Sampled::new(&problem).unwrap();
             let kern = GenericKernel::new(&s);
-            let count = problem.candidate_count().unwrap();
-            let digits = |i: u64| {
-                let mut d = [0usize; MAX_FINGERS];
-                let mut r = i;
-                for f in (0..4).rev() {
-                    d[f] = (r % 5) as usize;
-                    r /= 5;
-                }
-                d
-            };
-            let mut bounds = Bounds::default();
-            for i in 0..count {
-                if let Some(raw) = kern.raw(&digits(i)[..4]) {
-                    bounds.include(&raw);
-                }
-            }
-            let scorer = Scorer::new(bounds, &task, 4).unwrap();
-            for i in 0..count {
-                let d = digits(i);
-                let exact = kern.raw(&d[..4]).map(|raw| scorer.score(&raw));
-                zeros += (exact == Some(0.0)) as usize;
+            let (scorer, exact) = exact_scores(&kern, &task);
+            for (i, &c) in exact.iter().enumerate() {
+                zeros += (c == Some(0.0)) as usize;
                 for t in [f64::NEG_INFINITY, -1e-300, 0.0, 0.5] {
-                    let want = match exact {
-                        None => Scored::Excluded,
-                        Some(c) if c > t => Scored::Above(c),
-                        Some(_) => Scored::Below,
-                    };
-                    let got = kern.score_above(&d[..4], &scorer, t);
-                    let same = match (got, want) {
-                        (Scored::Above(a), Scored::Above(b)) => a.to_bits() == b.to_bits(),
-                        (a, b) => a == b,
-                    };
-                    assert!(same, "candidate {i} at {t:e}: {got:?}, exactly {want:?}");
+                    assert_scored_exactly(&kern, &scorer, i as u64, c, t);
                 }
             }
         }
@@ -1164,48 +1201,16 @@ mod tests {
     /// fingers on box faces and on random point caps, every index weighted.
     #[test]
     fn scores_at_the_candidates_own_composites_are_exact() {
-        use crate::model::composite::{Bounds, Scorer};
-        use crate::model::geometry::{Region, Segment};
-        use crate::model::problem::{Problem, Task};
         let mut next = uniform(0x9e37_79b9_7f4a_7c15);
-        let face = |a: [f64; 3], b: [f64; 3], n: [f64; 3]| {
-            Region::Segment(Segment::new(a, b).with_normal(n))
-        };
-        let faces = vec![
-            face([-0.05, -0.03, 0.0], [-0.05, 0.03, 0.02], [1.0, 0.0, 0.0]),
-            face([0.05, -0.03, 0.01], [0.05, 0.03, 0.0], [-1.0, 0.0, 0.0]),
-            face([-0.03, 0.05, 0.01], [0.03, 0.05, -0.01], [0.0, -1.0, 0.0]),
-            face([-0.03, -0.05, 0.0], [0.03, -0.05, 0.01], [0.0, 1.0, 0.0]),
-        ];
-        let dirs = [
-            [1.0, 0.2, 0.1],
-            [-1.0, -0.1, 0.2],
-            [0.1, 1.0, -0.2],
-            [-0.2, -0.3, -1.0],
-        ];
-        let caps: Vec<Region> = dirs
-            .iter()
-            .map(|d| {
-                let (mut points, mut normals) = (Vec::new(), Vec::new());
-                for _ in 0..5 {
-                    let u: Vec<f64> = d.iter().map(|a| a + 0.6 * next()).collect();
-                    let l = u.iter().map(|a| a * a).sum::<f64>().sqrt();
-                    // Normals tilted off the radial direction: lines of action that do
-                    // not meet at one point.
-                    let v: Vec<f64> = u.iter().map(|a| a + 0.2 * next()).collect();
-                    let m = v.iter().map(|a| a * a).sum::<f64>().sqrt();
-                    points.push([0.04 * u[0] / l, 0.04 * u[1] / l, 0.04 * u[2] / l]);
-                    normals.push([-v[0] / m, -v[1] / m, -v[2] / m]);
-                }
-                Region::Points {
-                    points,
-                    normals: Some(normals),
-                    reference: None,
-                }
-            })
-            .collect();
+        let boxed = faces([
+            ([-0.05, -0.03, 0.0], [-0.05, 0.03, 0.02], [1.0, 0.0, 0.0]),
+            ([0.05, -0.03, 0.01], [0.05, 0.03, 0.0], [-1.0, 0.0, 0.0]),
+            ([-0.03, 0.05, 0.01], [0.03, 0.05, -0.01], [0.0, -1.0, 0.0]),
+            ([-0.03, -0.05, 0.0], [0.03, -0.05, 0.01], [0.0, 1.0, 0.0]),
+        ]);
+        let caps = point_caps(&mut next, 0.2);
         let mut problems = Vec::new();
-        for regions in [faces, caps] {
+        for regions in [boxed, caps] {
             for contact in [ContactModel::PointFriction, ContactModel::SoftFinger] {
                 let p = Problem::new(Dim::Spatial, regions.clone(), vec![5; 4]).unwrap();
                 problems.push(p.with_contact(contact).unwrap());
@@ -1216,49 +1221,17 @@ mod tests {
         for problem in problems {
             let s = Sampled::new(&problem).unwrap();
             let kern = GenericKernel::new(&s);
-            let count = problem.candidate_count().unwrap();
-            let digits = |i: u64| {
-                let mut d = [0usize; MAX_FINGERS];
-                let mut r = i;
-                for f in (0..4).rev() {
-                    d[f] = (r % 5) as usize;
-                    r /= 5;
-                }
-                d
-            };
-            let mut bounds = Bounds::default();
-            for i in 0..count {
-                if let Some(raw) = kern.raw(&digits(i)[..4]) {
-                    bounds.include(&raw);
-                }
-            }
-            let scorer = Scorer::new(bounds, &task, 4).unwrap();
-            let exact: Vec<Option<f64>> = (0..count)
-                .map(|i| kern.raw(&digits(i)[..4]).map(|raw| scorer.score(&raw)))
-                .collect();
+            let (scorer, exact) = exact_scores(&kern, &task);
             let mut levels: Vec<f64> = exact.iter().flatten().copied().collect();
             levels.sort_by(f64::total_cmp);
             let picks: Vec<f64> = [0.5, 0.9, 0.97, 0.995, 1.0]
                 .iter()
                 .map(|q| levels[((levels.len() - 1) as f64 * q) as usize])
                 .collect();
-            for i in (0..count).step_by(3) {
-                let d = digits(i);
-                let want_at = |t: f64| match exact[i as usize] {
-                    None => Scored::Excluded,
-                    Some(c) if c > t => Scored::Above(c),
-                    Some(_) => Scored::Below,
-                };
-                let own = exact[i as usize]
-                    .into_iter()
-                    .flat_map(|c| [c, c.next_down()]);
+            for (i, &c) in exact.iter().enumerate().step_by(3) {
+                let own = c.into_iter().flat_map(|c| [c, c.next_down()]);
                 for t in picks.iter().copied().chain(own) {
-                    let (got, want) = (kern.score_above(&d[..4], &scorer, t), want_at(t));
-                    let same = match (got, want) {
-                        (Scored::Above(a), Scored::Above(b)) => a.to_bits() == b.to_bits(),
-                        (a, b) => a == b,
-                    };
-                    assert!(same, "candidate {i} at {t:e}: {got:?}, exactly {want:?}");
+                    assert_scored_exactly(&kern, &scorer, i as u64, c, t);
                     decided += 1;
                 }
             }
