@@ -8,7 +8,8 @@
 //! * [`Hand`] (`hand.rs`): the hardware and controller settings and their defaults;
 //! * [`prepare`] (`setup.rs`): contacts, RIFDS, internal forces, bases, initial equilibrium;
 //! * `controller.rs`: the compliance law; `plant.rs`: the physics step;
-//! * [`rifds`], [`rijds`], [`internal_forces`] (`stiffness.rs`); [`Motor`] (`motor.rs`);
+//! * [`rifds`], [`rijds`] (`stiffness.rs`); [`internal_forces`] and, for any grasp of point
+//!   contacts, [`size_internal_forces`] (`internal.rs`); [`Motor`] (`motor.rs`);
 //!   `encoder.rs`, `finger.rs`, `contact.rs`: the component models.
 //!
 //! Numerics: physics step 0.1 ms by default, semi-implicit (symplectic) Euler for the
@@ -34,6 +35,7 @@ mod controller;
 mod encoder;
 mod finger;
 mod hand;
+mod internal;
 mod motor;
 mod plant;
 mod setup;
@@ -45,12 +47,15 @@ pub use contact::{place_on_block, ContactParams, FacePoint};
 pub use encoder::{EncoderParams, VelocityFilter};
 pub use finger::FingerParams;
 pub use hand::{Hand, HandBuilder, MAX_SUBSTEPS};
+pub use internal::{
+    internal_forces, nnls, size_internal_forces, ContactFrame, InternalForceProblem,
+    InternalForceSizing, InternalForceSpec, MAX_LOAD_CASES, NULL_SPACE_CUTOFF,
+};
 pub use motor::{AmplifierParams, Gearhead, Motor, MotorParams, RlStep};
 pub use setup::{prepare, Setup};
 pub use sim::{simulate, simulate_observed, Metrics, Trace, MAX_PHYSICS_STEPS, MAX_SAMPLES};
 pub use stiffness::{
-    internal_forces, operational_stiffness, rifds, rijds, validate_operational_stiffness,
-    ContactFrame, InternalForceSpec, STIFFNESS_FLOOR,
+    operational_stiffness, rifds, rijds, validate_operational_stiffness, STIFFNESS_FLOOR,
 };
 pub use task::{
     default_block, Block, DefaultBlock, HybridTask, HybridTaskBuilder, DEFAULT_TRANSIENT,

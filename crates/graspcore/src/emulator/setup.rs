@@ -6,11 +6,10 @@
 use super::contact::{place_on_block, FacePoint};
 use super::controller::ControllerParams;
 use super::hand::Hand;
+use super::internal::{internal_forces, ContactFrame, InternalForceSpec};
 use super::plant::axes;
 use super::sim_err;
-use super::stiffness::{
-    check_grasp, internal_forces, rifds, rijds, ContactFrame, InternalForceSpec,
-};
+use super::stiffness::{check_grasp, rifds, rijds};
 use super::task::HybridTask;
 use crate::error::Result;
 use crate::model::geometry::Point;

@@ -1,6 +1,6 @@
 //! The stiffness side of the compliance controller: checking the desired operational
-//! stiffness `K_o`, resolving it to fingertip stiffnesses ([`rifds`]), to joint stiffnesses
-//! ([`rijds`]), and sizing the internal forces ([`internal_forces`], seed eqs. 22-25).
+//! stiffness `K_o`, resolving it to fingertip stiffnesses ([`rifds`]) and to joint
+//! stiffnesses ([`rijds`]). The internal forces are `internal.rs`'s.
 //!
 //! Start with [`rifds`]: with diagonal fingertip stiffness `K_f = diag(kx_1, ky_1, ...)`,
 //! `K_o = G^T K_f G` and its five elements that can be non-zero are `K_oo = B K_ff`
@@ -12,7 +12,7 @@ use super::sim_err;
 use crate::error::Result;
 use crate::model::geometry::{Dim, Point};
 use crate::model::jacobian::{grasp_matrix, stiffness_matrix};
-use nalgebra::{Matrix2, Matrix3, SMatrix, SVector, Vector2, Vector3};
+use nalgebra::{Matrix2, Matrix3, SMatrix, SVector};
 
 /// Fingertip stiffnesses are kept at or above this fraction of `min(Kxx, Kyy)`: "positive"
 /// in [`rifds`] means `k >= STIFFNESS_FLOOR * min(Kxx, Kyy)`.
@@ -209,127 +209,4 @@ pub fn operational_stiffness(positions: &[Point], k_tip: &[[f64; 2]]) -> [[f64; 
 /// this matrix to first order.
 pub fn rijds(j: &Matrix2<f64>, k_tip: &Matrix2<f64>) -> Matrix2<f64> {
     j.transpose() * k_tip * j
-}
-
-/// How internal forces are sized by [`internal_forces`].
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct InternalForceSpec {
-    /// Fingertip friction coefficient.
-    pub mu: f64,
-    /// Safety factor on `mu`: contacts are planned to use at most `1 / cone_safety` of their
-    /// friction cone under the expected load.
-    pub cone_safety: f64,
-    /// Smallest planned normal force, N.
-    pub min_normal_force: f64,
-}
-
-/// A contact as the planner of internal forces sees it.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ContactFrame {
-    /// Contact position, operational frame, m.
-    pub position: [f64; 2],
-    /// Inward unit normal (from the finger into the object), operational axes.
-    pub normal: [f64; 2],
-}
-
-/// Internal forces `f_int,i` (N, operational axes, force of finger `i` on the object) that sum
-/// to zero in `x` and in `y` (seed eqs. 22-25) and in moment, sized so that every contact stays
-/// inside `mu / cone_safety` of its friction cone with at least `min_normal_force` of normal
-/// force under each of the `loads` (fingertip load forces, N, one `[f; 3]` per load case).
-///
-/// Solves `min |f_int|` over the three-dimensional null space of `G^T` subject to those linear
-/// constraints (exactly, by enumerating active sets).
-///
-/// # Errors
-/// [`crate::GraspError::Simulation`] if no internal force satisfies the constraints (the
-/// friction is too low for this grasp and load).
-pub fn internal_forces(
-    contacts: &[ContactFrame; 3],
-    loads: &[[[f64; 2]; 3]],
-    spec: &InternalForceSpec,
-) -> Result<[[f64; 2]; 3]> {
-    let pts: Vec<Point> = contacts
-        .iter()
-        .map(|c| [c.position[0], c.position[1], 0.0])
-        .collect();
-    let g = grasp_matrix(&pts, Dim::Planar);
-    let ggt = SMatrix::<f64, 6, 6>::from_fn(|r, c| (0..3).map(|k| g[(r, k)] * g[(c, k)]).sum());
-    let eig = ggt.symmetric_eigen();
-    let mut order: Vec<usize> = (0..6).collect();
-    order.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
-    let basis = SMatrix::<f64, 6, 3>::from_fn(|r, c| eig.eigenvectors[(r, order[c])]);
-    let mu_d = spec.mu / spec.cone_safety;
-    // Constraints a . alpha >= b.
-    let mut rows: Vec<(Vector3<f64>, f64)> = Vec::new();
-    for load in loads {
-        for (i, c) in contacts.iter().enumerate() {
-            let nu = Vector2::new(c.normal[0], c.normal[1]);
-            let tau = Vector2::new(-nu[1], nu[0]);
-            let nb = SMatrix::<f64, 2, 3>::from_fn(|r, k| basis[(2 * i + r, k)]);
-            let fl = Vector2::new(load[i][0], load[i][1]);
-            let dirs = [
-                (nu, spec.min_normal_force),
-                (nu * mu_d - tau, 0.0),
-                (nu * mu_d + tau, 0.0),
-            ];
-            for (d, bound) in dirs {
-                let a = nb.transpose() * d;
-                rows.push((a, bound - d.dot(&fl)));
-            }
-        }
-    }
-    let feasible = |x: &Vector3<f64>| rows.iter().all(|(a, b)| a.dot(x) >= b - 1e-9);
-    let mut best: Option<(f64, Vector3<f64>)> = None;
-    let mut consider = |x: Vector3<f64>| {
-        if feasible(&x) && best.is_none_or(|(n, _)| x.norm_squared() < n) {
-            best = Some((x.norm_squared(), x));
-        }
-    };
-    consider(Vector3::zeros());
-    let nr = rows.len();
-    for i in 0..nr {
-        let a = rows[i].0;
-        if a.norm_squared() > 1e-24 {
-            consider(a * (rows[i].1 / a.norm_squared()));
-        }
-        for j in (i + 1)..nr {
-            let m =
-                SMatrix::<f64, 2, 3>::from_rows(&[rows[i].0.transpose(), rows[j].0.transpose()]);
-            if let Some(x) = min_norm(&m, &Vector2::new(rows[i].1, rows[j].1)) {
-                consider(x);
-            }
-            for k in (j + 1)..nr {
-                let m3 = Matrix3::from_rows(&[
-                    rows[i].0.transpose(),
-                    rows[j].0.transpose(),
-                    rows[k].0.transpose(),
-                ]);
-                if m3.determinant().abs() > 1e-12 {
-                    if let Some(x) = m3.try_inverse() {
-                        consider(x * Vector3::new(rows[i].1, rows[j].1, rows[k].1));
-                    }
-                }
-            }
-        }
-    }
-    let Some((_, alpha)) = best else {
-        return Err(sim_err!(
-            "no internal force keeps every contact inside its friction cone (mu = {}, safety \
-             {}) with at least {} N of normal force under the task load: the grasp needs more \
-             friction",
-            spec.mu,
-            spec.cone_safety,
-            spec.min_normal_force
-        ));
-    };
-    let f = basis * alpha;
-    Ok([[f[0], f[1]], [f[2], f[3]], [f[4], f[5]]])
-}
-
-fn min_norm(m: &SMatrix<f64, 2, 3>, b: &Vector2<f64>) -> Option<Vector3<f64>> {
-    let mmt = m * m.transpose();
-    if mmt.determinant().abs() < 1e-18 * (mmt.norm_squared() + 1e-300) {
-        return None;
-    }
-    mmt.try_inverse().map(|inv| m.transpose() * (inv * b))
 }
