@@ -118,6 +118,7 @@ def test_the_limit_is_exported():
     assert _core.MAX_COORDINATE == 1e6
     assert _core.MAX_THREADS == 256
     assert _core.MAX_CONE_EDGES == 64
+    assert _core.MAX_LOAD_CASES == 64
     assert _core.MAX_REGION_SAMPLES == 1 << 26
 
 

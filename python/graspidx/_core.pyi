@@ -30,6 +30,8 @@ __all__ = [
     "default_block",
     "rifds",
     "simulate",
+    "grasp_matrix",
+    "internal_forces",
     "INDEX_NAMES",
     "INDEX_DIRECTIONS",
     "MEASURE_NAMES",
@@ -51,6 +53,7 @@ __all__ = [
     "MAX_SUBSTEPS",
     "MAX_PHYSICS_STEPS",
     "MAX_SAMPLES",
+    "MAX_LOAD_CASES",
     "__version__",
 ]
 
@@ -75,6 +78,7 @@ MAX_TORQUE_SCALE: float
 MAX_SUBSTEPS: int
 MAX_PHYSICS_STEPS: int
 MAX_SAMPLES: int
+MAX_LOAD_CASES: int
 __version__: str
 
 #: One region as the Python layer sends it (``convert::RegionSpec``): a kind (``"segment"``,
@@ -225,6 +229,16 @@ def default_block() -> dict[str, Any]: ...
 def rifds(
     grasp: npt.NDArray[np.float64], k_o: Sequence[Sequence[float]]
 ) -> npt.NDArray[np.float64]: ...
+def grasp_matrix(positions: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]: ...
+def internal_forces(
+    positions: npt.NDArray[np.float64],
+    inward: npt.NDArray[np.float64],
+    loads: npt.NDArray[np.float64],
+    mu: float,
+    cone_safety: float,
+    min_normal_force: float,
+    cone_edges: object,
+) -> tuple[npt.NDArray[np.float64], str]: ...
 def evaluate_measures(
     problem: Problem,
     positions: npt.NDArray[np.float64],

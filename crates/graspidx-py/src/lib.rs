@@ -8,6 +8,7 @@
 mod args;
 mod convert;
 mod error;
+mod forces;
 mod measured;
 mod measures;
 mod problem;
@@ -25,6 +26,10 @@ mod _core {
     use crate::convert::check_region;
     #[pymodule_export]
     use crate::convert::sample_region;
+    #[pymodule_export]
+    use crate::forces::grasp_matrix;
+    #[pymodule_export]
+    use crate::forces::internal_forces;
     #[pymodule_export]
     use crate::measured::measures_need_normals;
     #[pymodule_export]
@@ -118,6 +123,7 @@ mod _core {
         m.add("MAX_SUBSTEPS", graspcore::emulator::MAX_SUBSTEPS)?;
         m.add("MAX_PHYSICS_STEPS", graspcore::emulator::MAX_PHYSICS_STEPS)?;
         m.add("MAX_SAMPLES", graspcore::emulator::MAX_SAMPLES)?;
+        m.add("MAX_LOAD_CASES", graspcore::emulator::MAX_LOAD_CASES)?;
         m.add("__version__", env!("CARGO_PKG_VERSION"))?;
         Ok(())
     }
