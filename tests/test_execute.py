@@ -152,6 +152,14 @@ def test_rifds_and_internal_forces_match_the_rust_core():
     np.testing.assert_allclose(f, sim.setup["internal_forces"], atol=1e-9)
 
 
+def test_the_executions_hand_constants_are_the_emulators():
+    from graspidx.execution import run, scene
+
+    hand = gi.Hand()
+    assert scene.TIP_RADIUS == hand.tip_radius
+    assert (run.MIN_NORMAL_FORCE, run.CONE_SAFETY) == (hand.min_normal_force, hand.cone_safety)
+
+
 # ---------------------------------------------------------------- input and determinism
 
 

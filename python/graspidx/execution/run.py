@@ -14,6 +14,7 @@ import numpy.typing as npt
 from .._checks import as_float, as_int, as_positive, numeric_array, show
 from ..exceptions import InvalidArgumentError, InvalidProblemError, SimulationError
 from ..problem import Problem
+from ..simulate import Hand
 from .forces import check_squeeze, grasp_matrix, internal_forces, rifds
 from .objects import SceneObject, check_contacts, object_for
 from .scene import SOLIMP, SOLREF, SOLVER, TIP_MASS, TIP_RADIUS, build_xml, require_mujoco
@@ -47,9 +48,10 @@ CHECK_PERIOD = 0.005
 SQUEEZE_TIME = 0.1
 #: Default MuJoCo timestep, s.
 DEFAULT_TIMESTEP = 1e-3
-#: As the emulator's ``Hand``: smallest planned normal force (N) and friction-cone safety.
-MIN_NORMAL_FORCE = 0.5
-CONE_SAFETY = 2.0
+#: The emulator's (``Hand``'s defaults): smallest planned normal force (N) and
+#: friction-cone safety factor.
+MIN_NORMAL_FORCE: float = Hand.min_normal_force
+CONE_SAFETY: float = Hand.cone_safety
 #: Radius (m) of the soft finger's contact patch: torsional friction ``(3 pi / 16) mu a``.
 PATCH_RADIUS = 0.002
 #: MJCF ``condim`` of each contact model.
