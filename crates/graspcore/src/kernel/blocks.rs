@@ -243,17 +243,8 @@ impl Blocks {
         if classes.is_empty() {
             return false;
         }
-        let m = self.m;
         let mut ids = [0u32; MAX_FINGERS * 4];
-        let mut n = 0;
-        for (f, &j) in digits.iter().enumerate() {
-            for &id in &classes[f][j * m..(j + 1) * m] {
-                if id != ZERO_LINE {
-                    ids[n] = id;
-                    n += 1;
-                }
-            }
-        }
+        let n = nonzero_classes(classes, self.m, digits, &mut ids);
         let ids = &mut ids[..n];
         ids.sort_unstable();
         let distinct = 1 + ids.windows(2).filter(|w| w[0] != w[1]).count();
@@ -277,15 +268,7 @@ impl Blocks {
         }
         let (m, last) = (self.m, digits.len() - 1);
         if !row.ready {
-            let mut n = 0;
-            for (f, &j) in digits[..last].iter().enumerate() {
-                for &id in &classes[f][j * m..(j + 1) * m] {
-                    if id != ZERO_LINE {
-                        row.ids[n] = id;
-                        n += 1;
-                    }
-                }
-            }
+            let n = nonzero_classes(classes, m, &digits[..last], &mut row.ids);
             let ids = &mut row.ids[..n];
             ids.sort_unstable();
             // Distinct, in order.
@@ -625,6 +608,23 @@ impl Blocks {
             (Decision::Certain, _) => None, // not reached: nothing was asked
         }
     }
+}
+
+/// Writes the line classes other than [`ZERO_LINE`] of the fingers at samples `digits`
+/// (`m` lines each, `classes` as in [`Blocks::repeated_lines`]) to `out`, in order; their
+/// count.
+#[inline(always)]
+fn nonzero_classes(classes: &[Vec<u32>], m: usize, digits: &[usize], out: &mut [u32]) -> usize {
+    let mut n = 0;
+    for (f, &j) in digits.iter().enumerate() {
+        for &id in &classes[f][j * m..(j + 1) * m] {
+            if id != ZERO_LINE {
+                out[n] = id;
+                n += 1;
+            }
+        }
+    }
+    n
 }
 
 /// The distinct line classes of a row's fingers before the last, sorted

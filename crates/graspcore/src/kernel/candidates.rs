@@ -656,19 +656,14 @@ impl<'a> GenericKernel<'a> {
             GRASP_ROWS.then(|| rows::Row::<P, M>::new(self.blocks, Mapping::Grasp, nf));
         let lead_grasp = !GRASP_ROWS && self.blocks.row_layout(Mapping::Grasp);
         let lead_stiffness = !stiffness_rows && self.blocks.row_layout(Mapping::Stiffness);
-        let (mut grasp_sum, mut stiffness_sum) = (LeadGram::default(), LeadGram::default());
-        let mut lines = RowLines::default();
-        let mut angles = RowAngles::default();
+        let mut shared = RowShared::default();
         let mut excluded = 0;
         each_digits(&lo[..last], &hi[..last], |prefix| {
             let mut digits = [0usize; MAX_FINGERS];
             digits[..last].copy_from_slice(prefix);
             let mut state = rows::RowStart::Untried;
             let mut grasp_state = rows::RowStart::Untried;
-            grasp_sum.ready = false;
-            stiffness_sum.ready = false;
-            lines.ready = false;
-            angles.ready = false;
+            shared.start_row();
             // Stability only where the row's interval (the last finger's samples within
             // their radius of the middle one, the others fixed) could move the bounds.
             let mut wanted = *wanted;
@@ -686,26 +681,30 @@ impl<'a> GenericKernel<'a> {
                         g.settles_started(&mut grasp_state, self.blocks, at(), j, || {
                             Self::grasp_need(b)
                         })
-                    }) || self.grasp_inside(d, b, lead_grasp.then_some(&mut grasp_sum))
+                    }) || self.grasp_inside(d, b, lead_grasp.then_some(&mut shared.grasp_sum))
                 };
                 let stiffness = |b: &Bounds| {
                     row.as_mut().is_some_and(|r| {
                         r.settles_started(&mut state, self.blocks, at(), j, || {
                             Some(Self::stiffness_need(b))
                         })
-                    }) || self.stiffness_inside(d, b, lead_stiffness.then_some(&mut stiffness_sum))
+                    }) || self.stiffness_inside(
+                        d,
+                        b,
+                        lead_stiffness.then_some(&mut shared.stiffness_sum),
+                    )
                 };
                 let grasp_singular = || {
                     self.blocks.structurally_singular(Mapping::Grasp)
                         || self
                             .blocks
-                            .repeated_lines_in_row(Mapping::Grasp, d, &mut lines)
+                            .repeated_lines_in_row(Mapping::Grasp, d, &mut shared.lines)
                 };
                 let included = self.include_with(
                     d,
                     bounds,
                     wanted,
-                    Some(&mut angles),
+                    Some(&mut shared.angles),
                     grasp_singular,
                     grasp,
                     stiffness,
@@ -725,6 +724,28 @@ impl<'a> GenericKernel<'a> {
 struct LeadGram {
     sum: Vec<f64>,
     ready: bool,
+}
+
+/// What the candidates of a row share and find at its first candidate that needs it: the
+/// Gram sums of the row-layout mappings, the grasp matrix's line classes and the stability
+/// bracket's terms of the fingers before the last. Each is found again after
+/// [`RowShared::start_row`].
+#[derive(Default)]
+struct RowShared {
+    grasp_sum: LeadGram,
+    stiffness_sum: LeadGram,
+    lines: RowLines,
+    angles: RowAngles,
+}
+
+impl RowShared {
+    /// A new row: nothing found yet (the buffers are kept).
+    fn start_row(&mut self) {
+        self.grasp_sum.ready = false;
+        self.stiffness_sum.ready = false;
+        self.lines.ready = false;
+        self.angles.ready = false;
+    }
 }
 
 impl Kernel for GenericKernel<'_> {
