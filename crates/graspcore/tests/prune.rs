@@ -1,6 +1,7 @@
 //! The pruned search and the bracketed exhaustive one against the plan built from every
 //! candidate's exact raw indices (`Keep::All`): the same plan, bit for bit, on random
-//! problems of every dimension, contact model, region kind and finger count, including
+//! problems of every dimension, contact model, region kind (segments, patches, point sets,
+//! polylines) and finger count, including
 //! regions that overlap (coinciding contacts), point sets in no particular order, symmetric
 //! shapes whose candidates tie, and ranges cut at arbitrary points.
 
@@ -324,6 +325,56 @@ fn symmetric_and_unordered_problems_agree() {
             check_reported(&problem, &plan, &format!("symmetric problem {t}"));
         }
     }
+}
+
+/// Polylines (2 to 4 vertices, bent at random, sampled by arc length): planar with point
+/// contacts or frictionless contacts (normals from the edges, towards the origin), spatial
+/// with point contacts (which need no normals).
+#[test]
+fn polyline_problems_agree() {
+    let mut rng = Rng(0xd1b54a32d192ed03);
+    let mut compared = 0;
+    for t in 0..60 {
+        let spatial = t % 3 == 2;
+        let dim = if spatial { Dim::Spatial } else { Dim::Planar };
+        let model = if !spatial && t % 3 == 1 {
+            ContactModel::Frictionless
+        } else {
+            ContactModel::PointFriction
+        };
+        let nf = 2 + rng.pick(if spatial { 3 } else { 4 });
+        let regions: Vec<Region> = (0..nf)
+            .map(|_| {
+                let start = point(&mut rng, dim, 0.1);
+                let mut pts = vec![start];
+                for _ in 0..1 + rng.pick(3) {
+                    let last = pts[pts.len() - 1];
+                    let d = point(&mut rng, dim, 0.03);
+                    pts.push([last[0] + d[0], last[1] + d[1], last[2] + d[2]]);
+                }
+                Region::Polyline(pts)
+            })
+            .collect();
+        let mut n: usize = if spatial { 7 } else { 12 };
+        while n.pow(nf as u32) > 30_000 {
+            n -= 1;
+        }
+        let Ok(problem) =
+            Problem::new(dim, regions, vec![n; nf]).and_then(|p| p.with_contact(model))
+        else {
+            continue; // (an edge through the origin has no inward normal)
+        };
+        let task = Task::new(&[1.0, 1.0, [0.5, 1.0, 2.0][t % 3], 1.0, 1.5]).unwrap();
+        let top = [1, 6, 25][t % 3];
+        let all = run_all(&problem, &task, top).unwrap();
+        for (prune, what) in [(false, "exhaustive"), (true, "pruned")] {
+            let plan = run(&problem, &task, prune, top).unwrap();
+            same(&all, &plan, &format!("polyline problem {t}, {what}"));
+            check_reported(&problem, &plan, &format!("polyline problem {t}"));
+        }
+        compared += 1;
+    }
+    assert!(compared > 50, "only {compared} problems compared");
 }
 
 #[test]
