@@ -21,8 +21,9 @@ Before timing, both implementations must return the same best index on small pro
 The real-objects table (``--real``) plans problems like users' objects with
 ``gi.Task.preset("equal")`` on 2 threads: rectangle patches on a box (axis-aligned normals:
 a symmetric shape whose candidates tie), unordered point clouds on a sphere and on a mesh
-(``trimesh.creation.capsule``, when trimesh is installed), with point contacts, soft fingers
-and frictionless contacts. Each row is graspidx against the NumPy reference's
+(``trimesh.creation.capsule``, when trimesh is installed: points sampled by trimesh, and
+graspidx's own ``Mesh.patch`` regions), with point contacts, soft fingers and frictionless
+contacts. Each row is graspidx against the NumPy reference's
 ``plan_numpy_problem`` on the same problem (same contact model) in the same run, and checks
 that ``prune=False`` gives the same optimum and bounds bit for bit. Its ratio is the median
 of ``--pairs`` back-to-back pairs of runs (the reference, then graspidx), printed with
@@ -121,6 +122,23 @@ def _mesh_caps(k: int, seed: int = 11) -> list:
     return regions
 
 
+def _mesh_patches(k: int) -> list:
+    """Four ``Mesh.patch`` regions of ``k`` points (graspidx's own mesh regions, as a user
+    with a mesh file gets them: spread evenly over the surface within 15 mm of a point,
+    with the faces' inward normals) on the capsule mesh of :func:`_mesh_caps`."""
+    import trimesh
+
+    import graspidx as gi
+
+    mesh = gi.Mesh.from_trimesh(trimesh.creation.capsule(height=0.06, radius=0.03,
+                                                         count=[24, 24]))
+    regions = []
+    for axis in ([1, 0, 0.2], [-1, 0.1, -0.3], [0, 1, 0.8], [0.1, -1, -0.6]):
+        c = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
+        regions.append(mesh.patch(0.06 * c, 0.015, k))
+    return regions
+
+
 def real_problem(name: str):
     """The problems of the real-objects table, by name: ``(problem, weights)``."""
     import graspidx as gi
@@ -138,6 +156,9 @@ def real_problem(name: str):
     elif kind.startswith("capsule"):
         k = int(kind.split("x")[1])
         problem = gi.Problem(_mesh_caps(k), samples=1, contact=contact)
+    elif kind.startswith("mesh patches"):
+        k = int(kind.split("x")[1])
+        problem = gi.Problem(_mesh_patches(k), samples=1, contact=contact)
     else:
         raise KeyError(name)
     return problem, gi.Task.preset("equal").weights
@@ -149,6 +170,7 @@ REAL = [
     "sphere 4x30 point", "sphere 4x30 soft", "sphere 4x30 frictionless",
     "sphere 4x56 point",
     "capsule 4x30 point", "capsule 4x30 soft",
+    "mesh patches 4x30 point", "mesh patches 4x30 soft",
 ]
 
 

@@ -1,6 +1,6 @@
 """Pruned search (the default) against prune=False and keep="all": the same plan, bit for
 bit, through the Python API (segments, patches on a symmetric box, unordered point clouds,
-every contact model); and the argument check."""
+mesh patches, every contact model); and the argument check."""
 
 import numpy as np
 import pytest
@@ -60,6 +60,23 @@ CASES += [
     ("box 3 fingers, soft, equal",
      lambda: (scenarios.box_grasp(3, samples=5, contact="soft_finger")[0],
               gi.Task.preset("equal"))),
+]
+
+
+def _mesh_patches(contact, k=12):
+    """graspidx's own mesh regions (``Mesh.patch``) on a capsule mesh: three patches whose
+    uncertainty centre and extent are the patch's, not the points' (needs trimesh)."""
+    trimesh = pytest.importorskip("trimesh")
+    mesh = gi.Mesh.from_trimesh(trimesh.creation.capsule(height=0.06, radius=0.03,
+                                                         count=[16, 16]))
+    regions = [mesh.patch(0.06 * np.asarray(a) / np.linalg.norm(a), 0.015, k)
+               for a in ([1, 0, 0.2], [-1, 0.1, -0.3], [0, 1, 0.8])]
+    return gi.Problem(regions, samples=1, contact=contact), gi.Task.preset("equal")
+
+
+CASES += [
+    (f"mesh patches, {contact}", lambda contact=contact: _mesh_patches(contact))
+    for contact in ("point_friction", "soft_finger", "frictionless")
 ]
 
 
