@@ -312,18 +312,28 @@ fn check_reported(problem: &Problem, plan: &Plan, what: &str) {
     }
 }
 
+/// The every-candidate plan, the exhaustive one and the pruned one agree bit for bit, and
+/// the reported candidates are the ones their indices name.
+fn assert_all_agree(problem: &Problem, task: &Task, top: usize, what: &str) {
+    let all = run_all(problem, task, top).unwrap();
+    for (prune, how) in [(false, "exhaustive"), (true, "pruned")] {
+        let plan = run(problem, task, prune, top).unwrap();
+        same(&all, &plan, &format!("{what}, {how}"));
+        check_reported(problem, &plan, what);
+    }
+}
+
 #[test]
 fn symmetric_and_unordered_problems_agree() {
     let mut rng = Rng(0x9e3779b97f4a7c15);
     for t in 0..24 {
         let (problem, task) = symmetric_problem(&mut rng, t);
-        let top = [1, 7, 30][t % 3];
-        let all = run_all(&problem, &task, top).unwrap();
-        for (prune, what) in [(false, "exhaustive"), (true, "pruned")] {
-            let plan = run(&problem, &task, prune, top).unwrap();
-            same(&all, &plan, &format!("symmetric problem {t}, {what}"));
-            check_reported(&problem, &plan, &format!("symmetric problem {t}"));
-        }
+        assert_all_agree(
+            &problem,
+            &task,
+            [1, 7, 30][t % 3],
+            &format!("symmetric problem {t}"),
+        );
     }
 }
 
@@ -365,13 +375,12 @@ fn polyline_problems_agree() {
             continue; // (an edge through the origin has no inward normal)
         };
         let task = Task::new(&[1.0, 1.0, [0.5, 1.0, 2.0][t % 3], 1.0, 1.5]).unwrap();
-        let top = [1, 6, 25][t % 3];
-        let all = run_all(&problem, &task, top).unwrap();
-        for (prune, what) in [(false, "exhaustive"), (true, "pruned")] {
-            let plan = run(&problem, &task, prune, top).unwrap();
-            same(&all, &plan, &format!("polyline problem {t}, {what}"));
-            check_reported(&problem, &plan, &format!("polyline problem {t}"));
-        }
+        assert_all_agree(
+            &problem,
+            &task,
+            [1, 6, 25][t % 3],
+            &format!("polyline problem {t}"),
+        );
         compared += 1;
     }
     assert!(compared > 50, "only {compared} problems compared");
