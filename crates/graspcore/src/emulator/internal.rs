@@ -1,4 +1,4 @@
-//! Internal forces, the emulator's way (seed eqs. 22-25; docs/model.md section 7): the
+//! Internal forces, the emulator's way (seed eqs. 22-25; docs/mujoco.md, "Internal forces"): the
 //! least-norm force in the null space of `G^T` that keeps every contact inside its friction
 //! cone, with a minimum normal force, under every expected load. One rule for every grasp of
 //! point contacts with friction, planar or spatial: the emulator's three planar contacts
@@ -25,7 +25,7 @@ use nalgebra::{DMatrix, DVector};
 /// null space of `G^T` is formed (the internal forces' degrees of freedom).
 pub const NULL_SPACE_CUTOFF: f64 = 1e-9;
 
-/// How internal forces are sized by [`internal_forces`].
+/// How internal forces are sized by [`internal_forces`] and [`size_internal_forces`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct InternalForceSpec {
     /// Fingertip friction coefficient.
@@ -384,8 +384,9 @@ fn least_distance(a: &DMatrix<f64>, b: &DVector<f64>) -> Result<Option<DVector<f
 }
 
 /// Lawson and Hanson's non-negative least squares: `argmin |a x - b|` over `x >= 0`, exact in
-/// finitely many steps (at most `30 min(m, n) + 30` least-squares solves here, for `a` of
-/// `m x n`: its passive columns are independent, so at most `min(m, n)` of them).
+/// finitely many steps. Here at most `30 min(m, n) + 30` least-squares solves for `a` of
+/// `m x n`: its passive columns are independent, so at most `min(m, n)` of them at a time,
+/// and it takes about that many steps in practice.
 ///
 /// # Errors
 /// [`GraspError::Simulation`] when that bound on the steps is reached.
