@@ -1,10 +1,13 @@
 //! No public core function panics, whatever it is given (docs/guarantees.md): property tests
-//! over `Problem::new`, `Region::sample`, `plan`, `evaluate`, the measures and the
-//! emulator's validation, with extreme magnitudes, NaN, infinities and huge counts. Each
+//! over `Problem::new`, `Region::sample`, `plan`, `evaluate`, the measures, the
+//! emulator's validation and the internal forces (`size_internal_forces`, `nnls`), with
+//! extreme magnitudes, NaN, infinities and huge counts. Each
 //! property runs a bounded number of cases (a few seconds in all); proptest prints the seed
 //! of a failure, and `PROPTEST_CASES` raises the count.
 
-use graspcore::emulator::{prepare, Hand, HybridTask};
+use graspcore::emulator::{
+    nnls, prepare, size_internal_forces, Hand, HybridTask, InternalForceProblem, InternalForceSpec,
+};
 use graspcore::measures::{self, Measure, MeasureParams, MeasuredTask, MEASURES};
 use graspcore::model::geometry::MAX_REGION_SAMPLES;
 use graspcore::search::{Keep, SearchOptions, Silent};
@@ -104,6 +107,8 @@ fn problem_input() -> impl Strategy<Value = (Dim, Vec<Region>, Vec<usize>, Conta
 }
 
 static PLANNED: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+/// Hostile internal-force inputs that got through the checks to the solver.
+static SIZED: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
 
 fn config() -> ProptestConfig {
     ProptestConfig {
@@ -219,5 +224,64 @@ proptest! {
             let _ = prepare(&grasp, task, hand);
         }
         let _ = prepare(&grasp, &HybridTask::default(), &Hand::default());
+    }
+
+    #[test]
+    fn internal_forces_never_panic(
+        d in dim(),
+        (positions, inward, loads) in (1usize..6, prop::bool::weighted(0.15)).prop_flat_map(|(nf, mismatch)| {
+            let other = if mismatch { nf + 1 } else { nf };
+            (
+                prop::collection::vec(point(Dim::Spatial), nf),
+                prop::collection::vec(point(Dim::Spatial), other),
+                prop::collection::vec(prop::collection::vec(point(Dim::Spatial), nf), 0..4),
+            )
+        }),
+        edges in prop_oneof![Just(8usize), 0usize..70],
+        (mu, safety, normal) in (
+            prop_oneof![number(), Just(0.5)],
+            prop_oneof![number(), Just(2.0)],
+            prop_oneof![number(), Just(0.5)],
+        ),
+        unit in prop::bool::weighted(0.8),
+    ) {
+        // Unit normals most of the time (the others as drawn), so that the solver runs too.
+        let inward: Vec<Point> = if unit {
+            inward
+                .iter()
+                .map(|n| {
+                    let z = if d == Dim::Spatial { n[2] } else { 0.0 };
+                    let len = (n[0] * n[0] + n[1] * n[1] + z * z).sqrt();
+                    [n[0] / len, n[1] / len, z / len]
+                })
+                .collect()
+        } else {
+            inward
+        };
+        let problem = InternalForceProblem {
+            dim: d,
+            positions: &positions,
+            inward: &inward,
+            loads: &loads,
+            cone_edges: edges,
+        };
+        let spec = InternalForceSpec { mu, cone_safety: safety, min_normal_force: normal };
+        let sizing = size_internal_forces(&problem, &spec);
+        if std::env::var_os("HOSTILE_VERBOSE").is_some() {
+            if let Err(e) = &sizing {
+                eprintln!("refused: {e}");
+            }
+        }
+        if sizing.is_ok() {
+            let sized = SIZED.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+            if std::env::var_os("HOSTILE_VERBOSE").is_some() {
+                eprintln!("sized {sized}");
+            }
+        }
+        let flat: Vec<f64> = positions.iter().flatten().copied().collect();
+        let rows = positions.len();
+        let a = nalgebra::DMatrix::from_row_slice(rows, 3, &flat);
+        let b = nalgebra::DVector::from_vec(inward.iter().map(|n| n[0]).collect());
+        let _ = nnls(&a, &b);
     }
 }

@@ -389,9 +389,19 @@ fn least_distance(a: &DMatrix<f64>, b: &DVector<f64>) -> Result<Option<DVector<f
 /// and it takes about that many steps in practice.
 ///
 /// # Errors
-/// [`GraspError::Simulation`] when that bound on the steps is reached.
+/// [`GraspError::InvalidArgument`] if `b` does not have `m` entries or a value is not
+/// finite; [`GraspError::Simulation`] when that bound on the steps is reached.
 pub fn nnls(a: &DMatrix<f64>, b: &DVector<f64>) -> Result<DVector<f64>> {
     let (m, n) = a.shape();
+    if b.len() != m {
+        return Err(argument(format!(
+            "nnls: b must have the {m} entries of a's rows, got {}",
+            b.len()
+        )));
+    }
+    if a.iter().chain(b.iter()).any(|v| !v.is_finite()) {
+        return Err(argument("nnls: a and b must be finite".into()));
+    }
     let mut passive = vec![false; n];
     let mut x = DVector::zeros(n);
     let scale = a.iter().fold(1.0f64, |s, v| s.max(v.abs()));
@@ -470,6 +480,15 @@ mod tests {
         let b = DVector::from_vec(vec![1.0, -1.0]);
         let x = nnls(&a, &b).unwrap();
         assert!((x[0] - 1.0).abs() < 1e-15 && x[1] == 0.0, "{x}");
+    }
+
+    #[test]
+    fn nnls_refuses_mismatched_or_non_finite_input() {
+        let a = DMatrix::identity(2, 2);
+        let e = nnls(&a, &DVector::from_vec(vec![1.0])).unwrap_err();
+        assert!(e.to_string().contains("b must have the 2 entries"), "{e}");
+        let e = nnls(&a, &DVector::from_vec(vec![1.0, f64::NAN])).unwrap_err();
+        assert!(e.to_string().contains("finite"), "{e}");
     }
 
     #[test]
