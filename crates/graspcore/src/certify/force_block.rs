@@ -6,7 +6,7 @@
 //! section 2).
 
 use crate::certify::spectrum::{
-    cut_off, half_step_bound, ldl_columns, normalize, rounding, solve_rounding, with_warm, Mapping,
+    cut_off, half_step_bound, ldl_columns, rounding, solve_rounding, with_warm, Mapping,
     Requirements, SingularLimits, WarmStart,
 };
 
@@ -173,21 +173,7 @@ impl ForceBlockGram {
             }
             z[k] = v;
         }
-        let zb: f64 = z.iter().zip(&warm.bottom[..N]).map(|(u, v)| u * v).sum();
-        let zz: f64 = z.iter().map(|v| v * v).sum();
-        let mut x = [0.0; N];
-        x.copy_from_slice(&warm.top[..N]);
-        let mut ax = self.apply(&x);
-        let xy: f64 = x.iter().zip(&ax).map(|(u, v)| u * v).sum();
-        let xx: f64 = x.iter().map(|v| v * v).sum();
-        if !(normalize(&mut z, N) && normalize(&mut ax, N) && xx > 0.0) {
-            return false;
-        }
-        warm.bottom[..N].copy_from_slice(&z);
-        warm.top[..N].copy_from_slice(&ax);
-        let min_hi = zb / zz + tau + solve_err + delta;
-        let max_lo = (xy / xx - solve_err - delta).max(diag_lo);
-        req.met(min_hi, max_lo)
+        req.met_by_whole_step(warm, N, z, |x| self.apply(x), solve_err, delta, diag_lo)
     }
 }
 

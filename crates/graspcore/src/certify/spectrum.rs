@@ -315,6 +315,49 @@ impl Requirements {
             abs_ok && rel_ok
         }
     }
+
+    /// The last bounds of a single-factorization test (`Sym::inside`,
+    /// [`crate::certify::force_block`]'s), where its half step did not settle it: the
+    /// Rayleigh quotient of the whole inverse step `z = (A - tau I)^-1 b` of the warm bottom
+    /// vector `b` (`z^T A z = z^T b + tau z^T z`, no product with `A`; `tau` as
+    /// [`Requirements::tau`] gives it) bounds `lambda_min` from above, that of the warm top
+    /// vector `x` (`ax` its power step `A x`) `lambda_max` from below, each within
+    /// `solve_err + delta`, and not below `diag_lo`; the normalized steps become the warm
+    /// vectors. The first `n` of the `N` entries are the matrix's (the others zero). Out of
+    /// line: the tests rarely get here, and inlined it made the soft point clouds' plans
+    /// 2 % slower (in-process interleaved runs).
+    #[inline(never)]
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn met_by_whole_step<const N: usize>(
+        &self,
+        warm: &mut WarmStart,
+        n: usize,
+        mut z: [f64; N],
+        ax: impl FnOnce(&[f64; N]) -> [f64; N],
+        solve_err: f64,
+        delta: f64,
+        diag_lo: f64,
+    ) -> bool {
+        let zb: f64 = z[..n]
+            .iter()
+            .zip(&warm.bottom[..n])
+            .map(|(a, b)| a * b)
+            .sum();
+        let zz: f64 = z.iter().map(|a| a * a).sum();
+        let mut x = [0.0; N];
+        x.copy_from_slice(&warm.top[..N]);
+        let mut y = ax(&x);
+        let xy: f64 = x.iter().zip(&y).map(|(a, b)| a * b).sum();
+        let xx: f64 = x.iter().map(|a| a * a).sum();
+        if !(normalize(&mut z, n) && normalize(&mut y, n) && xx > 0.0) {
+            return false;
+        }
+        warm.bottom[..N].copy_from_slice(&z);
+        warm.top[..N].copy_from_slice(&y);
+        let min_hi = zb / zz + self.tau(delta) + solve_err + delta;
+        let max_lo = (xy / xx - solve_err - delta).max(diag_lo);
+        self.met(min_hi, max_lo)
+    }
 }
 
 /// Scales the first `n` entries of `x` to unit length; `false` (unchanged) when they
@@ -612,31 +655,15 @@ impl<const N: usize> Sym<N> {
         if q > 0.0 && req.met(half + tau + solve_err + delta, diag_lo) {
             return true;
         }
-        // Rayleigh quotients of the whole inverse step z = (A - tau I)^-1 b, whose
-        // `z^T A z = z^T b + tau z^T z` needs no product with A, and of the warm top
-        // vector t, whose power step A t is the next warm vector.
+        // Rayleigh quotients of the whole inverse step and of the warm top vector.
         let mut z = y;
         Self::backward_ldl(&l, &inv, &mut z);
-        let zb: f64 = z[..n]
-            .iter()
-            .zip(&warm.bottom[..n])
-            .map(|(a, b)| a * b)
-            .sum();
-        let zz: f64 = z.iter().map(|a| a * a).sum();
-        let mut y = [0.0; N];
-        let mut x = [0.0; N];
-        x.copy_from_slice(&warm.top[..N]);
-        self.apply(&x, &mut y);
-        let xy: f64 = x.iter().zip(&y).map(|(a, b)| a * b).sum();
-        let xx: f64 = x.iter().map(|a| a * a).sum();
-        if !(normalize(&mut z, n) && normalize(&mut y, n) && xx > 0.0) {
-            return false;
-        }
-        warm.bottom[..N].copy_from_slice(&z);
-        warm.top[..N].copy_from_slice(&y);
-        let min_hi = zb / zz + tau + solve_err + delta;
-        let max_lo = (xy / xx - solve_err - delta).max(diag_lo);
-        req.met(min_hi, max_lo)
+        let apply = |x: &[f64; N]| {
+            let mut ax = [0.0; N];
+            self.apply(x, &mut ax);
+            ax
+        };
+        req.met_by_whole_step(warm, n, z, apply, solve_err, delta, diag_lo)
     }
 
     /// Brackets of the extreme eigenvalues of the exact Gram matrix, as singular values of
