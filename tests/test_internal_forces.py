@@ -149,6 +149,15 @@ def test_grasp_matrix_is_the_definition():
         np.testing.assert_array_equal(grasp_matrix(p), _oracle_g(p))
 
 
+def test_grasp_matrix_checks_its_positions_as_every_position_is_checked():
+    with pytest.raises(InvalidProblemError, match=r"positions\[1\] has a non-finite"):
+        grasp_matrix([[0.0, 0.0], [np.nan, 1.0]])
+    with pytest.raises(InvalidProblemError, match="MAX_COORDINATE"):
+        grasp_matrix([[0.0, 0.0, 2e6]])
+    with pytest.raises(InvalidArgumentError, match=r"positions must be an \(n, 2\) or"):
+        grasp_matrix(np.zeros((2, 4)))
+
+
 def test_the_forces_scale_with_the_loads_exactly():
     # The program is positively homogeneous in the loads and the minimum normal force: a
     # power-of-two scale, however large or small, scales the answer bit for bit.

@@ -203,6 +203,19 @@ pub fn sample_region<'py>(
     Ok((to_array(&pts)?, nrm.as_deref().map(to_array).transpose()?))
 }
 
+/// Consecutive runs of `d` (2 or 3) coordinates as core points (`z = 0` in the plane): the
+/// one conversion of the bindings' position, normal and force arrays.
+pub fn points_of_coords<'a>(coords: impl IntoIterator<Item = &'a f64>, d: usize) -> Vec<Point> {
+    let flat: Vec<f64> = coords.into_iter().copied().collect();
+    flat.chunks_exact(d)
+        .map(|c| {
+            let mut p = [0.0; 3];
+            p[..d].copy_from_slice(c);
+            p
+        })
+        .collect()
+}
+
 /// `M` contact sets `positions (M, nf, dim)` and their optional `normals` (same shape) as
 /// core points, checked against the problem's finger count and dimension: `(positions,
 /// normals, M)`.
@@ -225,16 +238,7 @@ pub fn contact_sets(
             ),
         ));
     }
-    let points_of = |a: &numpy::PyReadonlyArray3<'_, f64>| -> Vec<Point> {
-        let flat: Vec<f64> = a.as_array().iter().copied().collect();
-        flat.chunks_exact(d)
-            .map(|c| {
-                let mut p = [0.0; 3];
-                p[..d].copy_from_slice(c);
-                p
-            })
-            .collect()
-    };
+    let points_of = |a: &numpy::PyReadonlyArray3<'_, f64>| points_of_coords(a.as_array().iter(), d);
     let normals = match normals {
         None => None,
         Some(n) if n.shape() != shape.as_slice() => {

@@ -4,9 +4,10 @@
 //! [`graspcore::emulator::size_internal_forces`].
 
 use crate::args::int_arg;
+use crate::convert::points_of_coords;
 use crate::error::to_py;
 use graspcore::emulator::{size_internal_forces, InternalForceProblem, InternalForceSpec};
-use graspcore::model::geometry::Dim;
+use graspcore::model::geometry::{check_coordinates, Dim};
 use graspcore::model::jacobian;
 use graspcore::{GraspError, Point};
 use numpy::{
@@ -34,13 +35,7 @@ fn points_of(
             ),
         ));
     };
-    let rows = a
-        .as_array()
-        .rows()
-        .into_iter()
-        .map(|r| std::array::from_fn(|k| if k < r.len() { r[k] } else { 0.0 }))
-        .collect();
-    Ok((rows, dim))
+    Ok((points_of_coords(a.as_array().iter(), dim.coords()), dim))
 }
 
 /// The point-contact grasp matrix `G` of contacts `positions` `(nf, 2)` or `(nf, 3)`:
@@ -51,11 +46,11 @@ pub fn grasp_matrix<'py>(
     py: Python<'py>,
     positions: PyReadonlyArray2<'py, f64>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let (points, dim) = points_of(py, "positions", &positions)?;
-    if let Some(i) = points.iter().position(|p| p.iter().any(|v| !v.is_finite())) {
-        return Err(argument(py, format!("positions[{i}] must be finite")));
+    let (contacts, dim) = points_of(py, "positions", &positions)?;
+    for (i, p) in contacts.iter().enumerate() {
+        check_coordinates(p, &format!("positions[{i}]")).map_err(|e| to_py(py, e))?;
     }
-    let g = jacobian::grasp_matrix(&points, dim);
+    let g = jacobian::grasp_matrix(&contacts, dim);
     let (r, c) = g.shape();
     let rows: Vec<f64> = (0..r)
         .flat_map(|i| (0..c).map(move |j| (i, j)))
@@ -82,7 +77,7 @@ pub fn internal_forces<'py>(
     cone_edges: Bound<'py, PyAny>,
 ) -> PyResult<(Bound<'py, PyAny>, &'static str)> {
     let cone_edges = int_arg(py, &cone_edges, "cone_edges", 0, 1 << 20)?;
-    let (points, dim) = points_of(py, "positions", &positions)?;
+    let (contacts, dim) = points_of(py, "positions", &positions)?;
     let (normals, ndim) = points_of(py, "inward", &inward)?;
     let d = dim.coords();
     let ls = loads.shape();
@@ -99,16 +94,11 @@ pub fn internal_forces<'py>(
     let cases: Vec<Vec<Point>> = loads
         .as_array()
         .outer_iter()
-        .map(|case| {
-            case.rows()
-                .into_iter()
-                .map(|r| std::array::from_fn(|k| if k < d { r[k] } else { 0.0 }))
-                .collect()
-        })
+        .map(|case| points_of_coords(case.iter(), d))
         .collect();
     let problem = InternalForceProblem {
         dim,
-        positions: &points,
+        positions: &contacts,
         inward: &normals,
         loads: &cases,
         cone_edges,

@@ -6,6 +6,7 @@
 //! the core values, runs [`graspcore::emulator::simulate`] with the GIL released and returns a
 //! dict of numpy arrays, the metrics, the resolved setup and the hand it used.
 
+use crate::convert::points_of_coords;
 use crate::error::to_py;
 use graspcore::emulator::{self, Block, Hand, HybridTask, Metrics, Setup, Trace};
 use graspcore::{GraspError, Point};
@@ -239,16 +240,7 @@ fn grasp_of(py: Python<'_>, grasp: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<P
             ),
         ));
     }
-    let a = grasp.as_array();
-    let mut out = Vec::with_capacity(nf);
-    for row in a.rows() {
-        let mut p = [0.0; 3];
-        for (c, v) in row.iter().enumerate() {
-            p[c] = *v;
-        }
-        out.push(p);
-    }
-    Ok(out)
+    Ok(points_of_coords(grasp.as_array().iter(), d))
 }
 
 fn array<'py>(py: Python<'py>, data: Vec<f64>, shape: &[usize]) -> PyResult<Bound<'py, PyAny>> {
