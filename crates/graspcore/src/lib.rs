@@ -3,18 +3,20 @@
 //! The pure-Rust core of graspidx: optimal grasp planning for multi-fingered hands with the
 //! non-dimensionalized composite grasp index of Kim, Yi, Oh and Suh (Mechatronics 14, 2004).
 //!
-//! The crate is layered, each layer importing only from those below it (docs/architecture.md;
-//! `tests/layers.rs` enforces it):
-//! * [`error`]: the one error type;
+//! The crate is layered, each layer importing only from those below it, its sibling modules
+//! neither importing each other (docs/architecture.md; `tests/layers.rs` enforces it):
+//! * [`error`]: the one error type; [`progress`]: the [`Observer`] of every long call;
 //! * [`model`]: regions, contact models, `G` and `B`, the five indices, the problem, the
 //!   composite: the definitions (docs/model.md);
-//! * [`certify`]: certified singular-value brackets;
+//! * [`certify`]: certified singular-value brackets; [`mechanics`]: friction cones, NNLS
+//!   and the internal forces of a grasp;
 //! * [`kernel`]: the sampled problem and the kernels that evaluate candidates;
 //! * [`search`]: the exhaustive two-pass search, [`plan`] and [`evaluate`], and its shards
 //!   for distributed planning (docs/performance.md);
 //! * [`measures`]: classical grasp quality measures (force closure, Ferrari-Canny epsilon,
 //!   wrench-space volume, ...) with linearized friction cones;
-//! * [`emulator`]: the hand emulator that runs a planned grasp on the seed's task.
+//! * [`emulator`] (beside [`kernel`], on [`model`] and [`mechanics`] only): the hand emulator
+//!   that runs a planned grasp on the seed's task.
 //!
 //! The conventions reproduce the seed's Tables 2 and 3 to every printed digit.
 
@@ -23,7 +25,9 @@ pub mod emulator;
 pub mod error;
 pub mod kernel;
 pub mod measures;
+pub mod mechanics;
 pub mod model;
+pub mod progress;
 pub mod search;
 
 pub use error::{GraspError, Result};

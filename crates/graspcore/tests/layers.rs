@@ -1,6 +1,8 @@
 //! The crate's layers (docs/architecture.md): every module of `src/` may import only from
-//! the layers below its own, and the files inside a folder only from the files below
-//! theirs. This test reads the source tree, collects every `crate::...`, `$crate::...` and
+//! the layers below its own (modules of one layer are siblings and import neither each
+//! other nor anything above: a partial order), and the files inside a folder only from the
+//! files below theirs. docs/architecture.md's table of the layers is checked against
+//! [`LAYERS`] too. This test reads the source tree, collects every `crate::...`, `$crate::...` and
 //! `super::...` path of every file (comments and strings stripped), resolves it to a
 //! top-level module (and, inside a folder, to a sibling file) and fails on an upward import
 //! or a cycle, naming it.
@@ -14,10 +16,21 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
-/// The layers, lowest first. A module may import only from modules listed before it.
-const LAYERS: &[&str] = &[
-    "error", "model", "certify", "kernel", "search", "measures", "emulator",
+/// The layers, lowest first, each a set of sibling modules. A module may import only from
+/// the modules of the layers before its own.
+const LAYERS: &[&[&str]] = &[
+    &["error", "progress"],
+    &["model"],
+    &["certify", "mechanics"],
+    &["kernel", "emulator"],
+    &["search"],
+    &["measures"],
 ];
+
+/// The layer of top-level module `top`, if it has one.
+fn rank(top: &str) -> Option<usize> {
+    LAYERS.iter().position(|l| l.contains(&top))
+}
 
 /// Inside these folders the files are layered too, lowest first. (The other folders are
 /// checked for cycles only.)
@@ -397,7 +410,7 @@ fn root_names(lib: &Source) -> BTreeMap<String, String> {
             let (Some(first), Some(last)) = (path.first(), path.last()) else {
                 continue;
             };
-            let top = if LAYERS.contains(&first.as_str()) {
+            let top = if rank(first).is_some() {
                 Some(first.clone())
             } else {
                 names.get(first).cloned()
@@ -462,7 +475,7 @@ fn violations(src: &Path) -> Vec<String> {
     let mut problems = Vec::new();
     for s in &files {
         if let Some(top) = s.module.first() {
-            if !LAYERS.contains(&top.as_str()) {
+            if rank(top).is_none() {
                 problems.push(format!(
                     "{}: module `{top}` is in no layer of tests/layers.rs's LAYERS",
                     s.file.display()
@@ -477,7 +490,6 @@ fn violations(src: &Path) -> Vec<String> {
             .map(|s| s.module[1].clone())
             .collect()
     };
-    let rank = |top: &str| LAYERS.iter().position(|l| *l == top);
     let mut top_graph: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
     let mut folder_graphs: BTreeMap<String, BTreeMap<String, BTreeSet<String>>> = BTreeMap::new();
     for s in files.iter().filter(|s| !s.module.is_empty()) {
@@ -486,7 +498,7 @@ fn violations(src: &Path) -> Vec<String> {
             let Some(first) = r.path.first() else {
                 continue;
             };
-            let target = if LAYERS.contains(&first.as_str()) {
+            let target = if rank(first).is_some() {
                 first.clone()
             } else if let Some(t) = roots.get(first) {
                 t.clone()
@@ -505,9 +517,10 @@ fn violations(src: &Path) -> Vec<String> {
                     .or_default()
                     .insert(target.clone());
                 if let (Some(a), Some(b)) = (rank(here), rank(&target)) {
-                    if b > a {
+                    if b >= a {
+                        let kind = if b > a { "upward" } else { "sibling" };
                         problems.push(format!(
-                            "{}:{}: upward import: `{here}` (layer {a}) uses `crate::{}` of `{target}` (layer {b}); LAYERS is {LAYERS:?}",
+                            "{}:{}: {kind} import: `{here}` (layer {a}) uses `crate::{}` of `{target}` (layer {b}); LAYERS is {LAYERS:?}",
                             s.file.display(),
                             r.line,
                             r.path.join("::")
@@ -571,6 +584,49 @@ fn layers_import_only_downwards_and_without_cycles() {
     );
 }
 
+/// The layers of docs/architecture.md's table "The core's layers": `(layer, module)` rows
+/// `| 3 | `kernel/` | ... |`, in the table's order.
+fn documented_layers() -> Vec<(usize, String)> {
+    let doc = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/architecture.md");
+    let text = std::fs::read_to_string(&doc)
+        .unwrap_or_else(|e| panic!("cannot read {}: {e}", doc.display()));
+    let mut rows = Vec::new();
+    let mut inside = false;
+    for line in text.lines() {
+        if line.starts_with("## ") {
+            inside = line == "## The core's layers";
+            continue;
+        }
+        let cells: Vec<&str> = line.split('|').map(str::trim).collect();
+        if !inside || cells.len() < 4 {
+            continue;
+        }
+        let (Ok(layer), Some(module)) = (
+            cells[1].parse::<usize>(),
+            cells[2].trim_matches('`').split(['/', '.']).next(),
+        ) else {
+            continue;
+        };
+        rows.push((layer, module.to_string()));
+    }
+    rows
+}
+
+#[test]
+fn the_documented_layers_are_the_checked_ones() {
+    let checked: Vec<(usize, String)> = LAYERS
+        .iter()
+        .enumerate()
+        .flat_map(|(i, l)| l.iter().map(move |m| (i, m.to_string())))
+        .collect();
+    assert_eq!(
+        documented_layers(),
+        checked,
+        "docs/architecture.md's table of the core's layers (rows `| layer | `module/` | ...`) \
+         must list tests/layers.rs's LAYERS, in order"
+    );
+}
+
 #[test]
 fn the_checker_sees_references() {
     // The checker itself: references are found in all their forms, and an upward one fails.
@@ -610,7 +666,10 @@ fn a_planted_upward_import_fails() {
     // checker must name both and the cycles they close.
     let root = std::env::temp_dir().join(format!("graspcore-layers-{}", std::process::id()));
     let files = [
-        ("lib.rs", "pub mod model;\npub mod search;\n"),
+        (
+            "lib.rs",
+            "pub mod emulator;\npub mod kernel;\npub mod model;\npub mod search;\n",
+        ),
         ("model/mod.rs", "pub mod geometry;\n"),
         ("model/geometry.rs", "use crate::search::Plan;\n"),
         (
@@ -622,6 +681,8 @@ fn a_planted_upward_import_fails() {
             "use crate::model::geometry::Point;\nuse super::pass2::Plan;\n",
         ),
         ("search/pass2.rs", "use crate::search::cells::Cell;\n"),
+        ("kernel/mod.rs", "use crate::emulator::Hand;\n"),
+        ("emulator/mod.rs", "pub struct Hand;\n"),
     ];
     for (path, text) in files {
         let file = root.join(path);
@@ -639,6 +700,10 @@ fn a_planted_upward_import_fails() {
     );
     assert!(
         all.contains("upward import inside `search/`: `cells` uses `search::pass2::Plan`"),
+        "{all}"
+    );
+    assert!(
+        all.contains("sibling import: `kernel` (layer 3) uses `crate::emulator::Hand`"),
         "{all}"
     );
     assert!(

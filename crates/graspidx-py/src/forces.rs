@@ -1,12 +1,12 @@
 //! `grasp_matrix` and `internal_forces`: the force side of an execution of a planned grasp
 //! (`graspidx.execution.forces`), the core's
 //! [`graspcore::model::jacobian::grasp_matrix`] and
-//! [`graspcore::emulator::size_internal_forces`].
+//! [`graspcore::mechanics::size_internal_forces`].
 
 use crate::args::int_arg;
 use crate::convert::points_of_coords;
 use crate::error::to_py;
-use graspcore::emulator::{size_internal_forces, InternalForceProblem, InternalForceSpec};
+use graspcore::mechanics::{size_internal_forces, InternalForceProblem, InternalForceSpec};
 use graspcore::model::geometry::{check_coordinates, Dim};
 use graspcore::model::jacobian;
 use graspcore::{GraspError, Point};
@@ -60,7 +60,7 @@ pub fn grasp_matrix<'py>(
 }
 
 /// Internal forces `(nf, dim)` (N) and how they were sized (`"cone"`, `"cone_full"`,
-/// `"normal_only"` or `"none"`): [`graspcore::emulator::size_internal_forces`] for contacts
+/// `"normal_only"` or `"none"`): [`graspcore::mechanics::size_internal_forces`] for contacts
 /// `positions` with inward unit normals `inward` (both `(nf, dim)`) under the load cases
 /// `loads` `(L, nf, dim)`. Bad arguments raise `InvalidArgumentError` naming them.
 #[pyfunction]

@@ -123,7 +123,7 @@ mod _core {
         m.add("MAX_SUBSTEPS", graspcore::emulator::MAX_SUBSTEPS)?;
         m.add("MAX_PHYSICS_STEPS", graspcore::emulator::MAX_PHYSICS_STEPS)?;
         m.add("MAX_SAMPLES", graspcore::emulator::MAX_SAMPLES)?;
-        m.add("MAX_LOAD_CASES", graspcore::emulator::MAX_LOAD_CASES)?;
+        m.add("MAX_LOAD_CASES", graspcore::mechanics::MAX_LOAD_CASES)?;
         m.add("__version__", env!("CARGO_PKG_VERSION"))?;
         Ok(())
     }

@@ -8,8 +8,8 @@
 //! * [`Hand`] (`hand.rs`): the hardware and controller settings and their defaults;
 //! * [`prepare`] (`setup.rs`): contacts, RIFDS, internal forces, bases, initial equilibrium;
 //! * `controller.rs`: the compliance law; `plant.rs`: the physics step;
-//! * [`rifds`], [`rijds`] (`stiffness.rs`); [`internal_forces`] and, for any grasp of point
-//!   contacts, [`size_internal_forces`] (`internal.rs`); [`Motor`] (`motor.rs`);
+//! * [`rifds`], [`rijds`] (`stiffness.rs`); [`Motor`] (`motor.rs`); the internal forces are
+//!   [`crate::mechanics::internal`]'s;
 //!   `encoder.rs`, `finger.rs`, `contact.rs`: the component models.
 //!
 //! Numerics: physics step 0.1 ms by default, semi-implicit (symplectic) Euler for the
@@ -35,7 +35,6 @@ mod controller;
 mod encoder;
 mod finger;
 mod hand;
-mod internal;
 mod motor;
 mod plant;
 mod setup;
@@ -43,14 +42,16 @@ mod sim;
 mod stiffness;
 mod task;
 
+/// The internal forces and their solver live in [`crate::mechanics`], shared with the
+/// executions; re-exported here, where the emulator's users have found them.
+pub use crate::mechanics::{
+    internal_forces, nnls, size_internal_forces, ContactFrame, InternalForceProblem,
+    InternalForceSizing, InternalForceSpec, MAX_LOAD_CASES, NULL_SPACE_CUTOFF,
+};
 pub use contact::{place_on_block, ContactParams, FacePoint};
 pub use encoder::{EncoderParams, VelocityFilter};
 pub use finger::FingerParams;
 pub use hand::{Hand, HandBuilder, MAX_SUBSTEPS};
-pub use internal::{
-    internal_forces, nnls, size_internal_forces, ContactFrame, InternalForceProblem,
-    InternalForceSizing, InternalForceSpec, MAX_LOAD_CASES, NULL_SPACE_CUTOFF,
-};
 pub use motor::{AmplifierParams, Gearhead, Motor, MotorParams, RlStep};
 pub use setup::{prepare, Setup};
 pub use sim::{simulate, simulate_observed, Metrics, Trace, MAX_PHYSICS_STEPS, MAX_SAMPLES};

@@ -6,12 +6,12 @@
 use super::contact::{place_on_block, FacePoint};
 use super::controller::ControllerParams;
 use super::hand::Hand;
-use super::internal::{internal_forces, ContactFrame, InternalForceSpec};
 use super::plant::axes;
 use super::sim_err;
 use super::stiffness::{check_grasp, rifds, rijds};
 use super::task::HybridTask;
 use crate::error::Result;
+use crate::mechanics::internal::{internal_forces, ContactFrame, InternalForceSpec};
 use crate::model::geometry::Point;
 use nalgebra::{Matrix2, Vector2};
 
@@ -93,24 +93,29 @@ pub(crate) fn prepare_full(grasp: &[Point], task: &HybridTask, hand: &Hand) -> R
     let kw = rot * Matrix2::new(ko[0][0], ko[0][1], ko[1][0], ko[1][1]) * rot.transpose();
     let depth = task.force() / kw[(1, 1)];
     let friction_shift = hand.wall_friction * task.force() / kw[(0, 0)];
-    let loads: Vec<[[f64; 2]; 3]> = [-1.0, 0.0, 1.0]
+    let loads: Vec<Vec<[f64; 2]>> = [-1.0, 0.0, 1.0]
         .iter()
         .map(|&s| {
             let d = rot.transpose() * Vector2::new(s * friction_shift, depth);
             // K_i G_i dX with dX = (d, 0): no rotation (the wall holds it).
-            std::array::from_fn(|j| [k_tip[j][0] * d[0], k_tip[j][1] * d[1]])
+            (0..3)
+                .map(|j| [k_tip[j][0] * d[0], k_tip[j][1] * d[1]])
+                .collect()
         })
         .collect();
-    let frames: [ContactFrame; 3] = std::array::from_fn(|j| ContactFrame {
-        position: faces[j].point,
-        normal: [-faces[j].normal[0], -faces[j].normal[1]],
-    });
+    let frames: Vec<ContactFrame> = (0..3)
+        .map(|j| ContactFrame {
+            position: faces[j].point,
+            normal: [-faces[j].normal[0], -faces[j].normal[1]],
+        })
+        .collect();
     let spec = InternalForceSpec {
         mu: hand.finger_friction,
         cone_safety: hand.cone_safety,
         min_normal_force: hand.min_normal_force,
     };
-    let f_int = internal_forces(&frames, &loads, &spec)?;
+    let sized = internal_forces(&frames, &loads, &spec)?;
+    let f_int: [[f64; 2]; 3] = std::array::from_fn(|j| sized[j]);
 
     let fp = hand.finger;
     let r = fp.tip_radius;

@@ -8,7 +8,7 @@ use super::sim_err;
 use super::task::HybridTask;
 use crate::error::Result;
 use crate::model::geometry::Point;
-use crate::search::{Observer, Silent};
+use crate::progress::{Observer, Silent};
 
 /// Most samples a [`Trace`] holds (about 3.5 GB of series): 10^7, i.e. 10^4 s at 1 ms.
 pub const MAX_SAMPLES: usize = 10_000_000;

@@ -1,6 +1,6 @@
 //! The stiffness side of the compliance controller: checking the desired operational
 //! stiffness `K_o`, resolving it to fingertip stiffnesses ([`rifds`]) and to joint
-//! stiffnesses ([`rijds`]). The internal forces are `internal.rs`'s.
+//! stiffnesses ([`rijds`]). The internal forces are [`crate::mechanics::internal`]'s.
 //!
 //! Start with [`rifds`]: with diagonal fingertip stiffness `K_f = diag(kx_1, ky_1, ...)`,
 //! `K_o = G^T K_f G` and its five elements that can be non-zero are `K_oo = B K_ff`

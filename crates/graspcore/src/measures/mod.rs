@@ -23,7 +23,7 @@ use crate::model::geometry::{check_coordinates, cross, dot, norm, Dim, PatchShap
 use crate::model::indices::Direction;
 use crate::model::jacobian::grasp_matrix_model;
 use crate::model::problem::{ContactModel, Problem};
-use crate::search::{Observer, Progress, Silent};
+use crate::progress::{Observer, Progress, Silent};
 use hull::{convex_hull, Hull, TOLERANCE_REL};
 use rayon::prelude::*;
 
@@ -148,14 +148,7 @@ impl Default for MeasureParams {
     }
 }
 
-/// Largest friction coefficient the measures take (`friction`); a larger one is refused by
-/// [`MeasureParams::validate`] (the cone's wrenches would swamp the hull's tolerances).
-pub const MAX_FRICTION: f64 = 1e3;
-
-/// Most edges of a linearized friction cone (`cone_edges`); more is refused by
-/// [`MeasureParams::validate`]. The spatial wrench hull's workspace grows with the cube of
-/// the number of wrench points (contacts x edges).
-pub const MAX_CONE_EDGES: usize = 64;
+pub use crate::mechanics::cones::{MAX_CONE_EDGES, MAX_FRICTION};
 
 /// Most wrench points (contacts x cone edges) of a spatial L1 wrench hull (force closure,
 /// `epsilon_l1`, `gws_volume`): the 6-D Quickhull's workspace grows with about the cube of

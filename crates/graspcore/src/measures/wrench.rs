@@ -8,24 +8,8 @@
 //! component. The wrench of a force is `(f, s (p x f))` spatially and
 //! `(fx, fy, s (x fy - y fx))` in the plane, `s` the torque scale (1 / metres).
 
+pub use crate::mechanics::cones::tangents;
 use crate::model::geometry::{cross, Point};
-
-/// The tangent basis `(t1, t2)` of a unit normal `n` (see the module docs).
-pub fn tangents(n: &Point) -> (Point, Point) {
-    let mut axis = 0;
-    for k in 1..3 {
-        if n[k].abs() < n[axis].abs() {
-            axis = k;
-        }
-    }
-    let mut e = [0.0; 3];
-    e[axis] = 1.0;
-    let c = cross(n, &e);
-    let len = (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt();
-    let t1 = [c[0] / len, c[1] / len, c[2] / len];
-    let t2 = cross(n, &t1);
-    (t1, t2)
-}
 
 /// The `k` cone-edge forces of a spatial contact, in order of `phi_j` (a convex polygon).
 pub fn spatial_edges(n: &Point, mu: f64, k: usize) -> Vec<Point> {

@@ -19,10 +19,10 @@ use crate::model::indices::idx;
 use crate::model::indices::{reference_raw_model, uncertainty_term, Raw, N_INDICES};
 use crate::model::problem::MAX_FINGERS;
 use crate::model::problem::{available_memory, Problem, Task};
+use crate::progress::{Observer, Progress, Silent};
 use crate::search::cells::range_cells;
 use crate::search::pass1::pruned_bounds;
 use crate::search::pass2::pruned_top;
-use crate::search::progress::{Observer, Progress, Silent};
 use crate::search::topk::{merge_top, TopK};
 use rayon::prelude::*;
 

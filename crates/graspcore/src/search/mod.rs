@@ -11,18 +11,17 @@ mod intervals;
 mod pass1;
 mod pass2;
 mod policy;
-mod progress;
 pub mod shards;
 mod shared;
 mod topk;
 mod work;
 
 pub use crate::kernel::sampled::COINCIDENCE_TOLERANCE;
+pub(crate) use crate::progress::Progress;
+pub use crate::progress::{Observer, Silent};
 pub(crate) use driver::{check_all_size, with_kernel, with_threads};
 pub use driver::{
     evaluate, evaluate_observed, plan, AllValues, Candidate, Keep, Plan, SearchOptions, CHUNK,
     EVALUATE_CHUNK, MAX_THREADS,
 };
-pub(crate) use progress::Progress;
-pub use progress::{Observer, Silent};
 pub(crate) use topk::{merge_top, TopK};

@@ -4,12 +4,12 @@
 use crate::kernel::candidates::Kernel;
 use crate::model::composite::Bounds;
 use crate::model::indices::idx;
+use crate::progress::Progress;
 use crate::search::cells::Cell;
 use crate::search::intervals::{wanted, CellBounds, ROW};
 use crate::search::policy::{
     BracketPolicy, LEAF_GRASP_COST, LEAF_STIFFNESS_COST, STIFFNESS_BRACKET_COST,
 };
-use crate::search::progress::Progress;
 use crate::search::shared::SharedBounds;
 use crate::search::work::{each_seed, map_units, unit_size, BatchedProgress};
 

@@ -4,10 +4,10 @@
 use crate::kernel::candidates::{Kernel, Scored};
 use crate::model::composite::Scorer;
 use crate::model::indices::idx;
+use crate::progress::Progress;
 use crate::search::cells::{Cell, LEAF};
 use crate::search::intervals::{best_possible, certainly_zero, first_index, CellBounds, CellInfo};
 use crate::search::policy::{BracketPolicy, BRACKET_COST};
-use crate::search::progress::Progress;
 use crate::search::shared::SharedF64;
 use crate::search::topk::{merge_top, TopK};
 use crate::search::work::{each_seed, map_units, unit_size, BatchedProgress};
@@ -170,9 +170,9 @@ mod tests {
     use crate::model::geometry::{Dim, Region, Segment};
     use crate::model::indices::N_INDICES;
     use crate::model::problem::{Problem, Task};
+    use crate::progress::Silent;
     use crate::search::cells::range_cells;
     use crate::search::pass1::pruned_bounds;
-    use crate::search::progress::Silent;
 
     /// Both passes give the same bits with the pair tables (under the cap) as without them
     /// (a budget of 0: every pair block computed from the per-sample blocks).

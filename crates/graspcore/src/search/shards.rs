@@ -14,10 +14,10 @@ use crate::kernel::sampled::Sampled;
 use crate::model::composite::{Bounds, Scorer};
 use crate::model::indices::Raw;
 use crate::model::problem::{Problem, Task};
+use crate::progress::{Observer, Progress};
 use crate::search::driver::{
     candidate_of, range_bounds, range_top, with_kernel, with_threads, Plan,
 };
-use crate::search::progress::{Observer, Progress};
 use crate::search::topk::merge_top;
 use rayon::prelude::*;
 

@@ -2,9 +2,9 @@
 //! candidates evaluated first ([`each_seed`]) and batched progress reports ([`BatchedProgress`]).
 
 use crate::model::problem::MAX_FINGERS;
+use crate::progress::Progress;
 use crate::search::cells::Cell;
 use crate::search::intervals::CellBounds;
-use crate::search::progress::Progress;
 use rayon::prelude::*;
 
 /// Candidates per progress report and cancellation check.
@@ -173,8 +173,8 @@ pub(crate) const SEED_SHARE: u64 = 64;
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::progress::Silent;
     use crate::search::cells::range_cells;
-    use crate::search::progress::Silent;
     use std::sync::Mutex;
 
     /// [`map_units`] visits exactly [`units`]' cells, each once, whatever the grouping,

@@ -1,4 +1,5 @@
-//! Progress and cancellation: the public [`Observer`] a caller passes, and the
+//! Progress and cancellation, the ground every long call stands on: the public
+//! [`Observer`] a caller passes to a search, a batch of measures or an emulator run, and the
 //! [`Progress`] accounting one pass shares between its threads.
 
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
