@@ -51,6 +51,7 @@ __all__ = [
     "MAX_FRICTION",
     "MAX_TORQUE_SCALE",
     "MAX_SUBSTEPS",
+    "MAX_EMULATED_FINGERS",
     "MAX_PHYSICS_STEPS",
     "MAX_SAMPLES",
     "MAX_LOAD_CASES",
@@ -76,6 +77,7 @@ MAX_HULL_POINTS: int
 MAX_FRICTION: float
 MAX_TORQUE_SCALE: float
 MAX_SUBSTEPS: int
+MAX_EMULATED_FINGERS: int
 MAX_PHYSICS_STEPS: int
 MAX_SAMPLES: int
 MAX_LOAD_CASES: int
@@ -225,7 +227,7 @@ def simulate(
     block: tuple[float, float, float, float] | None = None,
     hand: dict[str, Any] | None = None,
 ) -> dict[str, Any]: ...
-def default_block() -> dict[str, Any]: ...
+def default_block(fingers: int = 3) -> dict[str, Any]: ...
 def rifds(
     grasp: npt.NDArray[np.float64], k_o: Sequence[Sequence[float]]
 ) -> npt.NDArray[np.float64]: ...

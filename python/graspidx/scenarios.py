@@ -7,7 +7,8 @@ from typing import TypedDict
 
 import numpy as np
 
-from .exceptions import InvalidProblemError
+from ._checks import as_int
+from .exceptions import InvalidProblemError, SimulationError
 from .mesh import Mesh
 from .problem import Patch, Problem, Segment
 from .tasks import Task
@@ -57,21 +58,24 @@ def peg_in_hole(case: str = "a", samples: int = 11) -> tuple[Problem, Task]:
     return problem, Task.preset("peg_in_hole")
 
 
-def block_on_wall(samples: int = 11) -> tuple[Problem, Task]:
+def block_on_wall(samples: int = 11, fingers: int = 3) -> tuple[Problem, Task]:
     """The seed's hybrid-control experiment (Section 5, Fig. 11): a block pushed along a
-    wall by three fingers, planned with ``Task.preset("hybrid")``.
+    wall by three fingers (or, ``fingers=4``, by the four-fingered hand of its Fig. 14),
+    planned with ``Task.preset("hybrid")``.
 
     The block is the hand emulator's default object, a 0.04 m x 0.24 m bar (the seed's
     operational stiffness, eq. 26, needs contacts spread that far; see
     :class:`graspidx.simulate.Block`), and the regions are the emulator's suggested ones, in
     the block's operational frame (origin at the centre of the wall-side face, metres):
     finger 1 on the left face 5-15 mm from the wall, finger 2 on the right face 25-50 mm
-    from the wall, finger 3 across the middle of the far face. Every grasp of these regions
-    can realize eq. (26) with positive fingertip stiffnesses.
+    from the wall, finger 3 across the middle of the far face, and with four fingers finger 4
+    on the left face 100-140 mm from the wall. Every grasp of these regions can realize
+    eq. (26) with positive fingertip stiffnesses. Other finger counts raise
+    :class:`~graspidx.exceptions.SimulationError`.
     """
     from . import _core  # noqa: PLC0415
 
-    regions = _core.default_block()["regions"]
+    regions = _core.default_block(as_int("fingers", fingers, SimulationError))["regions"]
     problem = Problem(
         regions=[Segment(r[0][:2].tolist(), r[1][:2].tolist()) for r in regions],
         samples=samples,

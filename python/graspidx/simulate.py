@@ -1,18 +1,19 @@
 """The hand emulator: execute a grasp on the seed's hybrid position/force task.
 
 The seed (Section 5, Figs. 11 and 15-19) validates its planner on a three-fingered planar hand
-pushing a block along a wall: the block moves along the wall (``x``) at 0.000417 m/s while
-pressing 3.0 N into it (``y``), its orientation held at 90 degrees, under compliance control
-with the operational stiffness ``K_o`` of eq. (26). graspidx emulates that hand in Rust
-(``graspcore::control``): six MicroMo 2342-024CR DC motors (windings with ``R``, ``L`` and
-back-EMF, rotor inertia, viscous and Coulomb friction) behind 66:1 gearheads and a 24 V,
-current-limited amplifier; HEDM-5500B encoders (4000 edges per revolution) the controller
-reads; two-joint fingers; compliant contacts with Coulomb friction (fingertip-block and
-block-wall).
+pushing a block along a wall (and plans the same task for a four-fingered hand, Fig. 14): the
+block moves along the wall (``x``) at 0.000417 m/s while pressing 3.0 N into it (``y``), its
+orientation held at 90 degrees, under compliance control with the operational stiffness
+``K_o`` of eq. (26). graspidx emulates that hand in Rust (``graspcore::emulator``): two
+MicroMo 2342-024CR DC motors per finger (windings with ``R``, ``L`` and back-EMF, rotor
+inertia, viscous and Coulomb friction) behind 66:1 gearheads and a 24 V, current-limited
+amplifier; HEDM-5500B encoders (4000 edges per revolution) the controller reads; two-joint
+fingers, three by default and 2 to 5 with ``Hand(fingers=...)``; compliant contacts with
+Coulomb friction (fingertip-block and block-wall).
 
 - :class:`HybridTask`: what the hand is asked to do (defaults: the seed's experiment).
 - :class:`Hand`: the hardware and controller settings (defaults: the seed's hardware).
-- :func:`simulate`: run a grasp (a :class:`~graspidx.Grasp`, an ``(3, 2)`` array, or ``None``
+- :func:`simulate`: run a grasp (a :class:`~graspidx.Grasp`, an ``(nf, 2)`` array, or ``None``
   for the planner's optimum on :func:`graspidx.scenarios.block_on_wall`) and get a
   :class:`Simulation`: time series sampled at the control period, and the run's metrics.
 
@@ -46,7 +47,7 @@ if TYPE_CHECKING:
     from .results import Grasp
 
 __all__ = ["Block", "HybridTask", "Hand", "Simulation", "simulate", "default_grasp",
-           "SEED_STIFFNESS"]
+           "SEED_STIFFNESS", "MAX_EMULATED_FINGERS"]
 
 #: The seed's operational stiffness, eq. (26): rows/columns ``(x, y, rotation)`` in N/m,
 #: N/rad and N m/rad.
@@ -54,8 +55,12 @@ SEED_STIFFNESS: tuple[tuple[float, ...], ...] = tuple(
     tuple(row) for row in _core.SEED_STIFFNESS
 )
 
-#: The emulated hand's finger count.
+#: The default hand's finger count (the seed's hand; ``Hand(fingers=...)`` takes 2 to
+#: :data:`MAX_EMULATED_FINGERS`).
 FINGERS = 3
+
+#: Most fingers the emulated hand has (the core's limit).
+MAX_EMULATED_FINGERS: int = _core.MAX_EMULATED_FINGERS
 
 
 def _number(name: str, value: Any) -> float:
@@ -222,9 +227,10 @@ class Hand:
     Encoders (HEDM-5500B): ``encoder_edges`` 4000 per motor revolution (1000 counts,
     quadrature); velocities are filtered differences at ``velocity_cutoff`` 30 Hz.
 
-    Fingers: two links ``link1``, ``link2`` of 0.07 m and ``link1_mass``, ``link2_mass``
-    0.02 kg, a fingertip disc of ``tip_radius`` 0.004 m; ``bases`` (3 world-frame points, m)
-    ``None`` places the bases for each grasp.
+    Fingers: ``fingers`` 3 (the seed's hand; 2 to :data:`MAX_EMULATED_FINGERS`, all alike),
+    each of two links ``link1``, ``link2`` of 0.07 m and ``link1_mass``, ``link2_mass``
+    0.02 kg, a fingertip disc of ``tip_radius`` 0.004 m; ``bases`` (one world-frame point per
+    finger, m) ``None`` places the bases for each grasp.
 
     Contacts: compliant with Coulomb friction, fingertip ``finger_contact_stiffness`` 5e4 N/m
     and ``finger_contact_damping`` 40 N s/m, wall ``wall_contact_stiffness`` 1e5 N/m and
@@ -271,18 +277,20 @@ class Hand:
     cone_safety: float = 2.0
     min_normal_force: float = 0.5
     friction_feedforward: bool = True
+    fingers: int = FINGERS
 
     def __post_init__(self) -> None:
         for f in fields(self):
-            if f.name in ("bases", "friction_feedforward", "encoder_edges"):
+            if f.name in ("bases", "friction_feedforward", "encoder_edges", "fingers"):
                 continue
             object.__setattr__(self, f.name, _number(f"hand {f.name}", getattr(self, f.name)))
-        edges = self.encoder_edges
-        if isinstance(edges, bool) or not isinstance(edges, (int, np.integer)):
-            raise SimulationError(
-                f"encoder edges per revolution must be an int >= 1, got {edges!r}"
-            )
-        object.__setattr__(self, "encoder_edges", int(edges))
+        for name, what in (("encoder_edges", "encoder edges per revolution must be an int >= 1"),
+                           ("fingers", "hand fingers must be an int from 2 to "
+                            f"MAX_EMULATED_FINGERS = {MAX_EMULATED_FINGERS}")):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+                raise SimulationError(f"{what}, got {value!r}")
+            object.__setattr__(self, name, int(value))
         if not isinstance(self.friction_feedforward, (bool, np.bool_)):
             raise SimulationError(
                 f"friction_feedforward must be a bool, got {self.friction_feedforward!r}"
@@ -290,9 +298,10 @@ class Hand:
         object.__setattr__(self, "friction_feedforward", bool(self.friction_feedforward))
         if self.bases is not None:
             b = numeric_array(self.bases, "hand bases", SimulationError)
-            if b.shape != (FINGERS, 2):
+            if b.shape != (self.fingers, 2):
                 raise SimulationError(
-                    f"hand bases must be 3 finite (x, y) points in metres, got {self.bases!r}"
+                    f"hand bases must be {self.fingers} finite (x, y) points in metres (one "
+                    f"per finger), got {self.bases!r}"
                 )
             object.__setattr__(self, "bases", tuple((float(x), float(y)) for x, y in b))
         _core.check_hand(self.to_dict())  # every value check is the core's
@@ -309,24 +318,25 @@ class Hand:
         return d
 
 
-def default_grasp() -> np.ndarray:
-    """The default grasp, ``(3, 2)`` metres: the optimum :func:`graspidx.plan` finds with
-    ``Task.preset("hybrid")`` on :func:`graspidx.scenarios.block_on_wall`."""
-    problem, task = block_on_wall()
+def default_grasp(fingers: int = FINGERS) -> np.ndarray:
+    """The default grasp, ``(fingers, 2)`` metres: the optimum :func:`graspidx.plan` finds
+    with ``Task.preset("hybrid")`` on :func:`graspidx.scenarios.block_on_wall` (3 fingers,
+    the seed's hand, or 4, its Fig. 14 hand)."""
+    problem, task = block_on_wall(fingers=fingers)
     return np.array(plan_local(problem, task).best.positions, dtype=float)
 
 
-def _grasp_array(grasp: object) -> np.ndarray:
+def _grasp_array(grasp: object, fingers: int = FINGERS) -> np.ndarray:
     from .results import Grasp  # noqa: PLC0415
 
     if grasp is None:
-        return default_grasp()
+        return default_grasp(fingers)
     if isinstance(grasp, Grasp):
         grasp = grasp.positions
     g = np.array(numeric_array(grasp, "the grasp", SimulationError))
-    if g.ndim != 2 or g.shape[0] != FINGERS or g.shape[1] not in (2, 3):
+    if g.ndim != 2 or g.shape[0] != fingers or g.shape[1] not in (2, 3):
         raise SimulationError(
-            f"the grasp must have shape ({FINGERS}, 2): the emulated hand has {FINGERS} planar "
+            f"the grasp must have shape ({fingers}, 2): the emulated hand has {fingers} planar "
             f"fingers; got shape {g.shape}"
         )
     if not np.all(np.isfinite(g)):
@@ -351,22 +361,24 @@ class Simulation:
         wall_force: force of the block on the wall ``(normal +y, tangential +x)``, N,
             ``(T, 2)``.
         contact_forces: per finger ``(normal, tangential)`` contact force on the block, N,
-            ``(T, 3, 2)``.
-        joint_angles: rad, finger-major ``(f1 q1, f1 q2, f2 q1, ...)``, ``(T, 6)``.
-        encoder_counts: the edges the controller read (int64), ``(T, 6)``.
-        motor_current: winding currents, A, ``(T, 6)``.
-        motor_voltage: amplifier output voltages, V, ``(T, 6)``.
+            ``(T, nf, 2)`` (``nf`` the hand's ``fingers``, 3 by default).
+        joint_angles: rad, finger-major ``(f1 q1, f1 q2, f2 q1, ...)``, ``(T, 2 nf)``.
+        encoder_counts: the edges the controller read (int64), ``(T, 2 nf)``.
+        motor_current: winding currents, A, ``(T, 2 nf)``.
+        motor_voltage: amplifier output voltages, V, ``(T, 2 nf)``.
         metrics: the acceptance figures: ``wall_force_mean``, ``wall_force_rms_error`` (N,
             after ``transient``), ``wall_force_target``, ``x_rms_error`` (m),
             ``max_penetration`` (m, over every physics step), ``virtual_depth`` (m),
             ``max_orientation_error_deg``, ``max_friction_cone_use`` (1 means slipping,
             inf a contact that opened), ``max_motor_current`` and ``current_limit`` (A),
             ``transient`` (s).
-        setup: the resolved grasp: RIFDS ``fingertip_stiffness`` (3, 2), ``fingertip_damping``,
-            ``internal_forces`` (3, 2), ``contact_points``, ``contact_normals``, finger
-            ``bases`` (3, 2), ``elbows`` (3,), ``initial_joint_angles`` (3, 2), RIJDS
-            ``joint_stiffness`` (3, 2, 2).
-        grasp: the grasp positions that ran, ``(3, 2)`` m.
+        setup: the resolved grasp: RIFDS ``fingertip_stiffness`` (nf, 2) and the
+            ``achieved_stiffness`` ``G^T K_f G`` (3, 3: the task's ``K_o`` with three fingers
+            or more, its closest fit with two), ``fingertip_damping``, ``internal_forces``
+            (nf, 2), ``contact_points``, ``contact_normals``, finger ``bases`` (nf, 2),
+            ``elbows`` (nf,), ``initial_joint_angles`` (nf, 2), RIJDS ``joint_stiffness``
+            (nf, 2, 2).
+        grasp: the grasp positions that ran, ``(nf, 2)`` m.
         task, hand: what ran.
         elapsed: wall-clock time of the run, s.
     """
@@ -432,10 +444,11 @@ def simulate(
     """Execute a grasp on the hybrid task with the emulated hand.
 
     Args:
-        grasp: a :class:`~graspidx.Grasp` (from :func:`graspidx.plan`), a ``(3, 2)`` array of
-            positions in the block's operational frame (m), or ``None``: the optimum of
-            :func:`graspidx.plan` with ``Task.preset("hybrid")`` on
-            :func:`graspidx.scenarios.block_on_wall` (:func:`default_grasp`).
+        grasp: a :class:`~graspidx.Grasp` (from :func:`graspidx.plan`), an ``(nf, 2)`` array
+            of positions in the block's operational frame (m), one per finger of ``hand``, or
+            ``None``: the optimum of :func:`graspidx.plan` with ``Task.preset("hybrid")`` on
+            :func:`graspidx.scenarios.block_on_wall` for the hand's finger count
+            (:func:`default_grasp`; 3 or 4 fingers).
         task: the task (default :class:`HybridTask()`, the seed's experiment).
         hand: the hand (default :class:`Hand()`, the seed's hardware).
         duration: task time, s; overrides ``task.duration`` (43 s by default) when given.
@@ -462,7 +475,7 @@ def simulate(
         raise SimulationError(f"hand must be a graspidx.Hand, got {type(hand).__name__}")
     if duration is not None:
         task = replace(task, duration=_number("duration", duration))
-    g = _grasp_array(grasp)
+    g = _grasp_array(grasp, hand.fingers)
     t0 = time.perf_counter()
     out = _core.simulate(g, hand=hand.to_dict(), **task._native())
     elapsed = time.perf_counter() - t0

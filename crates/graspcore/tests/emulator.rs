@@ -440,7 +440,7 @@ fn non_positive_definite_stiffness_is_an_error() {
 
 #[test]
 fn unreachable_grasp_is_an_error() {
-    let hand = Hand::builder().bases([[0.0, 0.0]; 3]).build().unwrap();
+    let hand = Hand::builder().bases(&[[0.0, 0.0]; 3]).build().unwrap();
     let msg = sim_message(simulate(&GRASP, &HybridTask::default(), &hand));
     assert!(
         msg.contains("unreachable grasp") && msg.contains("finger"),
@@ -448,7 +448,7 @@ fn unreachable_grasp_is_an_error() {
     );
     let short = Hand::builder().link_lengths(0.01, 0.01);
     let hand = short
-        .bases([[0.05, 0.1], [0.15, 0.1], [0.09, -0.2]])
+        .bases(&[[0.05, 0.1], [0.15, 0.1], [0.09, -0.2]])
         .build()
         .unwrap();
     let msg = sim_message(prepare(&GRASP, &HybridTask::default(), &hand));
@@ -527,4 +527,200 @@ fn a_huge_duration_is_an_error_not_an_allocation_failure() {
         .unwrap();
     let msg = sim_message(simulate(&GRASP, &task, &Hand::default()));
     assert!(msg.contains("samples"), "{msg}");
+}
+
+// ---------------------------------------------------------------- hands of 2 to 5 fingers
+
+/// The middle of each of the default block's suggested regions for `fingers` fingers.
+fn middles(fingers: usize) -> Vec<[f64; 3]> {
+    default_regions(fingers)
+        .unwrap()
+        .iter()
+        .map(|r| [0.5 * (r[0][0] + r[1][0]), 0.5 * (r[0][1] + r[1][1]), 0.0])
+        .collect()
+}
+
+fn hand_of(fingers: usize) -> Hand {
+    Hand::builder().fingers(fingers).build().unwrap()
+}
+
+/// Every element of `ko` is the seed's eq. (26) to 1e-9 of its largest.
+fn assert_is_seed_stiffness(ko: &[[f64; 3]; 3]) {
+    for (row, want_row) in ko.iter().zip(&SEED_STIFFNESS) {
+        for (got, want) in row.iter().zip(want_row) {
+            assert!((got - want).abs() < 1e-9 * 3000.0, "{ko:?}");
+        }
+    }
+}
+
+/// `|k|^2` over every stiffness.
+fn norm2(k: &[f64]) -> f64 {
+    k.iter().map(|x| x * x).sum()
+}
+
+#[test]
+fn four_finger_hybrid_task_tracks_the_wall_force() {
+    // The seed's Fig. 14 case: the hybrid task with a four-fingered hand on the default bar.
+    let grasp = middles(4);
+    let tr = simulate(&grasp, &HybridTask::default(), &hand_of(4)).unwrap();
+    let m = &tr.metrics;
+    println!(
+        "four fingers: wall force mean {:.4} N, RMS error {:.4} N, x RMS error {:.3e} m",
+        m.wall_force_mean, m.wall_force_rms_error, m.x_rms_error
+    );
+    assert_eq!(tr.fingers, 4);
+    assert_eq!(tr.contact_forces.len(), tr.len() * 4 * 2);
+    assert_eq!(tr.joint_angles.len(), tr.len() * 8);
+    assert_eq!(tr.setup.bases.len(), 4);
+    assert!((m.wall_force_mean - 3.0).abs() < 0.1, "{m:?}");
+    assert!(m.wall_force_rms_error < 0.1, "{m:?}");
+    assert!(m.x_rms_error < 1e-3, "{m:?}");
+    assert!(m.max_friction_cone_use < 1.0, "{m:?}");
+    // Internal forces cancel in x, y and moment; the grasp realises K_o.
+    let f = &tr.setup.internal_forces;
+    let p = &tr.setup.contact_points;
+    let sum = |g: &dyn Fn(usize) -> f64| (0..4).map(g).sum::<f64>();
+    assert!(sum(&|j| f[j][0]).abs() < 1e-9 && sum(&|j| f[j][1]).abs() < 1e-9);
+    assert!(sum(&|j| p[j][0] * f[j][1] - p[j][1] * f[j][0]).abs() < 1e-9);
+    assert_is_seed_stiffness(&tr.setup.achieved_stiffness);
+}
+
+#[test]
+fn three_default_fingers_are_the_seed_hand() {
+    // fingers(3) is the default hand, bit for bit.
+    let a = simulate(&GRASP, &HybridTask::default(), &hand_of(3)).unwrap();
+    assert_eq!(&a, default_run());
+}
+
+#[test]
+fn rifds_of_four_and_five_fingers_is_least_norm_over_the_null_space() {
+    for fingers in [4, 5] {
+        let mut grasp = middles(4);
+        if fingers == 5 {
+            grasp.push([0.02, -0.16, 0.0]);
+        }
+        let k = rifds(&grasp, &SEED_STIFFNESS).unwrap();
+        let kv: Vec<f64> = k.iter().flatten().copied().collect();
+        let floor = STIFFNESS_FLOOR * 600.0;
+        assert!(kv.iter().all(|&v| v >= floor - 1e-7), "{kv:?}");
+        assert_is_seed_stiffness(&operational_stiffness(&grasp, &k));
+        // The null space of B from its Gram matrix's eigenvectors (independent of the SVD
+        // the implementation uses): no feasible step along it shortens k.
+        let n = 2 * fingers;
+        let b = stiffness_matrix(&grasp, Dim::Planar);
+        let eig = (b.transpose() * &b).symmetric_eigen();
+        let top = eig.eigenvalues.amax();
+        let null: Vec<Vec<f64>> = (0..n)
+            .filter(|&i| eig.eigenvalues[i].abs() < 1e-12 * top)
+            .map(|i| eig.eigenvectors.column(i).iter().copied().collect())
+            .collect();
+        assert_eq!(null.len(), n - 5);
+        let mut seed = 7u64;
+        let mut unit = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let mut feasible_steps = 0;
+        for _ in 0..2000 {
+            let coef: Vec<f64> = null.iter().map(|_| unit()).collect();
+            let eps = 10f64.powf(3.0 * unit());
+            let moved: Vec<f64> = (0..n)
+                .map(|i| kv[i] + eps * (0..null.len()).map(|d| coef[d] * null[d][i]).sum::<f64>())
+                .collect();
+            if moved.iter().all(|&v| v >= floor) {
+                feasible_steps += 1;
+                assert!(
+                    norm2(&moved) >= norm2(&kv) - 1e-6,
+                    "{fingers} fingers: {moved:?}"
+                );
+            }
+        }
+        assert!(
+            feasible_steps > 0,
+            "{fingers} fingers: no feasible step tried"
+        );
+    }
+}
+
+#[test]
+fn four_finger_regions_all_admit_the_seed_stiffness() {
+    let regions = default_regions(4).unwrap();
+    let lerp = |r: &[[f64; 3]; 2], t: f64| {
+        [
+            r[0][0] + (r[1][0] - r[0][0]) * t,
+            r[0][1] + (r[1][1] - r[0][1]) * t,
+            0.0,
+        ]
+    };
+    for i in 0..5usize.pow(4) {
+        let g: Vec<[f64; 3]> = (0..4)
+            .map(|j| lerp(&regions[j], ((i / 5usize.pow(j as u32)) % 5) as f64 / 4.0))
+            .collect();
+        let k = rifds(&g, &SEED_STIFFNESS).unwrap();
+        let ko = operational_stiffness(&g, &k);
+        assert!(
+            (ko[2][2] - 18.0).abs() < 1e-6 && (ko[0][2] - 120.0).abs() < 1e-6,
+            "{g:?}"
+        );
+    }
+    assert!(default_regions(2).is_none() && default_regions(5).is_none());
+}
+
+#[test]
+fn two_fingers_fit_k_o_as_closely_as_four_stiffnesses_can() {
+    // Two fingers have four stiffnesses for K_o's five elements: the fit is reported, and
+    // no other admissible k fits the row-scaled equations better (checked on a grid).
+    let grasp = [[-0.02, -0.12, 0.0], [0.02, -0.12, 0.0]];
+    let k = rifds(&grasp, &SEED_STIFFNESS).unwrap();
+    assert_eq!(k.len(), 2);
+    let b = stiffness_matrix(&grasp, Dim::Planar);
+    let rhs = [3000.0, 600.0, 18.0, 120.0, 0.0];
+    let residual = |k: &[f64]| -> f64 {
+        (0..5)
+            .map(|r| {
+                let row: f64 = (0..4).map(|c| b[(r, c)] * b[(r, c)]).sum::<f64>().sqrt();
+                let v: f64 = (0..4).map(|c| b[(r, c)] * k[c]).sum::<f64>() - rhs[r];
+                (v / row).powi(2)
+            })
+            .sum()
+    };
+    let kv: Vec<f64> = k.iter().flatten().copied().collect();
+    let best = residual(&kv);
+    for i in 0..4 {
+        for d in [-1.0, -1e-2, 1e-2, 1.0] {
+            let mut moved = kv.clone();
+            moved[i] += d;
+            if moved[i] >= STIFFNESS_FLOOR * 600.0 {
+                assert!(residual(&moved) >= best - 1e-9, "{moved:?}");
+            }
+        }
+    }
+    let tr = simulate(&grasp, &HybridTask::default(), &hand_of(2)).unwrap();
+    assert_eq!(tr.setup.fingertip_stiffness, k);
+    assert_eq!(
+        tr.setup.achieved_stiffness,
+        operational_stiffness(&grasp, &k)
+    );
+}
+
+#[test]
+fn finger_counts_outside_two_to_five_are_refused() {
+    for n in [0, 1, 6] {
+        let e = sim_message(Hand::builder().fingers(n).build());
+        assert!(
+            e.contains("2 to MAX_EMULATED_FINGERS = 5") && e.contains(&format!("fingers = {n}")),
+            "{e}"
+        );
+    }
+    let e = sim_message(Hand::builder().fingers(4).bases(&[[0.0, 0.0]; 3]).build());
+    assert!(e.contains("4 fingers, 3 bases"), "{e}");
+    let e = sim_message(simulate(&GRASP, &HybridTask::default(), &hand_of(4)));
+    assert!(
+        e.contains("has 4 fingers") && e.contains("3 positions"),
+        "{e}"
+    );
+    let e = sim_message(rifds(&GRASP[..1], &SEED_STIFFNESS));
+    assert!(e.contains("1 positions"), "{e}");
 }

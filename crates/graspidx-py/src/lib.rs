@@ -121,6 +121,10 @@ mod _core {
         m.add("MAX_FRICTION", graspcore::measures::MAX_FRICTION)?;
         m.add("MAX_TORQUE_SCALE", graspcore::measures::MAX_TORQUE_SCALE)?;
         m.add("MAX_SUBSTEPS", graspcore::emulator::MAX_SUBSTEPS)?;
+        m.add(
+            "MAX_EMULATED_FINGERS",
+            graspcore::emulator::MAX_EMULATED_FINGERS,
+        )?;
         m.add("MAX_PHYSICS_STEPS", graspcore::emulator::MAX_PHYSICS_STEPS)?;
         m.add("MAX_SAMPLES", graspcore::emulator::MAX_SAMPLES)?;
         m.add("MAX_LOAD_CASES", graspcore::mechanics::MAX_LOAD_CASES)?;

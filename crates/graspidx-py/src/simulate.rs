@@ -15,7 +15,8 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 /// The keys the `hand` dict of [`simulate`] accepts.
-pub const HAND_KEYS: [&str; 32] = [
+pub const HAND_KEYS: [&str; 33] = [
+    "fingers",
     "resistance",
     "inductance",
     "torque_constant",
@@ -72,6 +73,8 @@ fn hand_of(py: Python<'_>, dict: Option<&Bound<'_, PyDict>>) -> PyResult<Hand> {
     let mut enc = *base.encoder();
     let mut finger = *base.finger();
     let mut contact = *base.contact();
+    let mut fingers: Option<usize> = None;
+    let mut bases: Option<Vec<[f64; 2]>> = None;
     let mut b = Hand::builder();
     if let Some(dict) = dict {
         for (k, v) in dict.iter() {
@@ -89,6 +92,19 @@ fn hand_of(py: Python<'_>, dict: Option<&Bound<'_, PyDict>>) -> PyResult<Hand> {
                 b = b.friction_feedforward(on);
                 continue;
             }
+            if key == "fingers" {
+                let n: usize = v.extract().map_err(|_| {
+                    sim_error(
+                        py,
+                        format!(
+                            "{what} must be an integer from 2 to {}, got {v}",
+                            emulator::MAX_EMULATED_FINGERS
+                        ),
+                    )
+                })?;
+                fingers = Some(n);
+                continue;
+            }
             if key == "encoder_edges" {
                 let n: u32 = v.extract().map_err(|_| {
                     sim_error(py, format!("{what} must be a positive integer, got {v}"))
@@ -100,17 +116,16 @@ fn hand_of(py: Python<'_>, dict: Option<&Bound<'_, PyDict>>) -> PyResult<Hand> {
                 let rows: Vec<Vec<f64>> = v.extract().map_err(|_| {
                     sim_error(
                         py,
-                        format!("{what} must be 3 (x, y) points in metres, got {v}"),
+                        format!("{what} must be (x, y) points in metres, one per finger, got {v}"),
                     )
                 })?;
-                if rows.len() != 3 || rows.iter().any(|r| r.len() != 2) {
+                if rows.iter().any(|r| r.len() != 2) {
                     return Err(sim_error(
                         py,
-                        format!("{what} must be 3 (x, y) points in metres, got {v}"),
+                        format!("{what} must be (x, y) points in metres, one per finger, got {v}"),
                     ));
                 }
-                let bases: [[f64; 2]; 3] = std::array::from_fn(|j| [rows[j][0], rows[j][1]]);
-                b = b.bases(bases);
+                bases = Some(rows.iter().map(|r| [r[0], r[1]]).collect());
                 continue;
             }
             let x = number(py, &v, &what)?;
@@ -157,11 +172,17 @@ fn hand_of(py: Python<'_>, dict: Option<&Bound<'_, PyDict>>) -> PyResult<Hand> {
             }
         }
     }
+    b = b.finger(finger);
+    if let Some(n) = fingers {
+        b = b.fingers(n);
+    }
+    if let Some(p) = bases {
+        b = b.bases(&p);
+    }
     b.motor(motor)
         .gear(gear.ratio, gear.efficiency)
         .amplifier(amp)
         .encoder(enc)
-        .finger(finger)
         .contact(contact)
         .build()
         .map_err(|e| to_py(py, e))
@@ -273,12 +294,13 @@ fn metrics_dict<'py>(py: Python<'py>, m: &Metrics) -> PyResult<Bound<'py, PyDict
     Ok(d)
 }
 
-fn pairs(a: &[[f64; 2]; 3]) -> Vec<f64> {
+fn pairs(a: &[[f64; 2]]) -> Vec<f64> {
     a.iter().flatten().copied().collect()
 }
 
 fn setup_dict<'py>(py: Python<'py>, s: &Setup) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
+    let nf = s.bases.len();
     for (name, value) in [
         ("fingertip_stiffness", &s.fingertip_stiffness),
         ("fingertip_damping", &s.fingertip_damping),
@@ -287,13 +309,15 @@ fn setup_dict<'py>(py: Python<'py>, s: &Setup) -> PyResult<Bound<'py, PyDict>> {
         ("contact_normals", &s.contact_normals),
         ("bases", &s.bases),
     ] {
-        d.set_item(name, array(py, pairs(value), &[3, 2])?)?;
+        d.set_item(name, array(py, pairs(value), &[nf, 2])?)?;
     }
-    d.set_item("elbows", array(py, s.elbows.to_vec(), &[3])?)?;
+    d.set_item("elbows", array(py, s.elbows.clone(), &[nf])?)?;
     d.set_item(
         "initial_joint_angles",
-        array(py, pairs(&s.initial_joint_angles), &[3, 2])?,
+        array(py, pairs(&s.initial_joint_angles), &[nf, 2])?,
     )?;
+    let ko: Vec<f64> = s.achieved_stiffness.iter().flatten().copied().collect();
+    d.set_item("achieved_stiffness", array(py, ko, &[3, 3])?)?;
     let k: Vec<f64> = s
         .joint_stiffness
         .iter()
@@ -301,7 +325,7 @@ fn setup_dict<'py>(py: Python<'py>, s: &Setup) -> PyResult<Bound<'py, PyDict>> {
         .flatten()
         .copied()
         .collect();
-    d.set_item("joint_stiffness", array(py, k, &[3, 2, 2])?)?;
+    d.set_item("joint_stiffness", array(py, k, &[nf, 2, 2])?)?;
     Ok(d)
 }
 
@@ -348,6 +372,7 @@ fn hand_dict<'py>(py: Python<'py>, h: &Hand) -> PyResult<Bound<'py, PyDict>> {
         d.set_item(k, v)?;
     }
     d.set_item("encoder_edges", e.edges_per_rev)?;
+    d.set_item("fingers", h.finger_count())?;
     d.set_item(
         "bases",
         h.bases()
@@ -359,6 +384,7 @@ fn hand_dict<'py>(py: Python<'py>, h: &Hand) -> PyResult<Bound<'py, PyDict>> {
 
 fn trace_dict<'py>(py: Python<'py>, tr: Trace, hand: &Hand) -> PyResult<Bound<'py, PyDict>> {
     let n = tr.len();
+    let (nf, joints) = (tr.fingers, 2 * tr.fingers);
     let d = PyDict::new(py);
     d.set_item("control_period", tr.control_period)?;
     d.set_item("metrics", metrics_dict(py, &tr.metrics)?)?;
@@ -368,26 +394,26 @@ fn trace_dict<'py>(py: Python<'py>, tr: Trace, hand: &Hand) -> PyResult<Bound<'p
     d.set_item("object_pose", array(py, tr.object_pose, &[n, 3])?)?;
     d.set_item("virtual_pose", array(py, tr.virtual_pose, &[n, 3])?)?;
     d.set_item("wall_force", array(py, tr.wall_force, &[n, 2])?)?;
-    d.set_item("contact_forces", array(py, tr.contact_forces, &[n, 3, 2])?)?;
-    d.set_item("joint_angles", array(py, tr.joint_angles, &[n, 6])?)?;
+    d.set_item("contact_forces", array(py, tr.contact_forces, &[n, nf, 2])?)?;
+    d.set_item("joint_angles", array(py, tr.joint_angles, &[n, joints])?)?;
     d.set_item(
         "encoder_counts",
-        tr.encoder_counts.into_pyarray(py).reshape([n, 6])?,
+        tr.encoder_counts.into_pyarray(py).reshape([n, joints])?,
     )?;
-    d.set_item("motor_current", array(py, tr.motor_current, &[n, 6])?)?;
-    d.set_item("motor_voltage", array(py, tr.motor_voltage, &[n, 6])?)?;
+    d.set_item("motor_current", array(py, tr.motor_current, &[n, joints])?)?;
+    d.set_item("motor_voltage", array(py, tr.motor_voltage, &[n, joints])?)?;
     Ok(d)
 }
 
 /// Runs the hybrid task (seed Section 5) with `grasp` on the emulated hand.
 ///
-/// `grasp`: `(3, 2)` positions in the block's operational frame, metres. Task keywords in SI
-/// units (`stiffness` a 3 x 3 `K_o`, `orientation` in radians, `block` a `(width, height,
-/// mass, inertia)` tuple); `None` keeps the seed's experiment. `hand`: overrides of the
-/// default hand by key. Returns a dict: `t` (T,), `object_pose`, `virtual_pose` (T, 3),
-/// `wall_force` (T, 2), `contact_forces` (T, 3, 2), `joint_angles`, `encoder_counts` (int64),
-/// `motor_current`, `motor_voltage` (T, 6), `control_period`, `metrics`, `setup` and `hand`
-/// dicts. Every error is a `SimulationError`.
+/// `grasp`: `(nf, 2)` positions in the block's operational frame, metres, one per finger of
+/// the hand (`hand["fingers"]`, default 3). Task keywords in SI units (`stiffness` a 3 x 3
+/// `K_o`, `orientation` in radians, `block` a `(width, height, mass, inertia)` tuple); `None`
+/// keeps the seed's experiment. `hand`: overrides of the default hand by key. Returns a dict:
+/// `t` (T,), `object_pose`, `virtual_pose` (T, 3), `wall_force` (T, 2), `contact_forces`
+/// (T, nf, 2), `joint_angles`, `encoder_counts` (int64), `motor_current`, `motor_voltage`
+/// (T, 2 nf), `control_period`, `metrics`, `setup` and `hand` dicts. Every error is a `SimulationError`.
 #[pyfunction]
 #[pyo3(signature = (grasp, *, speed=None, force=None, stiffness=None, orientation=None, duration=None, start_x=None, wall_y=None, transient=None, block=None, hand=None))]
 #[allow(clippy::too_many_arguments)]
@@ -429,8 +455,8 @@ pub fn simulate<'py>(
 }
 
 /// RIFDS, the emulator's resolution of an operational stiffness `K_o` (3 x 3: N/m, N/rad,
-/// N m/rad) into fingertip stiffnesses at three planar contacts `grasp` (3, 2) (operational
-/// frame, m): a `(3, 2)` array of `(kx, ky)` per finger, N/m
+/// N m/rad) into fingertip stiffnesses at 2 to 5 planar contacts `grasp` (nf, 2) (operational
+/// frame, m): an `(nf, 2)` array of `(kx, ky)` per finger, N/m
 /// ([`graspcore::emulator::rifds`]). Every error (a bad `K_o`, a degenerate grasp, a `K_o`
 /// that needs a negative stiffness) is a `SimulationError`.
 #[pyfunction]
@@ -442,22 +468,32 @@ pub fn rifds<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let points = grasp_of(py, &grasp)?;
     let k = emulator::rifds(&points, &k_o).map_err(|e| to_py(py, e))?;
-    array(py, k.iter().flatten().copied().collect(), &[3, 2])
+    array(py, pairs(&k), &[k.len(), 2])
 }
 
 /// The default object of the hybrid experiment (seed Fig. 11): a dict with `width`,
-/// `height` (m), `mass` (kg), `inertia` (kg m^2) and `regions`, a `(3, 2, 3)` array of the
-/// suggested grasp segments (start, end) per finger in the operational frame.
+/// `height` (m), `mass` (kg), `inertia` (kg m^2) and `regions`, a `(fingers, 2, 3)` array of
+/// the suggested grasp segments (start, end) per finger in the operational frame, for a hand
+/// of `fingers` fingers (3, the seed's hand, or 4, its Fig. 14 hand;
+/// [`graspcore::emulator::default_regions`]). Other counts raise `SimulationError`.
 #[pyfunction]
-pub fn default_block(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+#[pyo3(signature = (fingers=3))]
+pub fn default_block(py: Python<'_>, fingers: usize) -> PyResult<Bound<'_, PyDict>> {
     let db = emulator::default_block();
+    let Some(regions) = emulator::default_regions(fingers) else {
+        return Err(sim_error(
+            py,
+            format!("the default block has suggested regions for 3 or 4 fingers, got fingers = {fingers}"),
+        ));
+    };
     let d = PyDict::new(py);
     d.set_item("width", db.block.width)?;
     d.set_item("height", db.block.height)?;
     d.set_item("mass", db.block.mass)?;
     d.set_item("inertia", db.block.inertia)?;
-    let regions: Vec<f64> = db.regions.iter().flatten().flatten().copied().collect();
-    d.set_item("regions", array(py, regions, &[3, 2, 3])?)?;
+    let n = regions.len();
+    let regions: Vec<f64> = regions.iter().flatten().flatten().copied().collect();
+    d.set_item("regions", array(py, regions, &[n, 2, 3])?)?;
     Ok(d)
 }
 

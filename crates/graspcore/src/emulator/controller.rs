@@ -28,18 +28,19 @@ pub(crate) struct ControllerParams {
     pub ratio: f64,
     pub efficiency: f64,
     pub motor: MotorParams,
-    pub finger: FingerParams,
-    pub bases: [Vector2<f64>; 3],
+    /// Per finger, as every `Vec` below.
+    pub fingers: Vec<FingerParams>,
+    pub bases: Vec<Vector2<f64>>,
     /// Fingertip stiffness, world axes.
-    pub stiffness: [Matrix2<f64>; 3],
+    pub stiffness: Vec<Matrix2<f64>>,
     /// Fingertip damping, world axes.
-    pub damping: [Matrix2<f64>; 3],
+    pub damping: Vec<Matrix2<f64>>,
     /// Internal forces, world axes.
-    pub internal: [Vector2<f64>; 3],
+    pub internal: Vec<Vector2<f64>>,
     /// Contact points relative to the operational origin, world axes (at the virtual angle).
-    pub contact_local: [Vector2<f64>; 3],
+    pub contact_local: Vec<Vector2<f64>>,
     /// Contact point relative to the fingertip centre at `t = 0`, `-r n_i`, world axes.
-    pub contact_offset: [Vector2<f64>; 3],
+    pub contact_offset: Vec<Vector2<f64>>,
     pub start: Vector2<f64>,
     pub speed: f64,
     pub current_limit: f64,
@@ -50,24 +51,29 @@ pub(crate) struct ControllerParams {
 #[derive(Debug, Clone)]
 pub(crate) struct Controller {
     pub c: ControllerParams,
-    filters: [VelocityFilter; 6],
+    /// One per joint, finger-major.
+    filters: Vec<VelocityFilter>,
     /// Absolute angle of link 2 read at `t = 0`, per finger.
-    link2_start: [f64; 3],
+    link2_start: Vec<f64>,
 }
 
 impl Controller {
     /// A controller whose filters start at rest at the angles of `counts`.
-    pub fn new(c: ControllerParams, counts: &[i64; 6]) -> Controller {
-        let filters = std::array::from_fn(|k| {
-            VelocityFilter::new(
-                c.encoder.velocity_cutoff,
-                c.period,
-                c.encoder.angle(counts[k]) / c.ratio,
-            )
-        });
-        let link2_start = std::array::from_fn(|j| {
-            (c.encoder.angle(counts[2 * j]) + c.encoder.angle(counts[2 * j + 1])) / c.ratio
-        });
+    pub fn new(c: ControllerParams, counts: &[i64]) -> Controller {
+        let filters = counts
+            .iter()
+            .map(|&n| {
+                VelocityFilter::new(
+                    c.encoder.velocity_cutoff,
+                    c.period,
+                    c.encoder.angle(n) / c.ratio,
+                )
+            })
+            .collect();
+        let link2_start = counts
+            .chunks_exact(2)
+            .map(|q| (c.encoder.angle(q[0]) + c.encoder.angle(q[1])) / c.ratio)
+            .collect();
         Controller {
             c,
             filters,
@@ -80,21 +86,21 @@ impl Controller {
         self.c.start + Vector2::new(self.c.speed * t, 0.0)
     }
 
-    /// Current commands for the counts read at time `t`.
-    pub fn command(&mut self, t: f64, counts: &[i64; 6]) -> [f64; 6] {
+    /// Current commands for the counts read at time `t` (two per finger, finger-major), into
+    /// `out` (as long as `counts`).
+    pub fn command(&mut self, t: f64, counts: &[i64], out: &mut [f64]) {
         let c = &self.c;
         let origin = self.virtual_origin(t);
         let v_d = Vector2::new(c.speed, 0.0);
-        let mut out = [0.0; 6];
         let per_amp = 1.0 / (c.efficiency * c.ratio * c.motor.torque_constant);
-        for j in 0..3 {
+        for j in 0..c.fingers.len() {
             let (a, b) = (2 * j, 2 * j + 1);
             let q = [
                 c.encoder.angle(counts[a]) / c.ratio,
                 c.encoder.angle(counts[b]) / c.ratio,
             ];
             let qd = Vector2::new(self.filters[a].update(q[0]), self.filters[b].update(q[1]));
-            let (tip, jac) = c.finger.forward(q);
+            let (tip, jac) = c.fingers[j].forward(q);
             // The controlled point is the finger's material point at the contact: the point
             // of the fingertip disc (rigid with link 2) that touched the object at t = 0.
             let (sn, cs) = (q[0] + q[1] - self.link2_start[j]).sin_cos();
@@ -122,6 +128,5 @@ impl Controller {
             out[a] = i[0].clamp(-c.current_limit, c.current_limit);
             out[b] = i[1].clamp(-c.current_limit, c.current_limit);
         }
-        out
     }
 }

@@ -9,8 +9,12 @@ use super::sim_err;
 use crate::error::Result;
 use nalgebra::{Matrix2, Vector2};
 
-/// Geometry and mass of one finger (all three fingers are alike). [`Default`]: links of
-/// 0.07 m and 20 g each, a 4 mm fingertip.
+/// Most fingers the emulated hand has (and the fewest is 2): [`super::HandBuilder::build`]
+/// refuses more.
+pub const MAX_EMULATED_FINGERS: usize = 5;
+
+/// Geometry and mass of one finger (every finger of the default hand is alike). [`Default`]:
+/// links of 0.07 m and 20 g each, a 4 mm fingertip.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FingerParams {
     /// Length of link 1 (base to middle joint), m (0.07).

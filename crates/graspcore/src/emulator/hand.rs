@@ -1,10 +1,12 @@
-//! The emulated hand: hardware ([`MotorParams`], [`Gearhead`], [`AmplifierParams`],
-//! [`EncoderParams`], [`FingerParams`], [`ContactParams`]), friction coefficients, controller
-//! settings and the two time steps, gathered in [`Hand`] and built with [`HandBuilder`].
+//! The emulated hand: 2 to [`MAX_EMULATED_FINGERS`] planar two-joint fingers
+//! ([`FingerParams`] each), their drives ([`MotorParams`], [`Gearhead`], [`AmplifierParams`],
+//! [`EncoderParams`], alike for every joint), the contacts ([`ContactParams`]), friction
+//! coefficients, controller settings and the two time steps, gathered in [`Hand`] and built
+//! with [`HandBuilder`].
 
 use super::contact::ContactParams;
 use super::encoder::EncoderParams;
-use super::finger::FingerParams;
+use super::finger::{FingerParams, MAX_EMULATED_FINGERS};
 use super::motor::{AmplifierParams, Gearhead, MotorParams};
 use super::sim_err;
 use crate::error::Result;
@@ -12,17 +14,18 @@ use crate::error::Result;
 /// Everything about the hand and its controller. [`Default`] is the seed's hardware
 /// (2342-024CR motors, 66:1 gearheads, HEDM-5500B encoders, 24 V), a fingertip friction
 /// coefficient of 0.5 (rubber on wood), a wall friction coefficient of 0.3 (wood on the wall),
-/// a 1 ms control period and a 0.1 ms physics step. Finger bases are placed for each grasp
-/// unless given ([`HandBuilder::bases`]).
+/// a 1 ms control period and a 0.1 ms physics step, on three fingers (the seed's hand; 2 to
+/// [`MAX_EMULATED_FINGERS`] with [`HandBuilder::fingers`]). Finger bases are placed for each
+/// grasp unless given ([`HandBuilder::bases`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Hand {
     pub(crate) motor: MotorParams,
     pub(crate) gear: Gearhead,
     pub(crate) amplifier: AmplifierParams,
     pub(crate) encoder: EncoderParams,
-    pub(crate) finger: FingerParams,
+    pub(crate) fingers: Vec<FingerParams>,
     pub(crate) contact: ContactParams,
-    pub(crate) bases: Option<[[f64; 2]; 3]>,
+    pub(crate) bases: Option<Vec<[f64; 2]>>,
     pub(crate) finger_friction: f64,
     pub(crate) wall_friction: f64,
     pub(crate) control_period: f64,
@@ -40,7 +43,7 @@ impl Default for Hand {
             gear: Gearhead::default(),
             amplifier: AmplifierParams::default(),
             encoder: EncoderParams::default(),
-            finger: FingerParams::default(),
+            fingers: vec![FingerParams::default(); 3],
             contact: ContactParams::default(),
             bases: None,
             finger_friction: 0.5,
@@ -82,17 +85,26 @@ impl Hand {
     pub fn encoder(&self) -> &EncoderParams {
         &self.encoder
     }
-    /// Finger geometry.
+    /// The geometry of finger 1 (every finger's, unless set per finger with
+    /// [`HandBuilder::finger_params`]). A built hand has at least two fingers.
     pub fn finger(&self) -> &FingerParams {
-        &self.finger
+        &self.fingers[0]
+    }
+    /// The geometry of every finger, finger 1 first.
+    pub fn fingers(&self) -> &[FingerParams] {
+        &self.fingers
+    }
+    /// Number of fingers.
+    pub fn finger_count(&self) -> usize {
+        self.fingers.len()
     }
     /// Contact stiffness and damping.
     pub fn contact(&self) -> &ContactParams {
         &self.contact
     }
-    /// Explicit finger bases (world frame, m), if given.
-    pub fn bases(&self) -> Option<[[f64; 2]; 3]> {
-        self.bases
+    /// Explicit finger bases (world frame, m, one per finger), if given.
+    pub fn bases(&self) -> Option<&[[f64; 2]]> {
+        self.bases.as_deref()
     }
     /// Fingertip-object friction coefficient.
     pub fn finger_friction(&self) -> f64 {
@@ -124,7 +136,21 @@ impl Hand {
     pub fn validate(&self) -> Result<()> {
         self.motor.validate()?;
         self.encoder.validate()?;
-        self.finger.validate()?;
+        let nf = self.fingers.len();
+        if !(2..=MAX_EMULATED_FINGERS).contains(&nf) {
+            return Err(sim_err!(
+                "the emulated hand has 2 to MAX_EMULATED_FINGERS = {MAX_EMULATED_FINGERS} \
+                 fingers, got fingers = {nf}"
+            ));
+        }
+        for (i, f) in self.fingers.iter().enumerate() {
+            f.validate().map_err(|e| match e {
+                crate::GraspError::Simulation(m) if nf > 1 && i > 0 => {
+                    crate::GraspError::Simulation(format!("finger {}: {m}", i + 1))
+                }
+                e => e,
+            })?;
+        }
         self.contact.validate()?;
         for (name, v) in [
             ("finger friction coefficient", self.finger_friction),
@@ -189,7 +215,13 @@ impl Hand {
                  than the limit MAX_SUBSTEPS = {MAX_SUBSTEPS}; choose a larger physics_step"
             ));
         }
-        if let Some(b) = self.bases {
+        if let Some(b) = &self.bases {
+            if b.len() != nf {
+                return Err(sim_err!(
+                    "bases must give one (x, y) point per finger: {nf} fingers, {} bases",
+                    b.len()
+                ));
+            }
             if b.iter().flatten().any(|v| !v.is_finite()) {
                 return Err(sim_err!("finger bases must be finite, got {b:?}"));
             }
@@ -241,17 +273,33 @@ impl HandBuilder {
         self.hand.encoder = e;
         self
     }
-    /// Finger geometry (default 0.07 m + 0.07 m links).
+    /// Number of fingers, 2 to [`MAX_EMULATED_FINGERS`] (default 3), each with finger 1's
+    /// geometry. Checked by [`HandBuilder::build`].
     #[must_use]
-    pub fn finger(mut self, f: FingerParams) -> Self {
-        self.hand.finger = f;
+    pub fn fingers(mut self, n: usize) -> Self {
+        let f = self.hand.fingers.first().copied().unwrap_or_default();
+        self.hand.fingers = vec![f; n];
         self
     }
-    /// Link lengths, m.
+    /// The geometry of every finger (default 0.07 m + 0.07 m links).
+    #[must_use]
+    pub fn finger(mut self, f: FingerParams) -> Self {
+        self.hand.fingers.fill(f);
+        self
+    }
+    /// One geometry per finger, finger 1 first; their number is the hand's finger count.
+    #[must_use]
+    pub fn finger_params(mut self, fingers: Vec<FingerParams>) -> Self {
+        self.hand.fingers = fingers;
+        self
+    }
+    /// Link lengths of every finger, m.
     #[must_use]
     pub fn link_lengths(mut self, l1: f64, l2: f64) -> Self {
-        self.hand.finger.link1 = l1;
-        self.hand.finger.link2 = l2;
+        for f in &mut self.hand.fingers {
+            f.link1 = l1;
+            f.link2 = l2;
+        }
         self
     }
     /// Contact stiffness and damping.
@@ -260,10 +308,11 @@ impl HandBuilder {
         self.hand.contact = c;
         self
     }
-    /// Explicit finger bases, world frame, m (default: placed for each grasp).
+    /// Explicit finger bases, world frame, m, one per finger (default: placed for each
+    /// grasp).
     #[must_use]
-    pub fn bases(mut self, b: [[f64; 2]; 3]) -> Self {
-        self.hand.bases = Some(b);
+    pub fn bases(mut self, b: &[[f64; 2]]) -> Self {
+        self.hand.bases = Some(b.to_vec());
         self
     }
     /// Fingertip-object friction coefficient (default 0.5).

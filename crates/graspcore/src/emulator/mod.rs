@@ -1,5 +1,5 @@
-//! The hand emulator: a three-fingered planar hand with DC motors, gearheads and encoders
-//! executing the seed's hybrid position/force task (Section 5; docs/model.md, section 7) under
+//! The hand emulator: a planar hand of 2 to [`MAX_EMULATED_FINGERS`] two-joint fingers (three,
+//! the seed's hand, by default) with DC motors, gearheads and encoders executing the seed's hybrid position/force task (Section 5; docs/model.md, section 7) under
 //! compliance control, so that a planned grasp can be judged on the task it was planned for.
 //!
 //! Where to start reading:
@@ -50,7 +50,7 @@ pub use crate::mechanics::{
 };
 pub use contact::{place_on_block, ContactParams, FacePoint};
 pub use encoder::{EncoderParams, VelocityFilter};
-pub use finger::FingerParams;
+pub use finger::{FingerParams, MAX_EMULATED_FINGERS};
 pub use hand::{Hand, HandBuilder, MAX_SUBSTEPS};
 pub use motor::{AmplifierParams, Gearhead, Motor, MotorParams, RlStep};
 pub use setup::{prepare, Setup};
@@ -59,8 +59,8 @@ pub use stiffness::{
     operational_stiffness, rifds, rijds, validate_operational_stiffness, STIFFNESS_FLOOR,
 };
 pub use task::{
-    default_block, Block, DefaultBlock, HybridTask, HybridTaskBuilder, DEFAULT_TRANSIENT,
-    SEED_STIFFNESS,
+    default_block, default_regions, Block, DefaultBlock, HybridTask, HybridTaskBuilder,
+    DEFAULT_TRANSIENT, SEED_STIFFNESS,
 };
 
 /// Shorthand for a [`crate::GraspError::Simulation`] built from a format string.

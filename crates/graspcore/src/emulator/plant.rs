@@ -1,4 +1,4 @@
-//! The plant: the block, three two-joint fingers driven through gearheads by DC motors and
+//! The plant: the block, the hand's two-joint fingers driven through gearheads by DC motors and
 //! current amplifiers, the wall, and their contacts, advanced by one fixed physics step.
 //!
 //! Integration: semi-implicit (symplectic) Euler for the mechanics — all forces from the state
@@ -32,8 +32,9 @@ pub(crate) struct PlantParams {
     pub height: f64,
     pub mass: f64,
     pub inertia: f64,
-    pub finger: FingerParams,
-    pub bases: [Vector2<f64>; 3],
+    /// Per finger, as `bases`.
+    pub fingers: Vec<FingerParams>,
+    pub bases: Vec<Vector2<f64>>,
     pub motor: MotorParams,
     pub ratio: f64,
     pub efficiency: f64,
@@ -44,20 +45,32 @@ pub(crate) struct PlantParams {
     pub wall_y: f64,
 }
 
-/// What one step measured (forces from the state at the start of the step).
-#[derive(Debug, Clone, Copy, Default)]
+/// What one step measured (forces from the state at the start of the step); made once for
+/// a hand ([`StepOutput::new`]) and written by every [`Plant::step`].
+#[derive(Debug, Clone, Default)]
 pub(crate) struct StepOutput {
     /// Per finger: normal force (>= 0) and tangential force on the object along the face
     /// tangent `t = (-n_y, n_x)` of the outward normal `n`, N.
-    pub contact: [[f64; 2]; 3],
+    pub contact: Vec<[f64; 2]>,
     /// Force of the object on the wall: normal (+y) and tangential (+x), N.
     pub wall: [f64; 2],
-    /// Amplifier output voltages, V.
-    pub voltage: [f64; 6],
+    /// Amplifier output voltages, V, per joint.
+    pub voltage: Vec<f64>,
     /// Largest fingertip friction-cone use (infinite if a contact is open).
     pub max_cone_use: f64,
     /// Deepest corner penetration into the wall, m (0 if none).
     pub penetration: f64,
+}
+
+impl StepOutput {
+    /// The output of a step of a hand of `fingers` fingers.
+    pub fn new(fingers: usize) -> StepOutput {
+        StepOutput {
+            contact: vec![[0.0; 2]; fingers],
+            voltage: vec![0.0; 2 * fingers],
+            ..StepOutput::default()
+        }
+    }
 }
 
 /// The state of the plant.
@@ -77,14 +90,14 @@ pub(crate) struct Plant {
     /// Angular velocity, rad/s.
     pub omega: f64,
     /// Joint angles, rad, finger-major.
-    pub q: [f64; 6],
+    pub q: Vec<f64>,
     /// Joint rates, rad/s.
-    pub qd: [f64; 6],
+    pub qd: Vec<f64>,
     /// Winding currents, A.
-    pub current: [f64; 6],
-    integ: [f64; 6],
+    pub current: Vec<f64>,
+    integ: Vec<f64>,
     /// Fingertip bristles, m.
-    pub tip_slip: [f64; 3],
+    pub tip_slip: Vec<f64>,
     wall_slip: [f64; 4],
 }
 
@@ -96,6 +109,7 @@ impl Plant {
         let amp_kp = r * rl.decay / (1.0 - rl.decay);
         let amp_gain_i = r * p.dt / p.amplifier.integral_time.max(p.dt);
         let reflected = p.ratio * p.ratio * p.motor.rotor_inertia;
+        let nf = p.fingers.len();
         Plant {
             p,
             rl,
@@ -106,11 +120,11 @@ impl Plant {
             phi: std::f64::consts::FRAC_PI_2,
             vel: Vector2::zeros(),
             omega: 0.0,
-            q: [0.0; 6],
-            qd: [0.0; 6],
-            current: [0.0; 6],
-            integ: [0.0; 6],
-            tip_slip: [0.0; 3],
+            q: vec![0.0; 2 * nf],
+            qd: vec![0.0; 2 * nf],
+            current: vec![0.0; 2 * nf],
+            integ: vec![0.0; 2 * nf],
+            tip_slip: vec![0.0; nf],
             wall_slip: [0.0; 4],
         }
     }
@@ -133,11 +147,14 @@ impl Plant {
         self.omega = 0.0;
     }
 
-    /// One physics step with the amplifiers commanded to currents `i_cmd`.
-    pub fn step(&mut self, i_cmd: &[f64; 6]) -> StepOutput {
+    /// One physics step with the amplifiers commanded to currents `i_cmd` (one per joint),
+    /// what it measured written into `out` (made by [`StepOutput::new`] for this hand).
+    pub fn step(&mut self, i_cmd: &[f64], out: &mut StepOutput) {
         let p = &self.p;
         let dt = p.dt;
-        let mut out = StepOutput::default();
+        out.wall = [0.0; 2];
+        out.max_cone_use = 0.0;
+        out.penetration = 0.0;
         let rot = axes(self.phi);
         let origin = self.com - rot * self.com_body();
         let (hw, h) = (p.half_width, p.height);
@@ -147,15 +164,15 @@ impl Plant {
         let (kt, ke) = (p.motor.torque_constant, p.motor.back_emf_constant);
         let vmax = p.amplifier.supply_voltage;
         let gear = p.efficiency * p.ratio;
-        for j in 0..3 {
+        for (j, finger) in p.fingers.iter().enumerate() {
             let (a, b) = (2 * j, 2 * j + 1);
-            let (tip_rel, jac) = p.finger.forward([self.q[a], self.q[b]]);
+            let (tip_rel, jac) = finger.forward([self.q[a], self.q[b]]);
             let qd = Vector2::new(self.qd[a], self.qd[b]);
             let tip = p.bases[j] + tip_rel;
             let tip_vel = jac * qd;
             let pb = rot.transpose() * (tip - origin);
             let (cb, nb, dist) = closest_on_rect(hw, h, pb);
-            let depth = p.finger.tip_radius - dist;
+            let depth = finger.tip_radius - dist;
             let mut f_tip = Vector2::zeros();
             let mut rho = Vector2::zeros();
             if depth > 0.0 {
@@ -186,6 +203,7 @@ impl Plant {
                 out.max_cone_use = out.max_cone_use.max(used);
             } else {
                 self.tip_slip[j] = 0.0;
+                out.contact[j] = [0.0; 2];
                 out.max_cone_use = f64::INFINITY;
             }
             // Torque of the fingertip force at the contact point (on the disc of link 2).
@@ -210,7 +228,7 @@ impl Plant {
                 self.current[idx] = i_next;
                 tau[k] = gear * (kt * i_mean - p.motor.friction(wm));
             }
-            let (ml, corio) = p.finger.dynamics(self.q[b], [qd[0], qd[1]]);
+            let (ml, corio) = finger.dynamics(self.q[b], [qd[0], qd[1]]);
             let m = ml + Matrix2::identity() * self.reflected;
             let rhs = tau + tau_ext - corio;
             let det = m[(0, 0)] * m[(1, 1)] - m[(0, 1)] * m[(1, 0)];
@@ -252,7 +270,6 @@ impl Plant {
         self.omega += moment * (dt / p.inertia);
         self.com += self.vel * dt;
         self.phi += self.omega * dt;
-        out
     }
 
     /// Whether the state is finite and within sane bounds; otherwise what went wrong.

@@ -8,44 +8,50 @@ use super::controller::ControllerParams;
 use super::hand::Hand;
 use super::plant::axes;
 use super::sim_err;
-use super::stiffness::{check_grasp, rifds, rijds};
+use super::stiffness::{check_grasp, operational_stiffness, rifds, rijds};
 use super::task::HybridTask;
 use crate::error::Result;
 use crate::mechanics::internal::{internal_forces, ContactFrame, InternalForceSpec};
 use crate::model::geometry::Point;
 use nalgebra::{Matrix2, Vector2};
 
-/// The resolved grasp: what the controller will use and where the hand is.
+/// The resolved grasp: what the controller will use and where the hand is. Every `Vec` has
+/// one entry per finger, finger 1 first.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Setup {
     /// RIFDS fingertip stiffnesses `(kx, ky)` per finger, N/m, operational axes.
-    pub fingertip_stiffness: [[f64; 2]; 3],
+    pub fingertip_stiffness: Vec<[f64; 2]>,
+    /// The operational stiffness those fingertip stiffnesses achieve, `G^T K_f G` (rows and
+    /// columns `x, y, rotation`): the task's `K_o` with three fingers or more, its closest fit
+    /// with two.
+    pub achieved_stiffness: [[f64; 3]; 3],
     /// Fingertip damping `(dx, dy)` per finger, N s/m, operational axes.
-    pub fingertip_damping: [[f64; 2]; 3],
+    pub fingertip_damping: Vec<[f64; 2]>,
     /// Internal forces per finger (force on the object), N, operational axes; they sum to
     /// zero in `x`, `y` and moment.
-    pub internal_forces: [[f64; 2]; 3],
+    pub internal_forces: Vec<[f64; 2]>,
     /// Contact points on the block, operational frame, m.
-    pub contact_points: [[f64; 2]; 3],
+    pub contact_points: Vec<[f64; 2]>,
     /// Outward normals of the touched faces, operational axes.
-    pub contact_normals: [[f64; 2]; 3],
+    pub contact_normals: Vec<[f64; 2]>,
     /// Finger bases, world frame, m.
-    pub bases: [[f64; 2]; 3],
+    pub bases: Vec<[f64; 2]>,
     /// Elbow side per finger (`+1`: `q2 > 0`).
-    pub elbows: [f64; 3],
+    pub elbows: Vec<f64>,
     /// Joint angles at `t = 0`, rad.
-    pub initial_joint_angles: [[f64; 2]; 3],
+    pub initial_joint_angles: Vec<[f64; 2]>,
     /// RIJDS joint stiffness `J_c^T K_tip J_c` per finger at `t = 0` (`J_c` the Jacobian of
     /// the contact point), N m/rad, row-major 2x2.
-    pub joint_stiffness: [[[f64; 2]; 2]; 3],
+    pub joint_stiffness: Vec<[[f64; 2]; 2]>,
 }
 
 /// The initial state found by [`prepare`].
 #[derive(Debug, Clone)]
 pub(crate) struct Initial {
     pub origin: Vector2<f64>,
-    pub q: [f64; 6],
-    pub tip_slip: [f64; 3],
+    /// Joint angles, finger-major.
+    pub q: Vec<f64>,
+    pub tip_slip: Vec<f64>,
 }
 
 pub(crate) struct Prepared {
@@ -61,8 +67,8 @@ fn v2(a: [f64; 2]) -> Vector2<f64> {
 /// Resolves a grasp for a task and a hand without simulating it.
 ///
 /// # Errors
-/// [`crate::GraspError::Simulation`] for a bad task or hand, a grasp that is not three points
-/// on the block's left, right or far faces, a `K_o` not achievable at the grasp, internal
+/// [`crate::GraspError::Simulation`] for a bad task or hand, a grasp that is not one point per
+/// finger on the block's left, right or far faces, a `K_o` not achievable at the grasp, internal
 /// forces that cannot keep the contacts in their cones, or a contact the fingers cannot reach
 /// over the whole trajectory.
 pub fn prepare(grasp: &[Point], task: &HybridTask, hand: &Hand) -> Result<Setup> {
@@ -72,15 +78,14 @@ pub fn prepare(grasp: &[Point], task: &HybridTask, hand: &Hand) -> Result<Setup>
 pub(crate) fn prepare_full(grasp: &[Point], task: &HybridTask, hand: &Hand) -> Result<Prepared> {
     task.validate()?;
     hand.validate()?;
-    check_grasp(grasp)?;
+    let nf = hand.finger_count();
+    check_grasp(grasp, nf)?;
     let block = task.object();
-    let mut faces = [FacePoint {
-        point: [0.0; 2],
-        normal: [0.0; 2],
-    }; 3];
-    for (j, p) in grasp.iter().enumerate() {
-        faces[j] = place_on_block(&block, j, [p[0], p[1]])?;
-    }
+    let faces: Vec<FacePoint> = grasp
+        .iter()
+        .enumerate()
+        .map(|(j, p)| place_on_block(&block, j, [p[0], p[1]]))
+        .collect::<Result<_>>()?;
     let positions: Vec<Point> = faces
         .iter()
         .map(|f| [f.point[0], f.point[1], 0.0])
@@ -98,15 +103,14 @@ pub(crate) fn prepare_full(grasp: &[Point], task: &HybridTask, hand: &Hand) -> R
         .map(|&s| {
             let d = rot.transpose() * Vector2::new(s * friction_shift, depth);
             // K_i G_i dX with dX = (d, 0): no rotation (the wall holds it).
-            (0..3)
-                .map(|j| [k_tip[j][0] * d[0], k_tip[j][1] * d[1]])
-                .collect()
+            k_tip.iter().map(|k| [k[0] * d[0], k[1] * d[1]]).collect()
         })
         .collect();
-    let frames: Vec<ContactFrame> = (0..3)
-        .map(|j| ContactFrame {
-            position: faces[j].point,
-            normal: [-faces[j].normal[0], -faces[j].normal[1]],
+    let frames: Vec<ContactFrame> = faces
+        .iter()
+        .map(|f| ContactFrame {
+            position: f.point,
+            normal: [-f.normal[0], -f.normal[1]],
         })
         .collect();
     let spec = InternalForceSpec {
@@ -114,14 +118,15 @@ pub(crate) fn prepare_full(grasp: &[Point], task: &HybridTask, hand: &Hand) -> R
         cone_safety: hand.cone_safety,
         min_normal_force: hand.min_normal_force,
     };
-    let sized = internal_forces(&frames, &loads, &spec)?;
-    let f_int: [[f64; 2]; 3] = std::array::from_fn(|j| sized[j]);
+    let f_int = internal_forces(&frames, &loads, &spec)?;
 
-    let fp = hand.finger;
-    let r = fp.tip_radius;
-    let tip_local: [Vector2<f64>; 3] =
-        std::array::from_fn(|j| v2(faces[j].point) + v2(faces[j].normal) * r);
-    let normals_w: [Vector2<f64>; 3] = std::array::from_fn(|j| rot * v2(faces[j].normal));
+    let fingers = hand.fingers();
+    let tip_local: Vec<Vector2<f64>> = faces
+        .iter()
+        .zip(fingers)
+        .map(|(f, fp)| v2(f.point) + v2(f.normal) * fp.tip_radius)
+        .collect();
+    let normals_w: Vec<Vector2<f64>> = faces.iter().map(|f| rot * v2(f.normal)).collect();
     let start_v = Vector2::new(task.start_x(), task.wall_y() + depth);
     let end_v = start_v + Vector2::new(task.speed() * task.duration(), 0.0);
 
@@ -140,23 +145,27 @@ pub(crate) fn prepare_full(grasp: &[Point], task: &HybridTask, hand: &Hand) -> R
     let origin0 = Vector2::new(task.start_x(), task.wall_y() - top + pen0);
 
     // Bases: given, or placed for the middle of the trajectory.
-    let reach = (fp.link1 * fp.link1 + fp.link2 * fp.link2).sqrt();
     let mid = Vector2::new(
         task.start_x() + 0.5 * task.speed() * task.duration(),
         origin0[1],
     );
-    let bases: [Vector2<f64>; 3] = match hand.bases {
-        Some(b) => std::array::from_fn(|j| v2(b[j])),
-        None => std::array::from_fn(|j| {
-            let n = normals_w[j];
-            let u = n + Vector2::new(0.0, -1.0);
-            let u = if u.norm() > 0.5 { u.normalize() } else { n };
-            mid + rot * tip_local[j] + u * reach
-        }),
+    let bases: Vec<Vector2<f64>> = match hand.bases() {
+        Some(b) => b.iter().map(|p| v2(*p)).collect(),
+        None => (0..nf)
+            .map(|j| {
+                let fp = &fingers[j];
+                let reach = (fp.link1 * fp.link1 + fp.link2 * fp.link2).sqrt();
+                let n = normals_w[j];
+                let u = n + Vector2::new(0.0, -1.0);
+                let u = if u.norm() > 0.5 { u.normalize() } else { n };
+                mid + rot * tip_local[j] + u * reach
+            })
+            .collect(),
     };
     let com_body = v2(block.center_of_mass());
-    let mut elbows = [1.0; 3];
-    for j in 0..3 {
+    let mut elbows = vec![1.0; nf];
+    for j in 0..nf {
+        let fp = &fingers[j];
         let tip_mid = mid + rot * tip_local[j];
         let centre = mid + rot * com_body;
         let mut best = f64::NEG_INFINITY;
@@ -173,19 +182,20 @@ pub(crate) fn prepare_full(grasp: &[Point], task: &HybridTask, hand: &Hand) -> R
     }
     // Reachability along the virtual trajectory and at the start. A straight path inside
     // the annulus [lo, hi] is at most its longest chord, 2 sqrt(hi^2 - lo^2), long.
-    let (lo, hi) = fp.workspace(0.02);
     let path = task.speed().abs() * task.duration();
-    let chord = 2.0 * (hi * hi - lo * lo).max(0.0).sqrt();
-    if path > chord {
-        return Err(sim_err!(
-            "the path speed x duration = {} m/s x {} s = {path:.4} m is longer than the \
+    for j in 0..nf {
+        let fp = &fingers[j];
+        let (lo, hi) = fp.workspace(0.02);
+        let chord = 2.0 * (hi * hi - lo * lo).max(0.0).sqrt();
+        if path > chord {
+            return Err(sim_err!(
+                "the path speed x duration = {} m/s x {} s = {path:.4} m is longer than the \
              {chord:.4} m a fingertip can travel in a straight line inside its reachable \
              workspace ([{lo:.4}, {hi:.4}] m from its base): lower duration or speed",
-            task.speed(),
-            task.duration()
-        ));
-    }
-    for j in 0..3 {
+                task.speed(),
+                task.duration()
+            ));
+        }
         let a = start_v + rot * tip_local[j] - bases[j];
         let b = end_v + rot * tip_local[j] - bases[j];
         let s = origin0 + rot * tip_local[j] - bases[j];
@@ -248,17 +258,20 @@ pub(crate) fn prepare_full(grasp: &[Point], task: &HybridTask, hand: &Hand) -> R
     let m_obj = block.mass;
     let zeta = hand.damping_ratio;
     let kc = hand.contact.finger_stiffness;
-    let mut stiffness = [Matrix2::zeros(); 3];
-    let mut damping = [Matrix2::zeros(); 3];
-    let mut damping_o = [[0.0; 2]; 3];
-    let mut internal = [Vector2::zeros(); 3];
-    let mut q0 = [0.0; 6];
-    let mut slip = [0.0; 3];
-    let mut joint_k = [[[0.0; 2]; 2]; 3];
-    let mut q_init = [[0.0; 2]; 3];
+    let mut stiffness = vec![Matrix2::zeros(); nf];
+    let mut damping = vec![Matrix2::zeros(); nf];
+    let mut damping_o = vec![[0.0; 2]; nf];
+    let mut internal = vec![Vector2::zeros(); nf];
+    let mut q0 = vec![0.0; 2 * nf];
+    let mut slip = vec![0.0; nf];
+    let mut joint_k = vec![[[0.0; 2]; 2]; nf];
+    let mut q_init = vec![[0.0; 2]; nf];
     let k_axes = [ko[0][0], ko[1][1]];
+    let share = nf as f64;
     let reflected = hand.gear.ratio * hand.gear.ratio * hand.motor.rotor_inertia;
-    for j in 0..3 {
+    for j in 0..nf {
+        let fp = &fingers[j];
+        let r = fp.tip_radius;
         let kd = Matrix2::new(k_tip[j][0], 0.0, 0.0, k_tip[j][1]);
         stiffness[j] = rot * kd * rot.transpose();
         internal[j] = rot * v2(f_int[j]);
@@ -302,7 +315,7 @@ pub(crate) fn prepare_full(grasp: &[Point], task: &HybridTask, hand: &Hand) -> R
         );
         let kj = rijds(&jac, &stiffness[j]);
         joint_k[j] = [[kj[(0, 0)], kj[(0, 1)]], [kj[(1, 0)], kj[(1, 1)]]];
-        // Damping from the apparent mass (finger at the tip plus a third of the object).
+        // Damping from the apparent mass (finger at the tip plus the object's share).
         let (ml, _) = fp.dynamics(q[1], [0.0, 0.0]);
         let m = ml + Matrix2::identity() * reflected;
         let lambda = m
@@ -313,23 +326,25 @@ pub(crate) fn prepare_full(grasp: &[Point], task: &HybridTask, hand: &Hand) -> R
         let lam_o = rot.transpose() * lambda * rot;
         let mut d = [0.0; 2];
         for (ax, dv) in d.iter_mut().enumerate() {
-            let k_eff = k_tip[j][ax].max(0.1 * k_axes[ax] / 3.0);
-            *dv = 2.0 * zeta * (k_eff * (lam_o[(ax, ax)] + m_obj / 3.0)).sqrt();
+            let k_eff = k_tip[j][ax].max(0.1 * k_axes[ax] / share);
+            *dv = 2.0 * zeta * (k_eff * (lam_o[(ax, ax)] + m_obj / share)).sqrt();
         }
         damping_o[j] = d;
         damping[j] = rot * Matrix2::new(d[0], 0.0, 0.0, d[1]) * rot.transpose();
     }
 
+    let achieved_stiffness = operational_stiffness(&positions, &k_tip);
     let setup = Setup {
-        fingertip_stiffness: k_tip,
         fingertip_damping: damping_o,
         internal_forces: f_int,
-        contact_points: std::array::from_fn(|j| faces[j].point),
-        contact_normals: std::array::from_fn(|j| faces[j].normal),
-        bases: std::array::from_fn(|j| [bases[j][0], bases[j][1]]),
+        contact_points: faces.iter().map(|f| f.point).collect(),
+        contact_normals: faces.iter().map(|f| f.normal).collect(),
+        bases: bases.iter().map(|b| [b[0], b[1]]).collect(),
         elbows,
         initial_joint_angles: q_init,
         joint_stiffness: joint_k,
+        fingertip_stiffness: k_tip,
+        achieved_stiffness,
     };
     let controller = ControllerParams {
         period: hand.control_period,
@@ -337,13 +352,17 @@ pub(crate) fn prepare_full(grasp: &[Point], task: &HybridTask, hand: &Hand) -> R
         ratio: hand.gear.ratio,
         efficiency: hand.gear.efficiency,
         motor: hand.motor,
-        finger: fp,
-        bases,
+        fingers: fingers.to_vec(),
         stiffness,
         damping,
         internal,
-        contact_local: std::array::from_fn(|j| rot * v2(faces[j].point)),
-        contact_offset: std::array::from_fn(|j| -normals_w[j] * r),
+        contact_local: faces.iter().map(|f| rot * v2(f.point)).collect(),
+        contact_offset: normals_w
+            .iter()
+            .zip(fingers)
+            .map(|(n, fp)| -n * fp.tip_radius)
+            .collect(),
+        bases,
         start: start_v,
         speed: task.speed(),
         current_limit: hand.amplifier.current_limit,

@@ -2,7 +2,7 @@
 
 use super::controller::Controller;
 use super::hand::Hand;
-use super::plant::{Plant, PlantParams};
+use super::plant::{Plant, PlantParams, StepOutput};
 use super::setup::{prepare_full, Setup};
 use super::sim_err;
 use super::task::HybridTask;
@@ -56,17 +56,19 @@ pub struct Trace {
     pub virtual_pose: Vec<f64>,
     /// Force of the block on the wall `(normal +y, tangential +x)`, N, shape `(T, 2)`.
     pub wall_force: Vec<f64>,
-    /// Per finger `(normal, tangential)` contact force on the block, N, shape `(T, 3, 2)`;
+    /// Number of fingers `nf`.
+    pub fingers: usize,
+    /// Per finger `(normal, tangential)` contact force on the block, N, shape `(T, nf, 2)`;
     /// the tangential force is along `(-n_y, n_x)` of the face's outward normal `n`.
     pub contact_forces: Vec<f64>,
-    /// Joint angles, rad, finger-major `(f1 q1, f1 q2, f2 q1, ...)`, shape `(T, 6)`.
+    /// Joint angles, rad, finger-major `(f1 q1, f1 q2, f2 q1, ...)`, shape `(T, 2 nf)`.
     pub joint_angles: Vec<f64>,
     /// Encoder counts the controller read (motor shaft, edges from the homing position),
-    /// shape `(T, 6)`.
+    /// shape `(T, 2 nf)`.
     pub encoder_counts: Vec<i64>,
-    /// Winding currents, A, shape `(T, 6)`.
+    /// Winding currents, A, shape `(T, 2 nf)`.
     pub motor_current: Vec<f64>,
-    /// Amplifier output voltages, V, shape `(T, 6)`.
+    /// Amplifier output voltages, V, shape `(T, 2 nf)`.
     pub motor_voltage: Vec<f64>,
     /// The run's figures.
     pub metrics: Metrics,
@@ -85,8 +87,8 @@ impl Trace {
     }
 }
 
-/// Runs the hybrid task with the given grasp (three positions in the block's operational
-/// frame, `z = 0`) on the emulated hand.
+/// Runs the hybrid task with the given grasp (one position per finger of `hand` in the
+/// block's operational frame, `z = 0`) on the emulated hand.
 ///
 /// The plant advances in fixed physics steps (semi-implicit Euler, exact RL windings); the
 /// controller runs every control period and its currents are held in between. The block
@@ -129,8 +131,8 @@ pub fn simulate_observed(
         height: block.height,
         mass: block.mass,
         inertia: block.inertia,
-        finger: hand.finger,
-        bases: prep.controller.bases,
+        fingers: hand.fingers.clone(),
+        bases: prep.controller.bases.clone(),
         motor: hand.motor,
         ratio: hand.gear.ratio,
         efficiency: hand.gear.efficiency,
@@ -146,9 +148,16 @@ pub fn simulate_observed(
     plant.tip_slip = prep.initial.tip_slip;
     let enc = hand.encoder;
     let ratio = hand.gear.ratio;
-    let read = |q: &[f64; 6]| -> [i64; 6] { std::array::from_fn(|k| enc.count(ratio * q[k])) };
-    let counts0 = read(&plant.q);
-    let mut ctrl = Controller::new(prep.controller, &counts0);
+    let nf = hand.finger_count();
+    let read = |q: &[f64], counts: &mut Vec<i64>| {
+        counts.clear();
+        counts.extend(q.iter().map(|&a| enc.count(ratio * a)));
+    };
+    let mut counts = Vec::with_capacity(2 * nf);
+    read(&plant.q, &mut counts);
+    let mut ctrl = Controller::new(prep.controller, &counts);
+    let mut cmd = vec![0.0; 2 * nf];
+    let mut out = StepOutput::new(nf);
 
     let period = hand.control_period;
     let substeps = hand.substeps();
@@ -178,11 +187,12 @@ pub fn simulate_observed(
         object_pose: Vec::with_capacity(3 * n),
         virtual_pose: Vec::with_capacity(3 * n),
         wall_force: Vec::with_capacity(2 * n),
-        contact_forces: Vec::with_capacity(6 * n),
-        joint_angles: Vec::with_capacity(6 * n),
-        encoder_counts: Vec::with_capacity(6 * n),
-        motor_current: Vec::with_capacity(6 * n),
-        motor_voltage: Vec::with_capacity(6 * n),
+        fingers: nf,
+        contact_forces: Vec::with_capacity(2 * nf * n),
+        joint_angles: Vec::with_capacity(2 * nf * n),
+        encoder_counts: Vec::with_capacity(2 * nf * n),
+        motor_current: Vec::with_capacity(2 * nf * n),
+        motor_voltage: Vec::with_capacity(2 * nf * n),
         metrics: Metrics {
             transient: task.transient(),
             wall_force_target: task.force(),
@@ -205,11 +215,11 @@ pub fn simulate_observed(
             return Err(crate::GraspError::Interrupted);
         }
         let t = k as f64 * period;
-        let counts = read(&plant.q);
-        let cmd = ctrl.command(t, &counts);
+        read(&plant.q, &mut counts);
+        ctrl.command(t, &counts, &mut cmd);
         if k == 0 {
             // Start in equilibrium: the windings already carry the first command.
-            plant.current = cmd;
+            plant.current.copy_from_slice(&cmd);
         }
         let (o, phi) = plant.pose();
         let ov = ctrl.virtual_origin(t);
@@ -220,7 +230,7 @@ pub fn simulate_observed(
         tr.encoder_counts.extend_from_slice(&counts);
         tr.motor_current.extend_from_slice(&plant.current);
         for s in 0..substeps {
-            let out = plant.step(&cmd);
+            plant.step(&cmd, &mut out);
             if s == 0 {
                 tr.wall_force.extend_from_slice(&out.wall);
                 for c in &out.contact {

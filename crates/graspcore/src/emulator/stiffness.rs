@@ -5,14 +5,17 @@
 //! Start with [`rifds`]: with diagonal fingertip stiffness `K_f = diag(kx_1, ky_1, ...)`,
 //! `K_o = G^T K_f G` and its five elements that can be non-zero are `K_oo = B K_ff`
 //! ([`crate::model::jacobian::stiffness_matrix`]). Three fingers give six unknowns for five
-//! equations: one degree of freedom is left, and [`rifds`] takes the least-norm solution on the
-//! segment of that line where every stiffness is positive.
+//! equations, four give eight: the degrees of freedom left are used by [`rifds`] for the
+//! least-norm solution with every stiffness positive; two fingers (four unknowns) get the
+//! closest fit.
 
+use super::finger::MAX_EMULATED_FINGERS;
 use super::sim_err;
 use crate::error::Result;
+use crate::mechanics::nnls::{least_distance, nnls};
 use crate::model::geometry::{Dim, Point};
 use crate::model::jacobian::{grasp_matrix, stiffness_matrix};
-use nalgebra::{Matrix2, Matrix3, SMatrix, SVector};
+use nalgebra::{DMatrix, DVector, Matrix2, Matrix3};
 
 /// Fingertip stiffnesses are kept at or above this fraction of `min(Kxx, Kyy)`: "positive"
 /// in [`rifds`] means `k >= STIFFNESS_FLOOR * min(Kxx, Kyy)`.
@@ -58,39 +61,58 @@ pub fn validate_operational_stiffness(k: &[[f64; 3]; 3]) -> Result<Matrix3<f64>>
     Ok(m)
 }
 
-/// RIFDS: the fingertip stiffnesses `(kx_i, ky_i)` (N/m, in the operational axes) of three
-/// fingers at `positions` (operational frame) that realise `K_o` exactly in its five
-/// achievable elements `(Kxx, Kyy, Kpp, Kxp, Kyp)`.
+/// RIFDS: the fingertip stiffnesses `(kx_i, ky_i)` (N/m, in the operational axes) of the
+/// fingers at `positions` (operational frame, 2 to [`MAX_EMULATED_FINGERS`] planar points)
+/// that realise `K_o` in its five achievable elements `(Kxx, Kyy, Kpp, Kxp, Kyp)`.
 ///
-/// The solutions form a line `k_p + s n` (`k_p` the least-norm solution, `n` spanning the
-/// null space of `B`); the one returned is the least-norm point of that line with every
-/// stiffness at least [`STIFFNESS_FLOOR`]` * min(Kxx, Kyy)`.
+/// With three fingers or more the solutions of `B k = K_oo` form an affine set `k_p + N s`
+/// (`k_p` the least-norm solution, the columns of `N` an orthonormal basis of the null space of
+/// `B`, one dimension for three fingers, three for four); the one returned is the least-norm
+/// point of it with every stiffness at least [`STIFFNESS_FLOOR`]` * min(Kxx, Kyy)`: since `k_p`
+/// is orthogonal to the null space, `|k|^2 = |k_p|^2 + |s|^2`, a least-distance program in `s`
+/// (solved exactly, [`crate::mechanics::nnls`]). Two fingers have four stiffnesses for the five
+/// elements: the returned `k` is then the least-squares fit of the row-scaled equations with
+/// every stiffness at least the floor (non-negative least squares in `k - floor`), and
+/// [`operational_stiffness`] gives the `K_o` it achieves.
 ///
 /// # Errors
 /// [`crate::GraspError::Simulation`] for a bad `K_o` (see [`validate_operational_stiffness`]),
-/// a grasp that is not three planar points, a degenerate grasp (`B` of rank below 5), or a
-/// `K_o` that needs a negative fingertip stiffness at this grasp.
-pub fn rifds(positions: &[Point], k_o: &[[f64; 3]; 3]) -> Result<[[f64; 2]; 3]> {
+/// a grasp of fewer than 2 or more than [`MAX_EMULATED_FINGERS`] planar points, a degenerate
+/// grasp (`B` of rank below 5 with three fingers or more), or a `K_o` that needs a negative
+/// fingertip stiffness at this grasp.
+pub fn rifds(positions: &[Point], k_o: &[[f64; 3]; 3]) -> Result<Vec<[f64; 2]>> {
     let m = validate_operational_stiffness(k_o)?;
-    check_grasp(positions)?;
+    check_grasp(positions, positions.len())?;
+    let n = 2 * positions.len();
     let b = stiffness_matrix(positions, Dim::Planar);
     let rhs = [m[(0, 0)], m[(1, 1)], m[(2, 2)], m[(0, 2)], m[(1, 2)]];
-    // Row-scaled B padded with a zero row to 6x6: the solution set of B k = rhs does not
-    // change with row scaling, and the padded SVD gives the null vector.
-    let mut a = SMatrix::<f64, 6, 6>::zeros();
-    let mut r = SVector::<f64, 6>::zeros();
+    // Row-scaled B padded with zero rows to at least n x n: the solution set of B k = rhs does
+    // not change with row scaling, and the padded SVD gives the null space.
+    let rows = n.max(5);
+    let mut a = DMatrix::<f64>::zeros(rows, n);
+    let mut r = DVector::<f64>::zeros(rows);
     for row in 0..5 {
-        let norm = (0..6)
+        let norm = (0..n)
             .map(|c| b[(row, c)] * b[(row, c)])
             .sum::<f64>()
             .sqrt();
         if norm == 0.0 {
             return Err(sim_err!("degenerate grasp: row {row} of B is zero"));
         }
-        for c in 0..6 {
+        for c in 0..n {
             a[(row, c)] = b[(row, c)] / norm;
         }
         r[row] = rhs[row] / norm;
+    }
+    let floor = STIFFNESS_FLOOR * m[(0, 0)].min(m[(1, 1)]);
+    let pairs = |k: &DVector<f64>| -> Vec<[f64; 2]> {
+        (0..n / 2).map(|j| [k[2 * j], k[2 * j + 1]]).collect()
+    };
+    if n < 5 {
+        // Two fingers: the least-squares fit with every stiffness at the floor or above.
+        let floors = DVector::from_element(n, floor);
+        let y = nnls(&a, &(&r - &a * &floors))?;
+        return Ok(pairs(&(y + floors)));
     }
     let svd = a.svd(true, true);
     let (Some(u), Some(vt)) = (svd.u, svd.v_t) else {
@@ -106,45 +128,25 @@ pub fn rifds(positions: &[Point], k_o: &[[f64; 3]; 3]) -> Result<[[f64; 2]; 3]> 
              aligned?), K_o cannot be resolved"
         ));
     }
-    let mut kp = SVector::<f64, 6>::zeros();
-    let mut null_idx = 0;
-    let mut smin = f64::INFINITY;
-    for j in 0..6 {
+    let mut kp = DVector::<f64>::zeros(n);
+    let mut null = Vec::new();
+    for j in 0..n {
         if sigma[j] > tol {
             let coef = u.column(j).dot(&r) / sigma[j];
             kp += vt.row(j).transpose() * coef;
-        }
-        if sigma[j] < smin {
-            smin = sigma[j];
-            null_idx = j;
-        }
-    }
-    let n: SVector<f64, 6> = vt.row(null_idx).transpose();
-    let floor = STIFFNESS_FLOOR * m[(0, 0)].min(m[(1, 1)]);
-    let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
-    for j in 0..6 {
-        if n[j].abs() < 1e-14 {
-            if kp[j] < floor {
-                return Err(not_achievable(positions, &kp));
-            }
         } else {
-            let s = (floor - kp[j]) / n[j];
-            if n[j] > 0.0 {
-                lo = lo.max(s);
-            } else {
-                hi = hi.min(s);
-            }
+            null.push(vt.row(j).transpose());
         }
     }
-    if lo > hi {
+    let basis = DMatrix::from_columns(&null);
+    let lower = DVector::from_fn(n, |j, _| floor - kp[j]);
+    let Some(s) = least_distance(&basis, &lower)? else {
         return Err(not_achievable(positions, &kp));
-    }
-    let s = 0.0f64.clamp(lo, hi);
-    let k = kp + n * s;
-    Ok([[k[0], k[1]], [k[2], k[3]], [k[4], k[5]]])
+    };
+    Ok(pairs(&(kp + basis * s)))
 }
 
-fn not_achievable(positions: &[Point], kp: &SVector<f64, 6>) -> crate::GraspError {
+fn not_achievable(positions: &[Point], kp: &DVector<f64>) -> crate::GraspError {
     let pts: Vec<String> = positions
         .iter()
         .map(|p| format!("({:.4}, {:.4})", p[0], p[1]))
@@ -160,10 +162,13 @@ fn not_achievable(positions: &[Point], kp: &SVector<f64, 6>) -> crate::GraspErro
     )
 }
 
-pub(crate) fn check_grasp(positions: &[Point]) -> Result<()> {
-    if positions.len() != 3 {
+/// Checks a grasp for a hand of `fingers` fingers: as many finite planar positions within
+/// [`crate::model::geometry::MAX_COORDINATE`], 2 to [`MAX_EMULATED_FINGERS`] of them.
+pub(crate) fn check_grasp(positions: &[Point], fingers: usize) -> Result<()> {
+    if positions.len() != fingers || !(2..=MAX_EMULATED_FINGERS).contains(&fingers) {
         return Err(sim_err!(
-            "the emulated hand has 3 fingers, the grasp has {} positions",
+            "the emulated hand has {fingers} fingers (2 to MAX_EMULATED_FINGERS = \
+             {MAX_EMULATED_FINGERS}), the grasp has {} positions",
             positions.len()
         ));
     }

@@ -101,6 +101,23 @@ pub fn default_block() -> DefaultBlock {
     }
 }
 
+/// The suggested grasp regions of [`default_block`] for a hand of `fingers` fingers: the
+/// three of [`DefaultBlock::regions`], and for four fingers (the seed's Fig. 14 hand) a fourth
+/// on the left face 100-140 mm from the wall. `None` for other finger counts. The seed's `K_o`
+/// (eq. 26) is achievable with positive diagonal fingertip stiffness at every grasp of the
+/// four regions too (checked by the tests on a grid of them).
+pub fn default_regions(fingers: usize) -> Option<Vec<[[f64; 3]; 2]>> {
+    let db = default_block();
+    let half = 0.5 * db.block.width;
+    let mut regions = db.regions.to_vec();
+    match fingers {
+        3 => {}
+        4 => regions.push([[-half, -0.10, 0.0], [-half, -0.14, 0.0]]),
+        _ => return None,
+    }
+    Some(regions)
+}
+
 /// The default start-up time left out of the wall-force figures, s. On a run shorter than
 /// it the figures take every sample; any other transient longer than the run is refused.
 pub const DEFAULT_TRANSIENT: f64 = 2.0;
