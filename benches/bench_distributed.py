@@ -41,7 +41,7 @@ import numpy as np
 
 import graspidx as gi
 from graspidx import _core
-from graspidx.distributed import (
+from graspidx.planning.distributed import (
     _bounds_chunk,
     _merge_summaries,
     _ranges,
@@ -116,7 +116,7 @@ def main(argv=None) -> int:
     assert same(local, local1)
 
     overhead = None
-    seeds = _core.seed_summary(problem._native(), gi.distributed.SEEDS)
+    seeds = _core.seed_summary(problem._native(), gi.planning.distributed.SEEDS)
     # Per worker count: (cluster time, the chunks' works timed without Dask) back to back, so
     # that the model is checked against the cluster under the same load.
     pairs: dict[int, list[tuple[float, list[float]]]] = {}
@@ -131,7 +131,7 @@ def main(argv=None) -> int:
             if not same(res, local) or res.scored + res.excluded != n:
                 print(f"MISMATCH with {w} workers", file=sys.stderr)
                 return 1
-            chunks = math.ceil(n / gi.distributed.wave_chunk(n, w))
+            chunks = math.ceil(n / gi.planning.distributed.wave_chunk(n, w))
             rows.append((f"LocalCluster {w} worker{'s' if w > 1 else ''} ({chunks} chunks)", t))
             if w == 1:
                 overhead = measure_overhead(client, args.overhead_candidates)
@@ -166,11 +166,11 @@ def main(argv=None) -> int:
 
 def chunk_times(problem: gi.Problem, task: gi.Task, seeds: dict, workers: int) -> list[float]:
     """The work of each chunk of the cut a plan on ``workers`` worker threads makes
-    (:func:`~graspidx.distributed.wave_chunk`): both passes, the Dask tasks' own functions
+    (:func:`~graspidx.planning.distributed.wave_chunk`): both passes, the Dask tasks' own functions
     with the global ``seeds`` (``_core.seed_summary``) and the climbed floor, timed one
     after the other on one thread of this process, without Dask."""
     native, nt = problem._native(), task._native()
-    ranges = _ranges(problem.count, gi.distributed.wave_chunk(problem.count, workers))
+    ranges = _ranges(problem.count, gi.planning.distributed.wave_chunk(problem.count, workers))
     times, parts = [], []
     for s, e in ranges:
         r, t = timed(lambda s=s, e=e: _bounds_chunk(native, nt, s, e, 1,
@@ -199,7 +199,7 @@ def scaling_model(problem: gi.Problem, task: gi.Task, local: gi.Result,
     chunk's own pruning start-up) and split evenly."""
     native = problem._native()
     t0 = time.perf_counter()
-    seeds = _core.seed_summary(native, gi.distributed.SEEDS)
+    seeds = _core.seed_summary(native, gi.planning.distributed.SEEDS)
     summary = {"bounds": np.ascontiguousarray(local.bounds), "excluded": local.excluded}
     _core.climbed_floor(native, task._native(), summary, seeds["indices"], seeds["raw"], 10)
     client_s = time.perf_counter() - t0
@@ -220,7 +220,7 @@ def scaling_model(problem: gi.Problem, task: gi.Task, local: gi.Result,
         e, w1 = 0.0, pieces[0][1]
 
     def chunks_on(cores: int) -> int:
-        return math.ceil(problem.count / gi.distributed.wave_chunk(problem.count, cores))
+        return math.ceil(problem.count / gi.planning.distributed.wave_chunk(problem.count, cores))
 
     ratios = {w: sorted(model(wk, p) / t for t, wk in runs) for w, runs in pairs.items()}
     measured = {w: float(np.median([t for t, _ in runs])) for w, runs in pairs.items()}
@@ -297,7 +297,7 @@ def rows_table() -> int:
                 t_dist = timed(lambda p=problem, t=task: plan_distributed(p, t, client))[1]
                 pairs.append((t_local, t_dist))
             ratios = sorted(d / lo for lo, d in pairs)
-            chunk = gi.distributed.wave_chunk(n, 2)
+            chunk = gi.planning.distributed.wave_chunk(n, 2)
             ok = same(res, local) and res.scored + res.excluded == n
             print(f"{name:<30}{n:>11.3g}{min(p[0] for p in pairs):>11.3f}s"
                   f"{min(p[1] for p in pairs):>10.3f}s{float(np.median(ratios)):>7.2f}x"

@@ -1,4 +1,4 @@
-"""graspidx.simulate: the seed's 43 s hybrid experiment at the default steps (1 ms control
+"""gi.simulate: the seed's 43 s hybrid experiment at the default steps (1 ms control
 period, 0.1 ms physics step), timed from Python.
 
 Prints, from the same run: the wall-clock time of a few repeats (best and median), the
@@ -20,7 +20,7 @@ import time
 
 import graspidx as gi
 from graspidx import _core
-from graspidx.simulate import default_grasp
+from graspidx.emulator.hand import default_grasp
 
 
 def main() -> None:
@@ -48,7 +48,7 @@ def main() -> None:
     bare = timed(lambda: _core.simulate(grasp, hand=native, **task._native()))
     sim = gi.simulate(grasp, task, hand)
 
-    print(f"graspidx.simulate: {args.duration:g} s of task time, {len(sim)} samples, "
+    print(f"gi.simulate: {args.duration:g} s of task time, {len(sim)} samples, "
           f"{steps} physics steps ({hand.physics_step * 1e3:g} ms), {args.repeats} repeats")
     print(f"grasp (m): {grasp.tolist()}")
     print(f"{'':22}{'best s':>10}{'median s':>10}{'real-time x':>13}{'ns/step':>10}")

@@ -15,13 +15,13 @@ import pytest
 
 import graspidx as gi
 from graspidx import _core, cli
-from graspidx.distributed import MIN_CHUNK, chunk_size, plan_distributed
 from graspidx.exceptions import (
     InvalidArgumentError,
     InvalidProblemError,
     InvalidTaskError,
     MissingDependencyError,
 )
+from graspidx.planning.distributed import MIN_CHUNK, chunk_size, plan_distributed
 
 
 @pytest.fixture(scope="module")
@@ -114,7 +114,7 @@ def test_progress_reports_chunks_as_they_finish(cluster):
 
 def test_default_chunks_are_one_wave():
     # A chunk per worker thread; one chunk below MIN_SHARED candidates per thread.
-    from graspidx.distributed import MIN_SHARED, wave_chunk
+    from graspidx.planning.distributed import MIN_SHARED, wave_chunk
     assert wave_chunk(10**9, 2) == 500_000_000
     assert wave_chunk(4_100_625, 2) == 2_050_313
     assert wave_chunk(1331, 2) == 1331
@@ -255,7 +255,7 @@ def test_cli_plan_on_a_scheduler_and_plan_many(cluster, tmp_path, capsys):
     assert cli.main(["plan", "--scheduler", cl.scheduler_address, "--json"]) == 0
     doc = json.loads(capsys.readouterr().out)
     assert doc["best"]["index"] == 1149 and doc["count"] == 1331
-    from graspidx import taskfile
+    from graspidx.problem import taskfile
 
     problems, tasks = batch()
     for i in (0, 1, 2):

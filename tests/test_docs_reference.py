@@ -5,7 +5,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from graspidx import simfile, taskfile
+from graspidx.emulator import files as simfile
+from graspidx.problem import taskfile
 from test_snippets import subcommands
 
 DOCS = Path(__file__).resolve().parent.parent / "docs" / "reference"

@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 
 import graspidx as gi
+from graspidx.emulator.hand import SEED_STIFFNESS
 from graspidx.exceptions import InvalidArgumentError, InvalidProblemError, MissingDependencyError
 from graspidx.execution import cross_check, execute
 from graspidx.execution.forces import grasp_matrix, internal_forces, rifds
-from graspidx.simulate import SEED_STIFFNESS
 from mujoco_required import needs_mujoco
 
 G = 9.81

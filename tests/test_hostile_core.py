@@ -35,7 +35,7 @@ SEED = [
     gi.Segment((-0.02, -0.1), (0.02, -0.1)),
 ]
 GRASP = np.array([[[-0.03, -0.05], [0.03, -0.05], [0.0, -0.1]]])
-#: The emulator's default grasp (graspidx.simulate.default_grasp(), without planning it).
+#: The emulator's default grasp (graspidx.emulator.default_grasp(), without planning it).
 HAND_GRASP = np.array([[-0.02, -0.006], [0.02, -0.04], [-0.006, -0.24]])
 NORMALS = np.array([[[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0]]])
 

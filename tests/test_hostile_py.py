@@ -15,10 +15,10 @@ import numpy as np
 import pytest
 
 import graspidx as gi
-from graspidx import taskfile
-from graspidx.compare import compare
+from graspidx.emulator.hand import Block
+from graspidx.emulator.ranking import compare
 from graspidx.exceptions import GraspError, TaskFileError
-from graspidx.simulate import Block
+from graspidx.problem import taskfile
 
 THREE = """\
 [problem]

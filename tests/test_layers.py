@@ -10,6 +10,7 @@ import of the submodule ``graspidx.name`` when there is one, else of the package
 from __future__ import annotations
 
 import ast
+import re
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -17,34 +18,35 @@ import pytest
 
 PACKAGE = "graspidx"
 ROOT = Path(__file__).resolve().parent.parent / "python" / PACKAGE
+ARCHITECTURE = Path(__file__).resolve().parent.parent / "docs" / "architecture.md"
 
 #: The layers, lowest first: a module may import only modules of strictly lower layers.
 #: Names are relative to the package ("" is ``graspidx/__init__``).
 LAYERS: list[tuple[str, ...]] = [
     ("exceptions",),
     ("_core",),  # the native module (only its stub, _core.pyi, is in the tree)
-    ("progress", "_names", "_checks", "_stats"),
-    ("problem", "tasks"),
-    ("mesh",),
-    ("results",),
+    ("progress", "_names", "_checks", "_stats", "_moved"),
+    ("problem.regions", "problem.tasks"),
+    ("problem", "problem.mesh"),
+    ("planning.results",),
     ("scenarios",),
     ("measures", "execution.objects", "execution.forces"),
-    ("taskfile", "local", "execution.scene"),
-    ("distributed", "simulate"),
-    ("planning", "execution.run"),
-    ("execution.compare", "execution.crosscheck"),
-    ("execution",),
+    ("problem.taskfile", "planning.local", "execution.scene"),
+    ("planning.distributed", "emulator.hand"),
+    ("planning.planner", "emulator", "execution.run"),
+    ("planning", "execution.compare", "execution.crosscheck"),
+    ("execution", "emulator.files", "emulator.ranking"),
     # The package: the public names of every layer below.
     ("",),
-    ("reproduce", "simfile", "compare"),
+    ("reproduce",),
     ("plotting._common", "plotting._spatial"),
-    ("plotting.grasp", "plotting.html", "plotting.indices", "plotting.simulation",
+    ("plotting.grasp", "plotting.html", "plotting.indices", "plotting.emulator",
      "plotting.execution"),
     ("plotting.report",),
     ("plotting",),
     ("cli._common",),
     ("cli.plan", "cli.plan_many", "cli.reproduce", "cli.simulate", "cli.execute"),
-    ("cli", "simulate_cli"),
+    ("cli",),
     ("__main__", "cli.__main__"),
 ]
 
@@ -204,6 +206,39 @@ def test_known_upward_imports_still_exist() -> None:
         assert names <= edges.get(edge, set()), (
             f"{_fmt(edge, set(names))} is gone: take it off KNOWN_UPWARD"
         )
+
+
+def documented_layers(text: str) -> list[tuple[str, ...]]:
+    """The layers of the Python table (``| layer | modules | job |``) of architecture.md: one
+    row per layer, numbered from 0, each module in backticks (``graspidx`` is the package)."""
+    lines = text.splitlines()
+    start = lines.index("| layer | modules | job |") + 2
+    layers: list[tuple[str, ...]] = []
+    for line in lines[start:]:
+        if not line.startswith("|"):
+            break
+        number, modules = (cell.strip() for cell in line.strip("|").split("|")[:2])
+        assert number == str(len(layers)), f"architecture.md: layer {number!r} out of order"
+        names = re.findall(r"`([^`]+)`", modules)
+        layers.append(tuple("" if n == PACKAGE else n for n in names))
+    return layers
+
+
+def test_the_documented_layers_are_the_checked_ones() -> None:
+    """docs/architecture.md's Python table lists LAYERS, layer by layer."""
+    documented = documented_layers(ARCHITECTURE.read_text(encoding="utf-8"))
+    assert [set(layer) for layer in documented] == [set(layer) for layer in LAYERS], (
+        "docs/architecture.md's Python table and LAYERS disagree"
+    )
+
+
+def test_the_table_is_read_row_by_row() -> None:
+    """A module moved in the table, or a row skipped, is seen."""
+    head = "| layer | modules | job |\n|---|---|---|\n"
+    table = head + "| 0 | `exceptions` | x |\n| 1 | `_core`, `graspidx` | y |\n\nafter\n"
+    assert documented_layers(table) == [("exceptions",), ("_core", "")]
+    with pytest.raises(AssertionError, match="out of order"):
+        documented_layers(head + "| 0 | `exceptions` | x |\n| 2 | `_core` | y |\n")
 
 
 def test_the_checks_catch_a_planted_cycle(tmp_path: Path) -> None:

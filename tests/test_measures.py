@@ -303,7 +303,7 @@ def test_task_with_measures_validates_and_round_trips():
             gi.Task((1, 1, 1, 1, 1), **bad)
     with pytest.raises(InvalidTaskError):
         gi.Task((0, 0, 0, 0, 0), measures={"epsilon_l1": 0.0})
-    from graspidx import taskfile
+    from graspidx.problem import taskfile
 
     problem, _ = gi.scenarios.peg_in_hole("a")
     again = taskfile.loads(taskfile.dumps(problem, t))
@@ -311,7 +311,7 @@ def test_task_with_measures_validates_and_round_trips():
 
 
 def test_task_file_errors_name_the_key():
-    from graspidx import taskfile
+    from graspidx.problem import taskfile
 
     base = (ROOT / "examples" / "peg_in_hole_epsilon.toml").read_text()
     tf = taskfile.loads(base)

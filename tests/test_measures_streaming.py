@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import graspidx as gi
-from graspidx.distributed import plan_distributed
+from graspidx.planning.distributed import plan_distributed
 
 
 def tasks(problem_task):

@@ -1,4 +1,4 @@
-"""Meshes as grasp regions (graspidx.mesh): sampling, patches, faces, sections, task files.
+"""Meshes as grasp regions (graspidx.problem.mesh): sampling, patches, faces, sections, task files.
 
 The checks of the surface, of inside and outside and of spacing are independent of the code
 under test: points are measured against the triangles by projection, inside and outside by
@@ -17,14 +17,14 @@ import pytest
 trimesh = pytest.importorskip("trimesh")
 
 import graspidx as gi  # noqa: E402
-from graspidx import mesh as gm  # noqa: E402
-from graspidx import taskfile  # noqa: E402
 from graspidx.exceptions import (  # noqa: E402
     GraspWarning,
     InvalidProblemError,
     MissingDependencyError,
     TaskFileError,
 )
+from graspidx.problem import mesh as gm  # noqa: E402
+from graspidx.problem import taskfile  # noqa: E402
 from graspidx.scenarios import MUG_SIZE, mug_mesh  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -817,7 +817,7 @@ def test_simulation_files_take_an_object_relative_to_themselves(tmp_path, monkey
     to the current directory)."""
     import shutil
 
-    from graspidx.simfile import load_simulation
+    from graspidx.emulator.files import load_simulation
 
     here = tmp_path / "tasks"
     here.mkdir()

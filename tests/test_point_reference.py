@@ -11,7 +11,7 @@ import pytest
 
 import graspidx as gi
 from graspidx.exceptions import InvalidProblemError, TaskFileError
-from graspidx.taskfile import loads
+from graspidx.problem.taskfile import loads
 
 SQUARE = [(0.0, 0.0, 0.0), (0.02, 0.0, 0.0), (0.0, 0.02, 0.0), (0.02, 0.02, 0.0)]
 

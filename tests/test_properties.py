@@ -54,8 +54,8 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 import graspidx as gi  # noqa: E402
-from graspidx import taskfile  # noqa: E402
 from graspidx.exceptions import GraspError, TaskFileError  # noqa: E402
+from graspidx.problem import taskfile  # noqa: E402
 
 
 def _settings(n: int, deadline_ms: int | None = 2000) -> settings:

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import graspidx as gi
-from graspidx import taskfile
+from graspidx.problem import taskfile
 
 
 def box_problem(samples=(5, 4, 3), uncertainty="relative"):

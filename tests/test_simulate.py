@@ -15,9 +15,10 @@ import pytest
 
 import graspidx as gi
 from graspidx import _core
+from graspidx._stats import spearman
+from graspidx.emulator.files import from_dict
+from graspidx.emulator.hand import Block, default_grasp
 from graspidx.exceptions import SimulationError, TaskFileError
-from graspidx.simulate import Block, default_grasp
-from graspidx.simulate_cli import from_dict, spearman
 
 TRANSIENT = 2.0
 

@@ -152,7 +152,7 @@ def test_snippet(block: Block, tmp_path: Path) -> None:
     if block.lang == "toml":
         doc = tomllib.loads(block.code)
         if "problem" in doc:
-            from graspidx import taskfile
+            from graspidx.problem import taskfile
 
             taskfile.loads(block.code, base=ROOT / "examples")
         return

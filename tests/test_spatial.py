@@ -365,7 +365,7 @@ def test_evaluate_needs_normals_for_models_that_use_them():
 def test_scenarios_and_example_files():
     from pathlib import Path
 
-    from graspidx import taskfile
+    from graspidx.problem import taskfile
 
     for build in (lambda: gi.scenarios.four_finger_hybrid(5), lambda: gi.scenarios.box_grasp(3),
                   lambda: gi.scenarios.box_grasp(4, samples=2, contact="soft_finger")):

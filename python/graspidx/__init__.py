@@ -14,8 +14,10 @@ found by evaluating every candidate, in parallel, in a Rust core.
 
 from __future__ import annotations
 
-from . import _core, exceptions, measures, scenarios
-from .distributed import BatchItem, plan_many
+import sys
+
+from . import _core, _moved, exceptions, measures, scenarios
+from .emulator.hand import Hand, HybridTask, Simulation, simulate
 from .exceptions import (
     GraspError,
     GraspWarning,
@@ -30,9 +32,11 @@ from .exceptions import (
 )
 from .execution import Execution, execute
 from .measures import MEASURE_NAMES, evaluate_measures
-from .mesh import Mesh, Outline
-from .planning import evaluate, plan
-from .problem import (
+from .planning.distributed import BatchItem, plan_many
+from .planning.planner import evaluate, plan
+from .planning.results import Grasp, Result
+from .problem.mesh import Mesh, Outline
+from .problem.regions import (
     CONTACT_MODELS,
     Patch,
     Points,
@@ -41,12 +45,13 @@ from .problem import (
     Region,
     Segment,
 )
+from .problem.tasks import INDEX_NAMES, PRESETS, Task
 from .progress import ProgressBar
-from .results import Grasp, Result
-from .simulate import Hand, HybridTask, Simulation, simulate
-from .tasks import INDEX_NAMES, PRESETS, Task
 
 __version__ = _core.__version__
+
+# The old module paths (graspidx.taskfile, graspidx.simulate, ...): see graspidx._moved.
+_moved.install(sys.modules[__name__])
 
 __all__ = [
     "INDEX_NAMES",

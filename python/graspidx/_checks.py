@@ -1,5 +1,5 @@
 """Argument checks shared by :mod:`graspidx` (``plan``, ``evaluate``) and
-:mod:`graspidx.distributed`, and the type conversions of every layer above: a wrong *type*
+:mod:`graspidx.planning.distributed`, and the type conversions of every layer above: a wrong *type*
 (a string, a float or a bool where an int is wanted, a bool for a number, a string for a
 vector) is refused here, naming the argument; the values are the core's to check."""
 

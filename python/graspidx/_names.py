@@ -1,5 +1,5 @@
 """The core's names of the indices and measures and which way each is better, low in the
-layers so that :mod:`graspidx.tasks` can check a task's measures without importing
+layers so that :mod:`graspidx.problem.tasks` can check a task's measures without importing
 :mod:`graspidx.measures` (which needs tasks). Every value comes from ``graspidx._core``."""
 
 from __future__ import annotations

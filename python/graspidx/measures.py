@@ -52,7 +52,7 @@ from ._names import DIRECTIONS, MEASURE_NAMES, WRENCH_MEASURES
 from .exceptions import InvalidArgumentError, InvalidProblemError, InvalidTaskError
 
 if TYPE_CHECKING:
-    from .problem import Problem
+    from .problem.regions import Problem
 
 __all__ = [
     "MEASURE_NAMES",
@@ -187,7 +187,7 @@ def evaluate_measures(
     ``normals`` (inward, unit, the shape of ``positions``) default to the regions' normals
     (:func:`contact_normals`: the coinciding or nearest sample's). ``centre`` is the object
     centre of ``centroid_distance`` (default the origin ``O_o``)."""
-    from .problem import Problem, normals_array, positions_array
+    from .problem.regions import Problem, normals_array, positions_array
 
     if not isinstance(problem, Problem):
         raise InvalidProblemError(
@@ -210,7 +210,7 @@ def evaluate_measures(
 
 
 def _check_params(friction: float, cone_edges: int, torque_scale: float | None) -> None:
-    from .tasks import Task
+    from .problem.tasks import Task
 
     try:  # one set of rules, the Task's
         Task((1, 1, 1, 1, 1), friction=friction, cone_edges=cone_edges,

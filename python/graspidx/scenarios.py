@@ -8,9 +8,9 @@ from typing import TypedDict
 import numpy as np
 
 from .exceptions import InvalidProblemError
-from .mesh import Mesh
-from .problem import Patch, Problem, Segment
-from .tasks import Task
+from .problem.mesh import Mesh
+from .problem.regions import Patch, Problem, Segment
+from .problem.tasks import Task
 
 __all__ = ["peg_in_hole", "PEG_IN_HOLE_EXPECTED", "block_on_wall", "mug", "mug_mesh"]
 
@@ -63,7 +63,7 @@ def block_on_wall(samples: int = 11) -> tuple[Problem, Task]:
 
     The block is the hand emulator's default object, a 0.04 m x 0.24 m bar (the seed's
     operational stiffness, eq. 26, needs contacts spread that far; see
-    :class:`graspidx.simulate.Block`), and the regions are the emulator's suggested ones, in
+    :class:`graspidx.emulator.Block`), and the regions are the emulator's suggested ones, in
     the block's operational frame (origin at the centre of the wall-side face, metres):
     finger 1 on the left face 5-15 mm from the wall, finger 2 on the right face 25-50 mm
     from the wall, finger 3 across the middle of the far face. Every grasp of these regions

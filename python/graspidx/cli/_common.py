@@ -11,8 +11,8 @@ from typing import Any
 
 import numpy as np
 
-from ..distributed import _require_dask
 from ..exceptions import DistributedError
+from ..planning.distributed import _require_dask
 
 #: The exit codes of the ``graspidx`` command (documented in its ``--help``).
 EXIT_OK = 0

@@ -16,11 +16,12 @@ import argparse
 import sys
 from typing import Any
 
-from .. import plan, taskfile
+from .. import plan
 from ..exceptions import InvalidArgumentError
 from ..execution import compare_execution, execute
 from ..execution.run import Execution
-from ..tasks import INDEX_NAMES
+from ..problem import taskfile
+from ..problem.tasks import INDEX_NAMES
 from ._common import positive_int, write_json, write_plot_paths
 
 __all__ = ["register", "cmd_execute"]

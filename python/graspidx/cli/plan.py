@@ -9,11 +9,12 @@ from typing import Any
 
 import numpy as np
 
-from .. import plan, taskfile
+from .. import plan
 from ..exceptions import TaskFileError
-from ..results import Result
+from ..planning.results import Result
+from ..problem import taskfile
+from ..problem.tasks import INDEX_NAMES
 from ..scenarios import peg_in_hole
-from ..tasks import INDEX_NAMES
 from ._common import _connect, nonnegative_int, positive_int, write_json, write_plot_paths
 
 #: Above this many candidates ``--plot`` does not keep every candidate for the composite plot.

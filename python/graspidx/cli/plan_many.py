@@ -8,10 +8,10 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from .. import taskfile
-from ..distributed import plan_many
 from ..exceptions import GraspError, TaskFileError
-from ..results import Result
+from ..planning.distributed import plan_many
+from ..planning.results import Result
+from ..problem import taskfile
 from ._common import _connect, positive_int, write_json
 
 

@@ -25,8 +25,9 @@ A task file for ``simulate`` is a ``graspidx plan`` task file with an optional
 
 Where the grasp comes from: ``simulation.grasp`` if given; else, if the file has a
 ``[problem]`` table, the optimum :func:`graspidx.plan` finds for its ``[problem]`` and
-``[task]`` (read by :func:`graspidx.taskfile.from_dict`); else the default grasp. ``--compare``
-plans the file's ``[problem]``/``[task]`` (default: ``block_on_wall``) with ``keep="all"``.
+``[task]`` (read by :func:`graspidx.problem.taskfile.from_dict`); else the default grasp.
+``--compare`` plans the file's ``[problem]``/``[task]`` (default: ``block_on_wall``) with
+``keep="all"``.
 An unknown key raises :class:`~graspidx.exceptions.TaskFileError` naming it.
 """
 
@@ -37,10 +38,10 @@ import sys
 from dataclasses import replace
 from typing import Any
 
-from ..compare import TRACKING, compare
+from ..emulator.files import SimulationFile, load_simulation
+from ..emulator.hand import Hand, HybridTask, Simulation, default_grasp, simulate
+from ..emulator.ranking import TRACKING, compare
 from ..exceptions import SimulationError
-from ..simfile import SimulationFile, load_simulation
-from ..simulate import Hand, HybridTask, Simulation, default_grasp, simulate
 from ._common import write_json, write_plot_paths
 
 __all__ = ["register", "cmd_simulate"]

@@ -12,13 +12,13 @@ import numpy as np
 from .._checks import _check_int
 from .._stats import spearman
 from ..measures import evaluate_measures
-from ..planning import plan
-from ..problem import Problem
-from ..tasks import INDEX_NAMES, PRESETS, Task
+from ..planning.planner import plan
+from ..problem.regions import Problem
+from ..problem.tasks import INDEX_NAMES, PRESETS, Task
 from .run import Execution, execute
 
 if TYPE_CHECKING:
-    from ..mesh import Mesh
+    from ..problem.mesh import Mesh
 
 __all__ = ["compare_execution", "quantile_picks"]
 

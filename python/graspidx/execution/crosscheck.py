@@ -53,7 +53,7 @@ def cross_check(grasp: Any = None, *, duration: float = 10.0, timestep: float = 
     """Run the seed's hybrid task (defaults of :class:`graspidx.HybridTask`, ``duration`` s)
     on the emulator and in MuJoCo with ``grasp`` (default: the emulator's default grasp) and
     compare the wall force and the x tracking."""
-    from ..simulate import Hand, HybridTask, simulate
+    from ..emulator.hand import Hand, HybridTask, simulate
 
     mj = require_mujoco()
     t0 = time.perf_counter()

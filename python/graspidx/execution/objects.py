@@ -15,8 +15,8 @@ from ..exceptions import InvalidArgumentError, InvalidProblemError
 from ..scenarios import BOX_HALF
 
 if TYPE_CHECKING:
-    from ..mesh import Mesh
-    from ..problem import Problem
+    from ..problem.mesh import Mesh
+    from ..problem.regions import Problem
 
 __all__ = ["SceneObject", "object_for", "SURFACE_TOLERANCE", "DENSITY", "SHELL_RADIUS",
            "SHELL_THICKNESS", "PLANAR_THICKNESS", "COLLISIONS"]
@@ -140,7 +140,7 @@ def object_for(problem: Problem, contacts: np.ndarray, *, mesh: Mesh | None, box
     common = (f'friction="{friction:.12g} {torsion:.12g} 0" condim="{condim}" '
               'contype="1" conaffinity="6" rgba="0.8 0.6 0.4 1"')
     if mesh is not None:
-        from ..mesh import Mesh as MeshType
+        from ..problem.mesh import Mesh as MeshType
 
         if not isinstance(mesh, MeshType):
             raise InvalidArgumentError(f"mesh must be a graspidx.Mesh, got {type(mesh).__name__}")

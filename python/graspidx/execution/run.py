@@ -12,16 +12,16 @@ import numpy as np
 import numpy.typing as npt
 
 from .._checks import as_float, as_int, as_positive, numeric_array, show
+from ..emulator.hand import Hand
 from ..exceptions import InvalidArgumentError, InvalidProblemError, SimulationError
-from ..problem import Problem
-from ..simulate import Hand
+from ..problem.regions import Problem
 from .forces import check_squeeze, grasp_matrix, internal_forces, rifds
 from .objects import SceneObject, check_contacts, object_for
 from .scene import SOLIMP, SOLREF, SOLVER, TIP_MASS, TIP_RADIUS, build_xml, require_mujoco
 
 if TYPE_CHECKING:
-    from ..mesh import Mesh
-    from ..results import Grasp
+    from ..planning.results import Grasp
+    from ..problem.mesh import Mesh
 
 __all__ = ["Execution", "execute", "disturbance_directions", "SLIP_TOLERANCE", "HOLD_SLIP",
            "HOLD_TOLERANCE", "HOLD_ROTATION_DEG", "TIP_STIFFNESS", "CHECK_PERIOD",
@@ -183,7 +183,7 @@ def disturbance_directions(spec: object, dim: int, seed: int = 0
 
 
 def _grasp_positions(grasp: object, problem: Problem) -> np.ndarray:
-    from ..results import Grasp
+    from ..planning.results import Grasp
 
     if isinstance(grasp, Grasp):
         grasp = grasp.positions
@@ -203,7 +203,7 @@ def _stiffness(stiffness: object, pos: np.ndarray) -> tuple[np.ndarray, str]:
         k = as_positive("stiffness", stiffness)
         return np.full((nf, dim), k), "uniform"
     if dim == 2 and nf == 3:
-        from ..simulate import SEED_STIFFNESS, check_stiffness
+        from ..emulator.hand import SEED_STIFFNESS, check_stiffness
 
         explicit = stiffness is not None
         try:

@@ -35,6 +35,19 @@ The modules: :mod:`._common` (matplotlib, saving, axes helpers), :mod:`.grasp` (
 from __future__ import annotations
 
 from ._common import PathLike as PathLike
+from .emulator import GID_ACTUAL as GID_ACTUAL
+from .emulator import GID_CURRENT as GID_CURRENT
+from .emulator import GID_CURRENT_LIMIT as GID_CURRENT_LIMIT
+from .emulator import GID_TARGET as GID_TARGET
+from .emulator import GID_VIRTUAL as GID_VIRTUAL
+from .emulator import GID_WALL as GID_WALL
+from .emulator import GID_WALL_FORCE as GID_WALL_FORCE
+from .emulator import (
+    plot_motor_currents,
+    plot_simulation_report,
+    plot_trajectory,
+    plot_wall_force,
+)
 from .execution import plot_composite_vs_resisted, plot_execution_report, plot_resisted
 from .grasp import GID_CONE as GID_CONE
 from .grasp import GID_CONTACT as GID_CONTACT
@@ -53,19 +66,6 @@ from .indices import GID_OPTIMUM as GID_OPTIMUM
 from .indices import GID_RADAR as GID_RADAR
 from .indices import plot_composite, plot_radar
 from .report import plot_report
-from .simulation import GID_ACTUAL as GID_ACTUAL
-from .simulation import GID_CURRENT as GID_CURRENT
-from .simulation import GID_CURRENT_LIMIT as GID_CURRENT_LIMIT
-from .simulation import GID_TARGET as GID_TARGET
-from .simulation import GID_VIRTUAL as GID_VIRTUAL
-from .simulation import GID_WALL as GID_WALL
-from .simulation import GID_WALL_FORCE as GID_WALL_FORCE
-from .simulation import (
-    plot_motor_currents,
-    plot_simulation_report,
-    plot_trajectory,
-    plot_wall_force,
-)
 
 __all__ = ["plot_grasp", "grasp_html", "grasp_figure", "plot_composite", "plot_radar",
            "plot_report",

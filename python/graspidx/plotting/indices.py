@@ -10,7 +10,7 @@ import numpy as np
 from matplotlib.projections.polar import PolarAxes
 
 from ..exceptions import InvalidArgumentError
-from ..tasks import INDEX_NAMES
+from ..problem.tasks import INDEX_NAMES
 from ._common import Axes, Figure, PathLike, _finish, _root_figure
 
 __all__ = ["plot_composite", "plot_radar"]

@@ -9,9 +9,9 @@ from typing import Any, TypeAlias, cast
 import numpy as np
 import numpy.typing as npt
 
-from . import _core
-from ._checks import as_float, as_int, numeric_array, show
-from .exceptions import GraspWarning, InvalidProblemError
+from .. import _core
+from .._checks import as_float, as_int, numeric_array, show
+from ..exceptions import GraspWarning, InvalidProblemError
 
 __all__ = ["Segment", "Polyline", "Patch", "Points", "Region", "Problem", "CONTACT_MODELS"]
 

@@ -9,13 +9,13 @@ from typing import Any
 
 import numpy as np
 
-from . import plan
-from ._stats import spearman
-from .exceptions import SimulationError
-from .problem import Problem
-from .scenarios import block_on_wall
-from .simulate import Hand, HybridTask, simulate
-from .tasks import Task
+from .._stats import spearman
+from ..exceptions import SimulationError
+from ..planning import plan
+from ..problem.regions import Problem
+from ..problem.tasks import Task
+from ..scenarios import block_on_wall
+from .hand import Hand, HybridTask, simulate
 
 __all__ = ["TRACKING", "compare", "spearman"]
 

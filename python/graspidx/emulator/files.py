@@ -3,7 +3,7 @@
 
 Where the grasp comes from: ``simulation.grasp`` if given; else, if the file has a
 ``[problem]`` table, the optimum :func:`graspidx.plan` finds for its ``[problem]`` and
-``[task]`` (read by :func:`graspidx.taskfile.from_dict`); else the default grasp.
+``[task]`` (read by :func:`graspidx.problem.taskfile.from_dict`); else the default grasp.
 An unknown key raises :class:`~graspidx.exceptions.TaskFileError` naming it.
 """
 
@@ -16,11 +16,12 @@ from typing import Any
 
 import numpy as np
 
-from . import plan, taskfile
-from .exceptions import GraspError, SimulationError, TaskFileError
-from .problem import Problem
-from .simulate import Hand, HybridTask
-from .tasks import Task
+from ..exceptions import GraspError, SimulationError, TaskFileError
+from ..planning import plan
+from ..problem import taskfile
+from ..problem.regions import Problem
+from ..problem.tasks import Task
+from .hand import Hand, HybridTask
 
 __all__ = ["SimulationFile", "from_dict", "load_simulation"]
 
@@ -56,7 +57,7 @@ def _matrix(v: Any, key: str, rows: int | None, cols: int) -> list[list[float]]:
 
 def from_dict(doc: dict, base: str | os.PathLike | None = None) -> SimulationFile:
     """A :class:`SimulationFile` from parsed TOML; ``base`` is the directory an ``[object]``
-    mesh path is relative to (as :func:`graspidx.taskfile.from_dict`)."""
+    mesh path is relative to (as :func:`graspidx.problem.taskfile.from_dict`)."""
     extra = sorted(set(doc) - {"object", "problem", "task", "search", "simulation"})
     if extra:
         raise TaskFileError(f"top level: unknown key{'s' if len(extra) > 1 else ''} "

@@ -1,6 +1,6 @@
 """The planning entry points :func:`plan` and :func:`evaluate` (re-exported by
 :mod:`graspidx`): they check their arguments and hand the work to the core, on this machine
-(:mod:`graspidx.local`) or on a Dask cluster (:mod:`graspidx.distributed`)."""
+(:mod:`graspidx.planning.local`) or on a Dask cluster (:mod:`graspidx.planning.distributed`)."""
 
 from __future__ import annotations
 
@@ -9,16 +9,16 @@ from typing import Any, Literal, overload
 
 import numpy as np
 
-from . import _core
-from ._checks import _check_int, as_int
-from ._names import INDEX_NAMES, MEASURE_NAMES
-from .exceptions import InvalidArgumentError, InvalidProblemError
+from .. import _core
+from .._checks import _check_int, as_int
+from .._names import INDEX_NAMES, MEASURE_NAMES
+from ..exceptions import InvalidArgumentError, InvalidProblemError
+from ..measures import evaluate_measures
+from ..problem.regions import Problem, normals_array, positions_array
+from ..problem.tasks import Task
+from ..progress import as_progress
 from .local import checked, plan_local
-from .measures import evaluate_measures
-from .problem import Problem, normals_array, positions_array
-from .progress import as_progress
 from .results import Result
-from .tasks import Task
 
 __all__ = ["plan", "evaluate"]
 
@@ -55,7 +55,7 @@ def plan(
     bit; ``prune=False`` is there to measure and check that.
 
     ``client`` (a ``dask.distributed.Client``) plans on that Dask cluster instead, in chunks,
-    with the same answer bit for bit (see :func:`graspidx.distributed.plan_distributed`;
+    with the same answer bit for bit (see :func:`graspidx.planning.distributed.plan_distributed`;
     ``threads`` is then the core threads per Dask task; ``keep="all"`` is refused).
     """
     problem, task = checked(problem, task)

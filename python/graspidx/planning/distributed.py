@@ -39,20 +39,20 @@ from typing import Any
 
 import numpy as np
 
-from . import _core
-from ._checks import _check_int
-from .exceptions import (
+from .. import _core
+from .._checks import _check_int
+from ..exceptions import (
     DistributedError,
     GraspError,
     InvalidArgumentError,
     InvalidProblemError,
     import_optional,
 )
+from ..problem.regions import Problem
+from ..problem.tasks import Task
+from ..progress import as_progress
 from .local import checked, plan_local
-from .problem import Problem
-from .progress import as_progress
 from .results import Result, plan_result
-from .tasks import Task
 
 __all__ = [
     "BatchItem",
@@ -356,7 +356,7 @@ def plan_distributed(
 @dataclass(frozen=True)
 class BatchItem:
     """One problem of a :func:`plan_many` batch: its ``index`` in the input, and either its
-    ``result`` (a :class:`~graspidx.results.Result`) or the ``error`` it raised."""
+    ``result`` (a :class:`~graspidx.Result`) or the ``error`` it raised."""
 
     index: int
     result: Result | None = None

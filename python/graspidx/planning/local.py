@@ -1,7 +1,7 @@
 """Planning on this machine: the core's search (``_core.plan``) and its :class:`Result`.
 
 :func:`graspidx.plan` checks its arguments and comes here unless it is given a Dask client;
-:func:`graspidx.plan_many` and :func:`graspidx.simulate.default_grasp` come here directly.
+:func:`graspidx.plan_many` and :func:`graspidx.emulator.default_grasp` come here directly.
 """
 
 from __future__ import annotations
@@ -9,11 +9,11 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 
-from . import _core
-from .exceptions import InvalidProblemError, InvalidTaskError
-from .problem import Problem
+from .. import _core
+from ..exceptions import InvalidProblemError, InvalidTaskError
+from ..problem.regions import Problem
+from ..problem.tasks import Task
 from .results import Result, plan_result
-from .tasks import Task
 
 __all__ = ["checked", "plan_local"]
 

@@ -7,10 +7,10 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from . import _core
-from ._checks import as_float, show
-from ._names import INDEX_NAMES, MEASURE_NAMES
-from .exceptions import InvalidTaskError
+from .. import _core
+from .._checks import as_float, show
+from .._names import INDEX_NAMES, MEASURE_NAMES
+from ..exceptions import InvalidTaskError
 
 try:  # numpy booleans are accepted for require_force_closure
     import numpy as _np

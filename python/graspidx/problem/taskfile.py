@@ -59,9 +59,9 @@ if sys.version_info >= (3, 11):
 else:
     import tomli as tomllib
 
-from .exceptions import GraspError, MissingDependencyError, TaskFileError
+from ..exceptions import GraspError, MissingDependencyError, TaskFileError
 from .mesh import ORIGINS, Mesh
-from .problem import Patch, Points, Polyline, Problem, Region, Segment
+from .regions import Patch, Points, Polyline, Problem, Region, Segment
 from .tasks import Task
 
 __all__ = ["TaskFile", "load", "loads", "dumps"]
@@ -354,7 +354,7 @@ def _region(i: int, table: Any, mesh: Mesh | None = None,
 
 def _task_extras(t: dict) -> dict[str, Any]:
     """The classical-measure keys of ``[task]``, checked, as ``Task`` keyword arguments."""
-    from .measures import MEASURE_NAMES
+    from ..measures import MEASURE_NAMES
 
     out: dict[str, Any] = {}
     if "measures" in t:

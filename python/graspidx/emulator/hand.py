@@ -36,14 +36,14 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from . import _core
-from ._checks import as_float, numeric_array
-from .exceptions import SimulationError
-from .local import plan_local
-from .scenarios import block_on_wall
+from .. import _core
+from .._checks import as_float, numeric_array
+from ..exceptions import SimulationError
+from ..planning.local import plan_local
+from ..scenarios import block_on_wall
 
 if TYPE_CHECKING:
-    from .results import Grasp
+    from ..planning.results import Grasp
 
 __all__ = ["Block", "HybridTask", "Hand", "Simulation", "simulate", "default_grasp",
            "SEED_STIFFNESS"]
@@ -317,7 +317,7 @@ def default_grasp() -> np.ndarray:
 
 
 def _grasp_array(grasp: object) -> np.ndarray:
-    from .results import Grasp  # noqa: PLC0415
+    from ..planning.results import Grasp  # noqa: PLC0415
 
     if grasp is None:
         return default_grasp()

@@ -7,11 +7,11 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .exceptions import InvalidArgumentError
+from ..exceptions import InvalidArgumentError
 
 if TYPE_CHECKING:
-    from .problem import Problem
-    from .tasks import Task
+    from ..problem.regions import Problem
+    from ..problem.tasks import Task
 
 __all__ = ["Grasp", "Result", "plan_result"]
 
@@ -54,7 +54,7 @@ class Grasp:
 
     def to_dict(self) -> dict[str, Any]:
         """Plain-Python form (for JSON)."""
-        from .tasks import INDEX_NAMES
+        from ..problem.tasks import INDEX_NAMES
 
         def clean(v: float) -> float | None:
             return float(v) if np.isfinite(v) else None
@@ -166,7 +166,7 @@ class Result:
 
     def to_dict(self, top: int | None = None) -> dict[str, Any]:
         """Plain-Python form (for JSON)."""
-        from .tasks import INDEX_NAMES
+        from ..problem.tasks import INDEX_NAMES
 
         grasps = self.top(min(top, len(self._top)) if top is not None else None)
         extra: dict[str, Any] = {}

@@ -17,9 +17,9 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from ._checks import _check_int, as_float, as_positive, numeric_array, show
-from .exceptions import GraspWarning, InvalidProblemError, import_optional
-from .problem import Points, Polyline
+from .._checks import _check_int, as_float, as_positive, numeric_array, show
+from ..exceptions import GraspWarning, InvalidProblemError, import_optional
+from .regions import Points, Polyline
 
 __all__ = ["Mesh", "Outline", "plane_axes", "MESH_FORMATS", "ORIGINS", "MAX_SAMPLES"]
 
