@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..exceptions import InvalidArgumentError
+from ..problem.regions import Polyline, Region, Segment
 from ._common import (
     Axes,
     Figure,
@@ -51,46 +52,15 @@ GID_TORSION = "torsion-{}"
 _LIGHT = np.array([-0.5, -0.7, 0.9]) / np.linalg.norm([-0.5, -0.7, 0.9])
 
 
-def _region_polyline(
-    problem: Any, i: int, region: Any, samples: list[np.ndarray]
-) -> tuple[np.ndarray, str]:
-    """Points that draw region ``i`` and how to draw them: ``"line"`` or ``"points"``.
-
-    Dispatches on the region's class name so that region kinds added later (polylines,
-    patches, point sets) draw without a change here; anything unknown draws through its
-    ``points(n)`` method, or else through the problem's own samples of it.
-    """
-    kind = type(region).__name__
-    style = "points" if ("Point" in kind or "Patch" in kind) else "line"
-    try:
-        if kind == "Segment":
-            pts = np.vstack([np.asarray(region.start, float), np.asarray(region.end, float)])
-            return pts, "line"
-        for attr in ("vertices", "corners"):
-            verts = getattr(region, attr, None)
-            if verts is not None and not callable(verts):
-                pts = np.asarray(verts, float)
-                if "Patch" in kind and len(pts) > 2:  # draw a patch by its outline
-                    pts = np.vstack([pts, pts[:1]])
-                    style = "line"
-                return pts, style
-        if callable(getattr(region, "points", None)):
-            return np.asarray(region.points(64), float), style
-    except Exception:  # noqa: BLE001 - any trouble: fall back to the problem's samples
-        pass
-    if i < len(samples):
-        return np.asarray(samples[i], float), style
-    return np.empty((0, _problem_dim(problem, samples))), "points"
-
-
-def _problem_dim(problem: Any, samples: list[np.ndarray] | None = None) -> int:
-    """The problem's spatial dimension (2 or 3)."""
-    dim = getattr(problem, "dim", None)
-    if dim is not None:
-        return int(dim)
-    if samples:
-        return int(np.asarray(samples[0]).shape[-1])
-    raise InvalidArgumentError("cannot tell the problem's dimension: it has no .dim")
+def _region_polyline(region: Region) -> tuple[np.ndarray, str]:
+    """Points that draw a region and how to draw them: a segment and a polyline as a line
+    through their ends or vertices, a patch and a point set as their points (a patch's
+    sampled at 64)."""
+    if isinstance(region, Segment):
+        return np.vstack([region.start, region.end]), "line"
+    if isinstance(region, Polyline):
+        return np.asarray(region.vertices, float), "line"
+    return np.asarray(region.points(64), float), "points"
 
 
 def plot_grasp(
@@ -170,9 +140,7 @@ def plot_grasp(
                                    "argument)")
     grasp = as_grasp(grasp)
     samples = [np.asarray(s, float) for s in problem.sample_points()]
-    dim = _problem_dim(problem, samples)
-    if dim not in (2, 3):
-        raise InvalidArgumentError(f"plot_grasp draws planar or spatial problems, not dim={dim}")
+    dim = problem.dim
     positions = np.asarray(grasp.positions, float)
     regions = tuple(problem.regions)
     nf = len(regions)
@@ -217,9 +185,7 @@ def plot_grasp(
 
     # Feasible grasp regions, one colour per finger.
     for i, region in enumerate(regions):
-        pts, style = _region_polyline(problem, i, region, samples)
-        if len(pts) == 0:
-            continue
+        pts, style = _region_polyline(region)
         common = dict(color=f"C{i}", label=f"region {i + 1}", gid=GID_REGION.format(i + 1),
                       zorder=1)
         if style == "line":
@@ -324,10 +290,7 @@ def _equal_3d(ax: Axes3D, pts: np.ndarray) -> None:
     ax.set_xlim(centre[0] - half, centre[0] + half)
     ax.set_ylim(centre[1] - half, centre[1] + half)
     ax.set_zlim(centre[2] - half, centre[2] + half)
-    try:
-        ax.set_box_aspect((1, 1, 1))
-    except AttributeError:  # pragma: no cover - very old matplotlib
-        pass
+    ax.set_box_aspect((1, 1, 1))
 
 
 def _draw_mesh(ax: Axes3D, vertices: np.ndarray, faces: np.ndarray) -> None:
