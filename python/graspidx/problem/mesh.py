@@ -206,6 +206,10 @@ class Outline:
     own inward normals (a ``Polyline`` takes each edge's normal on the side of ``O_o``, which
     is inward only where ``O_o`` is on the material's side of the edge)."""
 
+    #: The mesh and the section's task-file keys (plane and outline) when
+    #: :meth:`Mesh.section` made the outline; its parts remember them (``made_on``).
+    made_on: tuple[Mesh, dict[str, Any]] | None = None
+
     def __init__(
         self, vertices: np.ndarray, origin: np.ndarray, u: np.ndarray, v: np.ndarray
     ) -> None:
@@ -314,7 +318,11 @@ class Outline:
                 GraspWarning,
                 stacklevel=2,
             )
-        return Polyline(poly.tolist())
+        region = Polyline(poly.tolist())
+        if self.made_on is not None:
+            mesh, table = self.made_on
+            region.made_on = (mesh, {**table, "start": float(start), "end": float(end)})
+        return region
 
     def points(self, start: float, end: float, n: int) -> Points:
         """The stretch of :meth:`part` as a :class:`~graspidx.Points` region of ``n`` points
@@ -605,6 +613,7 @@ class Mesh:
         self._source = source
         self._scale = factor
         self._offset = _readonly(offset)
+        self._origin: str | list[float] = origin if isinstance(origin, str) else offset.tolist()
         self._watertight = watertight
         self._volume = volume if watertight else None
         self._tri = np.asarray(t.triangles, dtype=float)
@@ -661,6 +670,12 @@ class Mesh:
         """Where ``O_o`` is in the file's axes, metres (after ``scale``): a position ``p``
         graspidx gives is the file's ``scale * p_file - offset``."""
         return self._offset
+
+    @property
+    def origin(self) -> str | list[float]:
+        """How ``O_o`` was chosen: ``"centroid"``, ``"bbox"``, ``"file"`` or the point given
+        (file axes, metres)."""
+        return self._origin
 
     @property
     def scale(self) -> float:
@@ -824,7 +839,10 @@ class Mesh:
         tri, parent = self._ball_triangles(self._tri[piece], q, r)
         normals = self._normals[piece][parent]
         spread = self._spread(tri, normals, n, seed, start=(q, self._normals[face0]), ball=(q, r))
-        return Points(spread.coords, spread.normal_vectors, centre=q, half_extent=r)
+        region = Points(spread.coords, spread.normal_vectors, centre=q, half_extent=r)
+        region.made_on = (self, {"kind": "mesh_patch", "centre": c.tolist(), "radius": r,
+                                 "samples": n, "seed": seed})
+        return region
 
     @staticmethod
     def _ball_triangles(tri: np.ndarray, q: np.ndarray, r: float) -> tuple[np.ndarray, np.ndarray]:
@@ -906,6 +924,9 @@ class Mesh:
                 continue
             out.append(Outline(_start_at_centre_line(pts), o, u, v))
         out.sort(key=lambda ol: -ol.area)
+        plane = {"origin": o.tolist(), "normal": np.asarray(normal, dtype=float).tolist()}
+        for i, outline in enumerate(out):
+            outline.made_on = (self, {"kind": "mesh_section", **plane, "outline": i})
         return out
 
     def __repr__(self) -> str:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import warnings
 from collections.abc import Iterable, Sequence
-from typing import Any, TypeAlias, cast
+from typing import TYPE_CHECKING, Any, TypeAlias, cast
 
 import numpy as np
 import numpy.typing as npt
@@ -12,6 +12,9 @@ import numpy.typing as npt
 from .. import _core
 from .._checks import as_float, as_int, numeric_array, show
 from ..exceptions import GraspWarning, InvalidProblemError
+
+if TYPE_CHECKING:
+    from .mesh import Mesh
 
 __all__ = ["Segment", "Polyline", "Patch", "Points", "Region", "Problem", "CONTACT_MODELS"]
 
@@ -58,6 +61,13 @@ class _Region:
     to the bit."""
 
     kind: str
+
+    #: For a region made on a mesh (:meth:`Mesh.patch <graspidx.Mesh.patch>`, a section's
+    #: :meth:`Outline.part <graspidx.Outline.part>`, a task file's mesh region): the mesh and
+    #: the task-file table that makes the region again on it (what
+    #: :func:`graspidx.problem.taskfile.dumps` writes); None otherwise. Not part of the
+    #: region's value: ``==`` and pickling leave it out.
+    made_on: tuple[Mesh, dict[str, Any]] | None = None
 
     @property
     def dim(self) -> int:

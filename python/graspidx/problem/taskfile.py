@@ -59,7 +59,7 @@ if sys.version_info >= (3, 11):
 else:
     import tomli as tomllib
 
-from ..exceptions import GraspError, MissingDependencyError, TaskFileError
+from ..exceptions import GraspError, InvalidArgumentError, MissingDependencyError, TaskFileError
 from .mesh import ORIGINS, Mesh
 from .regions import Patch, Points, Polyline, Problem, Region, Segment
 from .tasks import Task
@@ -283,7 +283,11 @@ def _mesh_region(kind: str, table: dict[str, Any], key: str, mesh: Mesh,
             raise TaskFileError(
                 f"{key}: no face's outward normal is within {angle:g} degrees of {normal}"
             )
-        return mesh.faces_region(mask, n, seed=_integer(table, "seed", key, 0))
+        seed = _integer(table, "seed", key, 0)
+        region = mesh.faces_region(mask, n, seed=seed)
+        region.made_on = (mesh, {"kind": "mesh_faces", "normal": normal, "angle": angle,
+                                 "samples": n, "seed": seed})
+        return region
     origin = _vector3(table, "origin", key, [0.0, 0.0, 0.0])
     normal = _vector3(table, "normal", key, [0.0, 0.0, 1.0])
     start = _number(table, "start", key, default=0.0, low=0.0, high=1.0)
@@ -503,15 +507,61 @@ def _toml_value(v: Any) -> str:
     raise TypeError(f"cannot write {v!r} to TOML")
 
 
-def dumps(problem: Problem, task: Task, search: dict[str, Any] | None = None) -> str:
-    """The task-file text of a problem and a task (round-trips through :func:`loads`)."""
+def _shared_mesh(problem: Problem) -> Mesh | None:
+    """The mesh the problem's mesh regions were made on, if they share one read from a file."""
+    meshes = {id(r.made_on[0]): r.made_on[0] for r in problem.regions if r.made_on is not None}
+    if len(meshes) != 1:
+        return None
+    (mesh,) = meshes.values()
+    return mesh if mesh.source is not None else None
+
+
+def _object_lines(mesh: Mesh, base: str | os.PathLike | None) -> list[str]:
+    """The ``[object]`` table of ``mesh``: its file relative to ``base``, else absolute."""
+    if mesh.source is None:
+        raise InvalidArgumentError(
+            "dumps: the mesh was not read from a file (Mesh.load), so a task file cannot name it"
+        )
+    path = os.path.abspath(mesh.source)
+    if base is not None:
+        path = os.path.relpath(path, os.path.abspath(base))
+    return ["[object]", f"mesh = {_toml_value(path)}", f"scale = {_toml_value(mesh.scale)}",
+            f"origin = {_toml_value(mesh.origin)}", ""]
+
+
+def dumps(problem: Problem, task: Task, search: dict[str, Any] | None = None, *,
+          mesh: Mesh | None = None, base: str | os.PathLike | None = None) -> str:
+    """The task-file text of a problem, a task and search options: :func:`loads` of it gives
+    them back (``load(path)`` of a task file written from ``load(f)`` equals ``load(f)``,
+    sampled points and normals bit for bit).
+
+    ``mesh`` is the ``[object]`` to write, a mesh read from a file (:meth:`Mesh.load`);
+    default: the one the problem's mesh regions were made on, when they share one read from a
+    file. Regions made on it (:attr:`~graspidx.Points.made_on`: a task file's ``mesh_patch``,
+    ``mesh_faces`` and ``mesh_section`` regions, :meth:`Mesh.patch`, a section's
+    :meth:`Outline.part`) are written as those kinds with their parameters, which make them
+    again; every other region (a :meth:`Mesh.faces_region` of a face selection, say, or a
+    patch of other than its finger's samples) by its points. The mesh's path is written
+    relative to ``base``, the directory the text will be saved in (where :func:`load` will
+    find it); without ``base``, absolute.
+
+    Raises:
+        InvalidArgumentError: ``mesh`` was not read from a file.
+    """
+    if mesh is None:
+        mesh = _shared_mesh(problem)
     p = problem.to_dict()
-    lines = ["[problem]", f"samples = {_toml_value(p['samples'])}",
-             f"uncertainty = {_toml_value(p['uncertainty'])}",
-             f"contact = {_toml_value(p['contact'])}", ""]
-    for r in p["regions"]:
+    lines = [] if mesh is None else _object_lines(mesh, base)
+    lines += ["[problem]", f"samples = {_toml_value(p['samples'])}",
+              f"uncertainty = {_toml_value(p['uncertainty'])}",
+              f"contact = {_toml_value(p['contact'])}", ""]
+    for region, table, n in zip(problem.regions, p["regions"], p["samples"], strict=True):
+        made = region.made_on
+        # A mesh region's samples are its finger's in [problem] too (loads makes them so).
+        if made is not None and made[0] is mesh and made[1].get("samples", n) == n:
+            table = made[1]
         lines.append("[[problem.regions]]")
-        lines.extend(f"{k} = {_toml_value(v)}" for k, v in r.items())
+        lines.extend(f"{k} = {_toml_value(v)}" for k, v in table.items())
         lines.append("")
     lines.append("[task]")
     lines.extend(f"{k} = {_toml_value(v)}" for k, v in task.to_dict().items())
