@@ -10,9 +10,9 @@ from scipy.optimize import minimize
 
 import graspidx as gi
 from graspidx import _core
+from graspidx.emulator import MAX_EMULATED_FINGERS, SEED_STIFFNESS, default_grasp
 from graspidx.exceptions import SimulationError
 from graspidx.scenarios import block_on_wall
-from graspidx.simulate import MAX_EMULATED_FINGERS, SEED_STIFFNESS, default_grasp
 
 
 @pytest.fixture(scope="module")

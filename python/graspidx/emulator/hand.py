@@ -37,14 +37,14 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from . import _core
-from ._checks import as_float, numeric_array
-from .exceptions import SimulationError
-from .local import plan_local
-from .scenarios import block_on_wall
+from .. import _core
+from .._checks import as_float, numeric_array
+from ..exceptions import SimulationError
+from ..planning.local import plan_local
+from ..scenarios import block_on_wall
 
 if TYPE_CHECKING:
-    from .results import Grasp
+    from ..planning.results import Grasp
 
 __all__ = ["Block", "HybridTask", "Hand", "Simulation", "simulate", "default_grasp",
            "SEED_STIFFNESS", "MAX_EMULATED_FINGERS"]
@@ -161,7 +161,7 @@ class HybridTask:
             object.__setattr__(self, name, _number(name, getattr(self, name)))
         if self.block is not None and not isinstance(self.block, Block):
             raise SimulationError(
-                f"block must be a graspidx.simulate.Block, got {type(self.block).__name__}"
+                f"block must be a graspidx.emulator.Block, got {type(self.block).__name__}"
             )
         _core.check_hybrid_task(self._native())  # every value check is the core's
 
@@ -327,7 +327,7 @@ def default_grasp(fingers: int = FINGERS) -> np.ndarray:
 
 
 def _grasp_array(grasp: object, fingers: int = FINGERS) -> np.ndarray:
-    from .results import Grasp  # noqa: PLC0415
+    from ..planning.results import Grasp  # noqa: PLC0415
 
     if grasp is None:
         return default_grasp(fingers)
