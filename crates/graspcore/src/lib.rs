@@ -6,6 +6,7 @@
 //! The crate is layered, each layer importing only from those below it, its sibling modules
 //! neither importing each other (docs/architecture.md; `tests/layers.rs` enforces it):
 //! * [`error`]: the one error type; [`progress`]: the [`Observer`] of every long call;
+//!   [`threads`]: the worker threads of every parallel call;
 //! * [`model`]: regions, contact models, `G` and `B`, the five indices, the problem, the
 //!   composite: the definitions (docs/model.md);
 //! * [`certify`]: certified singular-value brackets; [`mechanics`]: friction cones, NNLS
@@ -29,6 +30,7 @@ pub mod mechanics;
 pub mod model;
 pub mod progress;
 pub mod search;
+pub mod threads;
 
 pub use error::{GraspError, Result};
 pub use model::composite::{Bounds, Scorer};

@@ -40,12 +40,8 @@ impl<'a> Progress<'a> {
         Self::passes(observer, total, 1)
     }
 
-    /// Two passes over `count` candidates, reported within one total of `count`.
-    pub(crate) fn two_pass(observer: &'a dyn Observer, count: u64) -> Self {
-        Self::passes(observer, count, 2)
-    }
-
-    fn passes(observer: &'a dyn Observer, total: u64, passes: u64) -> Self {
+    /// `passes` passes over `total` candidates, reported within one total of `total`.
+    pub(crate) fn passes(observer: &'a dyn Observer, total: u64, passes: u64) -> Self {
         Progress {
             observer,
             done: AtomicU64::new(0),

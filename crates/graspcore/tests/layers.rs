@@ -19,12 +19,12 @@ use std::path::{Path, PathBuf};
 /// The layers, lowest first, each a set of sibling modules. A module may import only from
 /// the modules of the layers before its own.
 const LAYERS: &[&[&str]] = &[
-    &["error", "progress"],
+    &["error"],
+    &["progress", "threads"],
     &["model"],
     &["certify", "mechanics"],
-    &["kernel", "emulator"],
+    &["kernel", "measures", "emulator"],
     &["search"],
-    &["measures"],
 ];
 
 /// The layer of top-level module `top`, if it has one.
@@ -63,7 +63,6 @@ const FOLDER_LAYERS: &[(&str, &[&str])] = &[
         "search",
         &[
             "topk",
-            "progress",
             "cells",
             "intervals",
             "shared",
@@ -71,11 +70,12 @@ const FOLDER_LAYERS: &[(&str, &[&str])] = &[
             "policy",
             "pass1",
             "pass2",
+            "terms",
             "driver",
             "shards",
         ],
     ),
-    ("measures", &["wrench", "hull", "minkowski"]),
+    ("measures", &["wrench", "hull", "minkowski", "task"]),
 ];
 
 /// One reference found in a file.
@@ -695,7 +695,7 @@ fn a_planted_upward_import_fails() {
     let _ = std::fs::remove_dir_all(&root);
     let all = problems.join("\n");
     assert!(
-        all.contains("upward import: `model` (layer 1) uses `crate::search::Plan`"),
+        all.contains("upward import: `model` (layer 2) uses `crate::search::Plan`"),
         "{all}"
     );
     assert!(
@@ -703,7 +703,7 @@ fn a_planted_upward_import_fails() {
         "{all}"
     );
     assert!(
-        all.contains("sibling import: `kernel` (layer 3) uses `crate::emulator::Hand`"),
+        all.contains("sibling import: `kernel` (layer 4) uses `crate::emulator::Hand`"),
         "{all}"
     );
     assert!(

@@ -1,19 +1,16 @@
-//! The streaming plan with classical measures: equal to a materialized evaluation
-//! of every candidate, independent of the thread count, and of any cut into ranges.
+//! Plans of tasks with classical measures (the one search engine's terms): equal to a
+//! materialized evaluation of every candidate, pruned or not, independent of the thread
+//! count and of any cut into ranges, and with the indices' one power rule.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
-use graspcore::measures::plan::{
-    measured_assemble, measured_bounds_in_range, measured_top_in_range, numpy_power,
-    MeasuredBounds, MeasuredPlan,
-};
-use graspcore::measures::{
-    default_torque_scale, evaluate, plan_measured, Measure, MeasureParams, MeasuredTask,
-};
+use graspcore::measures::{default_torque_scale, evaluate, Measure, MeasureParams, MeasuredTask};
 use graspcore::model::composite::CONSTANT_RTOL;
-use graspcore::search::{Keep, SearchOptions, Silent};
+use graspcore::search::shards::{assemble_with, summary_in_range, top_in_range_with};
+use graspcore::search::{plan_with_measures, Keep, MeasuredBounds, Plan, SearchOptions, Silent};
 use graspcore::{
-    ContactModel, Dim, GraspError, Problem, Region, Segment, Task, DIRECTIONS, N_INDICES,
+    Bounds, ContactModel, Dim, GraspError, Problem, Region, Scorer, Segment, Task, DIRECTIONS,
+    N_INDICES,
 };
 
 mod common;
@@ -60,8 +57,9 @@ fn spatial_problem() -> Problem {
     .unwrap()
 }
 
-/// The former Python composite, spelled out: a keep=all index search, the measures of every
-/// scored candidate, normalization over the kept ones, `min(norm ** w)`, sort.
+/// Every candidate evaluated, spelled out: a keep=all index search, the measures of every
+/// scored candidate, normalization over the kept ones, `min(norm ^ w)` by the one power rule
+/// ([`Scorer::power`]), sort.
 fn reference(
     problem: &Problem,
     task: &MeasuredTask,
@@ -164,7 +162,7 @@ fn reference(
             let maximize = DIRECTIONS[k] == graspcore::Direction::Maximize;
             let n = norm(&|j| all.raw[scored[j] * 5 + k], maximize);
             for (c, v) in comp.iter_mut().zip(n) {
-                *c = c.min(numpy_power(v, weights[k]));
+                *c = c.min(Scorer::power(v, weights[k]));
             }
         }
     }
@@ -174,7 +172,7 @@ fn reference(
             let maximize = m.direction() == graspcore::Direction::Maximize;
             let n = norm(&|j| vals[slot][j], maximize);
             for (c, v) in comp.iter_mut().zip(n) {
-                *c = c.min(numpy_power(v, w));
+                *c = c.min(Scorer::power(v, w));
             }
         }
     }
@@ -187,19 +185,27 @@ fn reference(
     out
 }
 
-fn plan(problem: &Problem, task: &MeasuredTask, keep: Keep, threads: usize) -> MeasuredPlan {
+fn plan_pruned(
+    problem: &Problem,
+    task: &MeasuredTask,
+    keep: Keep,
+    threads: usize,
+    prune: bool,
+) -> Plan {
     let opts = SearchOptions::default()
         .keep(keep)
         .top(12)
-        .threads(Some(threads));
-    plan_measured(problem, task, &opts, &Silent).unwrap()
+        .threads(Some(threads))
+        .prune(prune);
+    plan_with_measures(problem, task, &opts, &Silent).unwrap()
 }
 
-fn ranked(p: &MeasuredPlan) -> Vec<(f64, u64)> {
-    p.top
-        .iter()
-        .map(|c| (c.candidate.composite, c.candidate.index))
-        .collect()
+fn plan(problem: &Problem, task: &MeasuredTask, keep: Keep, threads: usize) -> Plan {
+    plan_pruned(problem, task, keep, threads, true)
+}
+
+fn ranked(p: &Plan) -> Vec<(f64, u64)> {
+    p.top.iter().map(|c| (c.composite, c.index)).collect()
 }
 
 /// A problem, index weights, measure weights, force closure required.
@@ -246,6 +252,7 @@ fn streaming_plan_equals_a_materialized_evaluation() {
         let n = want.len().min(12);
         assert_eq!(ranked(&best), want[..n].to_vec());
         assert_eq!(best.top, all.top);
+        assert_eq!(best, plan_pruned(&problem, &task, Keep::Best, 2, false));
         assert_eq!(best.summary, all.summary);
         let a = all.all.as_ref().unwrap();
         for &(c, i) in &want {
@@ -305,20 +312,29 @@ fn range_cuts_merge_to_the_same_plan() {
                 .iter()
                 .rev()
                 .map(|&(a, b)| {
-                    measured_bounds_in_range(&problem, &task, a, b, Some(1), &Silent).unwrap()
+                    summary_in_range(&problem, &task, &Bounds::default(), a, b, Some(1), &Silent)
+                        .unwrap()
                 })
                 .fold(MeasuredBounds::default(), |x, y| x.merge(&y));
             assert_eq!(summary, local.summary);
             let tops: Vec<_> = ranges
                 .iter()
                 .map(|&(a, b)| {
-                    measured_top_in_range(&problem, &task, &summary, a, b, 12, Some(2), &Silent)
-                        .unwrap()
+                    top_in_range_with(
+                        &problem,
+                        &task,
+                        &summary,
+                        a,
+                        b,
+                        12,
+                        f64::NEG_INFINITY,
+                        Some(2),
+                        &Silent,
+                    )
+                    .unwrap()
                 })
                 .collect();
-            let scored: u64 = tops.iter().map(|t| t.scored).sum();
-            assert_eq!(scored + summary.excluded, count);
-            let assembled = measured_assemble(
+            let assembled = assemble_with(
                 &problem,
                 &task,
                 summary,
@@ -340,7 +356,7 @@ fn errors_keep_their_order() {
         .friction(0.0)
         .require_force_closure(true);
     let opts = SearchOptions::default();
-    match plan_measured(&problem, &none, &opts, &Silent) {
+    match plan_with_measures(&problem, &none, &opts, &Silent) {
         Err(GraspError::InvalidTask(m)) => assert!(m.contains("force closure"), "{m}"),
         other => panic!("{other:?}"),
     }
@@ -356,7 +372,7 @@ fn errors_keep_their_order() {
     .unwrap();
     let stab =
         MeasuredTask::new(&[1.0, 0.0, 0.0, 0.0, 0.0], &[(Measure::PolygonArea, 0.0)]).unwrap();
-    match plan_measured(&two, &stab, &opts, &Silent) {
+    match plan_with_measures(&two, &stab, &opts, &Silent) {
         Err(GraspError::InvalidTask(m)) => assert!(m.contains("no index or measure"), "{m}"),
         other => panic!("{other:?}"),
     }
@@ -385,7 +401,7 @@ fn one_normal_rule() {
     .with_contact(f)
     .unwrap();
     let t = MeasuredTask::new(&[1.0; 5], &[(Measure::PolygonArea, 1.0)]).unwrap();
-    assert!(plan_measured(&p, &t, &SearchOptions::default(), &Silent).is_ok());
+    assert!(plan_with_measures(&p, &t, &SearchOptions::default(), &Silent).is_ok());
     let pos = vec![[0.0, 0.1, 0.0], [0.1, 0.0, 0.0], [-0.1, 0.0, 0.0]];
     let params = MeasureParams::new(1.0).contact(f);
     assert!(evaluate(
@@ -401,12 +417,32 @@ fn one_normal_rule() {
 }
 
 #[test]
-fn powers_are_numpys() {
-    // NumPy's `v ** w` takes square and sqrt for w = 2 and 0.5; libm's pow can differ by an ulp.
-    for v in [0.0, 1e-300, 0.123_456_789, 0.3, 0.654_321_987_6, 1.0] {
-        assert_eq!(numpy_power(v, 1.0).to_bits(), v.to_bits());
-        assert_eq!(numpy_power(v, 2.0).to_bits(), (v * v).to_bits());
-        assert_eq!(numpy_power(v, 0.5).to_bits(), v.sqrt().to_bits());
-        assert_eq!(numpy_power(v, 1.5).to_bits(), v.powf(1.5).to_bits());
+fn one_power_rule_for_indices_and_measures() {
+    // The composite raises every normalized index and measure by one rule: itself for a
+    // weight of 1, libm's powf otherwise (NumPy's `**` fast paths for 2 and 0.5 differ by an
+    // ulp and are not used).
+    for v in [0.0f64, 1e-300, 0.123_456_789, 0.3, 0.654_321_987_6, 1.0] {
+        assert_eq!(Scorer::power(v, 1.0).to_bits(), v.to_bits());
+        for w in [2.0, 0.5, 1.5] {
+            assert_eq!(Scorer::power(v, w).to_bits(), v.powf(w).to_bits());
+        }
+    }
+    // A measure of weight 0 is reported, and moves no composite: the same plan, bit for bit,
+    // as the task of the indices alone.
+    for problem in [planar_problem(false), planar_problem(true)] {
+        let w = [1.0, 1.5, 2.0, 0.5, 1.0];
+        let opts = SearchOptions::default().top(20);
+        let alone = graspcore::plan(&problem, &Task::new(&w).unwrap(), &opts, &Silent).unwrap();
+        let task = MeasuredTask::new(&w, &[(Measure::PolygonArea, 0.0)]).unwrap();
+        let with = plan_with_measures(&problem, &task, &opts, &Silent).unwrap();
+        assert_eq!(with.measures, vec![Measure::PolygonArea]);
+        assert_eq!(alone.bounds, with.bounds);
+        for (a, b) in alone.top.iter().zip(&with.top) {
+            assert_eq!(
+                (a.index, a.composite.to_bits()),
+                (b.index, b.composite.to_bits())
+            );
+            assert_eq!(b.measures.len(), 1);
+        }
     }
 }

@@ -3,9 +3,10 @@
 use crate::args::{opt_int_arg, threads_arg, IntArg};
 use crate::convert::contact_sets;
 use crate::error::{problem, to_py};
-use crate::measured::measured_plan_dict;
+use crate::measured::{columns, measure_bounds_array, names_dict};
 use crate::problem::NativeProblem;
 use crate::task::NativeTask;
+use graspcore::measures::Measure;
 use graspcore::search::{self, Keep, Observer, SearchOptions};
 use graspcore::{Bounds, Candidate, GraspError, Plan, N_INDICES};
 use numpy::{IntoPyArray, PyArray1, PyArrayMethods, PyReadonlyArray3};
@@ -50,10 +51,12 @@ pub fn bounds_array<'py>(py: Python<'py>, bounds: &Bounds) -> PyResult<Bound<'py
 }
 
 /// The Python form of one candidate: `index`, `samples`, `positions`, `raw`, `normalized`,
-/// `composite`.
+/// `composite`, and for a task with measures `measures` and `measures_normalized` (dicts by
+/// name of [`Plan::measures`]).
 pub(crate) fn candidate_dict<'py>(
     py: Python<'py>,
     c: &Candidate,
+    which: &[Measure],
     dim: usize,
 ) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
@@ -64,25 +67,49 @@ pub(crate) fn candidate_dict<'py>(
     d.set_item("raw", c.raw.to_vec().into_pyarray(py))?;
     d.set_item("normalized", c.normalized.to_vec().into_pyarray(py))?;
     d.set_item("composite", c.composite)?;
+    if !which.is_empty() {
+        d.set_item("measures", names_dict(py, which, &c.measures)?)?;
+        d.set_item(
+            "measures_normalized",
+            names_dict(py, which, &c.measures_normalized)?,
+        )?;
+    }
     Ok(d)
 }
 
-/// The Python form of a plan.
+/// The Python form of a plan: `count`, `excluded`, `bounds` (2, 5), `top` (a list of
+/// [`candidate_dict`]s) and, with `keep="all"`, `raw`, `normalized`, `composite`. A task
+/// with measures adds `not_force_closure`, `measure_bounds` (2, 8), `measure_names` and,
+/// with `keep="all"`, the dicts `measures` and `measures_normalized` of arrays.
 pub fn plan_dict<'py>(py: Python<'py>, plan: Plan, dim: usize) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
+    let which = &plan.measures;
     d.set_item("count", plan.count)?;
     d.set_item("excluded", plan.excluded)?;
     d.set_item("bounds", bounds_array(py, &plan.bounds)?)?;
+    if !which.is_empty() {
+        d.set_item("not_force_closure", plan.summary.not_force_closure)?;
+        d.set_item("measure_bounds", measure_bounds_array(py, &plan.summary)?)?;
+        let names: Vec<&str> = which.iter().map(|m| m.name()).collect();
+        d.set_item("measure_names", names)?;
+    }
     let top = plan
         .top
         .iter()
-        .map(|c| candidate_dict(py, c, dim))
+        .map(|c| candidate_dict(py, c, which, dim))
         .collect::<PyResult<Vec<_>>>()?;
     d.set_item("top", top)?;
     if let Some(all) = plan.all {
         d.set_item("raw", array2(py, all.raw, N_INDICES)?)?;
         d.set_item("normalized", array2(py, all.normalized, N_INDICES)?)?;
         d.set_item("composite", all.composite.into_pyarray(py))?;
+        if !which.is_empty() {
+            d.set_item("measures", columns(py, which, &all.measures)?)?;
+            d.set_item(
+                "measures_normalized",
+                columns(py, which, &all.measures_normalized)?,
+            )?;
+        }
     }
     Ok(d)
 }
@@ -158,11 +185,8 @@ pub(crate) fn run_interruptible<T: Send + 'static>(
     outcome.map_err(|e| to_py(py, e))
 }
 
-/// Plans the optimal grasp. Returns a dict: `count`, `excluded`, `bounds` (2, 5), `top` (a
-/// list of dicts: `index`, `samples`, `positions`, `raw`, `normalized`, `composite`) and,
-/// with `keep="all"`, `raw`, `normalized`, `composite`. A task with classical measures runs
-/// the measured search (`graspcore::measures::plan`) and returns its dict (see
-/// `measured::measured_plan_dict`).
+/// Plans the optimal grasp with the core's one search (`graspcore::search`), for a task of
+/// indices and measures alike. Returns [`plan_dict`]'s dict.
 #[pyfunction]
 #[pyo3(signature = (problem, task, *, keep="best", top=IntArg::Default(10), threads=None, progress=None, poll=0.05, max_all_bytes=None, prune=true))]
 #[pyo3(
@@ -209,16 +233,9 @@ pub fn plan<'py>(
         .threads(threads)
         .max_all_bytes(max_all_bytes)
         .prune(prune);
-    if task.get().task.uses_measures() {
-        let measured = task.get().task.clone();
-        let result = run_interruptible(py, progress.as_ref(), poll, move |relay| {
-            graspcore::measures::plan_measured(&problem_, &measured, &options, relay)
-        })?;
-        return measured_plan_dict(py, result, dim);
-    }
-    let task = task.get().index_task(py)?;
+    let task = task.get().task.clone();
     let result = run_interruptible(py, progress.as_ref(), poll, move |relay| {
-        search::plan(&problem_, &task, &options, relay)
+        search::plan_with_measures(&problem_, &task, &options, relay)
     })?;
     plan_dict(py, result, dim)
 }

@@ -1,5 +1,5 @@
-//! The two search passes over explicit index ranges (`graspcore::search::shards`, and
-//! `graspcore::measures::plan` for a task with measures), for the Dask layer.
+//! The two search passes over explicit index ranges (`graspcore::search::shards`, one path
+//! for every task), for the Dask layer.
 //!
 //! Pass 1 of a range returns its *summary*, a dict: `bounds` (2, 5) and `excluded`, plus
 //! `measure_bounds` (2, 8) and `not_force_closure` for a task with measures. Summaries merge
@@ -8,15 +8,13 @@
 
 use crate::args::{count_arg, threads_arg};
 use crate::error::{self, to_py};
-use crate::measured::{measure_bounds_array, measured_plan_dict};
+use crate::measured::measure_bounds_array;
 use crate::problem::NativeProblem;
 use crate::search::{bounds_array, plan_dict, run_interruptible};
 use crate::task::NativeTask;
-use graspcore::measures::plan::{
-    measured_assemble, measured_bounds_in_range, measured_top_in_range, MeasuredBounds,
-};
 use graspcore::measures::MEASURES;
 use graspcore::search::shards;
+use graspcore::search::MeasuredBounds;
 use graspcore::{Bounds, GraspError, N_INDICES};
 use numpy::{
     IntoPyArray, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
@@ -64,7 +62,7 @@ fn count_of(py: Python<'_>, summary: &Bound<'_, PyDict>, key: &str) -> PyResult<
         .map_err(|_| error::problem(py, format!("the summary's {key} must be a count")))
 }
 
-/// The merged pass-1 summary as the measured passes take it (for an index task only
+/// The merged pass-1 summary as the passes take it (for a task of indices only
 /// `bounds` and `excluded` are read).
 fn summary_of(
     py: Python<'_>,
@@ -116,7 +114,6 @@ pub fn bounds_range<'py>(
     let threads = threads_arg(py, threads.as_ref())?;
     let (problem, task) = (problem.get().problem.clone(), task.get().task.clone());
     let seeds = seeds.map(|d| bounds_of(py, &d)).transpose()?;
-    let d = PyDict::new(py);
     if seeds.is_some() && task.uses_measures() {
         return Err(to_py(
             py,
@@ -125,21 +122,17 @@ pub fn bounds_range<'py>(
             ),
         ));
     }
-    if task.uses_measures() {
-        let out = run_interruptible(py, None, 0.05, move |relay| {
-            measured_bounds_in_range(&problem, &task, start, end, threads, relay)
-        })?;
-        d.set_item("bounds", bounds_array(py, &out.bounds)?)?;
-        d.set_item("excluded", out.excluded)?;
+    let seeds = seeds.unwrap_or_default();
+    let measured_task = task.uses_measures();
+    let out = run_interruptible(py, None, 0.05, move |relay| {
+        shards::summary_in_range(&problem, &task, &seeds, start, end, threads, relay)
+    })?;
+    let d = PyDict::new(py);
+    d.set_item("bounds", bounds_array(py, &out.bounds)?)?;
+    d.set_item("excluded", out.excluded)?;
+    if measured_task {
         d.set_item("measure_bounds", measure_bounds_array(py, &out)?)?;
         d.set_item("not_force_closure", out.not_force_closure)?;
-    } else {
-        let seeds = seeds.unwrap_or_default();
-        let out = run_interruptible(py, None, 0.05, move |relay| {
-            shards::bounds_in_range_from(&problem, start, end, &seeds, threads, relay)
-        })?;
-        d.set_item("bounds", bounds_array(py, &out.bounds)?)?;
-        d.set_item("excluded", out.excluded)?;
     }
     Ok(d)
 }
@@ -172,23 +165,12 @@ pub fn top_range<'py>(
     }
     let floor = floor.unwrap_or(f64::NEG_INFINITY);
     let threads = threads_arg(py, threads.as_ref())?;
-    let native = task.get();
+    let task = task.get().task.clone();
     let problem = problem.get().problem.clone();
-    let measured = native.task.uses_measures();
-    let s = summary_of(py, &summary, measured)?;
-    let out = if measured {
-        let task = native.task.clone();
-        run_interruptible(py, None, 0.05, move |relay| {
-            measured_top_in_range(&problem, &task, &s, start, end, top, threads, relay)
-        })?
-    } else {
-        let task = native.index_task(py)?;
-        run_interruptible(py, None, 0.05, move |relay| {
-            shards::top_in_range_above(
-                &problem, &task, &s.bounds, start, end, top, floor, threads, relay,
-            )
-        })?
-    };
+    let s = summary_of(py, &summary, task.uses_measures())?;
+    let out = run_interruptible(py, None, 0.05, move |relay| {
+        shards::top_in_range_with(&problem, &task, &s, start, end, top, floor, threads, relay)
+    })?;
     let d = PyDict::new(py);
     let scores: Vec<f64> = out.top.iter().map(|t| t.0).collect();
     let indices: Vec<u64> = out.top.iter().map(|t| t.1).collect();
@@ -223,15 +205,8 @@ pub fn assemble<'py>(
         ));
     }
     let list: Vec<(f64, u64)> = scores.into_iter().zip(indices).collect();
-    if measured {
-        let plan = py
-            .detach(|| measured_assemble(problem, &native.task, s, vec![list], top))
-            .map_err(|e| to_py(py, e))?;
-        return measured_plan_dict(py, plan, dim);
-    }
-    let task = native.index_task(py)?;
     let plan = py
-        .detach(|| shards::assemble(problem, &task, s.bounds, s.excluded, vec![list], top))
+        .detach(|| shards::assemble_with(problem, &native.task, s, vec![list], top))
         .map_err(|e| to_py(py, e))?;
     plan_dict(py, plan, dim)
 }

@@ -112,7 +112,7 @@ pub trait Kernel: Sync {
 /// [`Kernel::include_some`] for every candidate of a cell in index order (what
 /// [`Kernel::include_cell`] does unless a kernel has a faster way): the number excluded.
 #[inline]
-fn include_each<K: Kernel + ?Sized>(
+pub(crate) fn include_each<K: Kernel + ?Sized>(
     kern: &K,
     lo: &[usize],
     hi: &[usize],

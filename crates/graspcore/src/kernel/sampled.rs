@@ -195,6 +195,16 @@ impl Sampled {
         (mid, r)
     }
 
+    /// Whether candidate `digits` (search order) has coinciding contacts (it is excluded).
+    #[inline]
+    pub(crate) fn coincide_at(&self, digits: &[usize]) -> bool {
+        let mut p = [[0.0; 3]; MAX_FINGERS];
+        for (f, &d) in digits.iter().enumerate() {
+            p[f] = self.points[f][d];
+        }
+        self.coincide(&p[..digits.len()])
+    }
+
     #[inline]
     pub(crate) fn coincide(&self, p: &[Point]) -> bool {
         self.close_pairs

@@ -10,13 +10,15 @@
 //! per-contact hulls, Ferrari and Canny 1992) through its support function in
 //! [`minkowski`]. Degenerate wrench sets (zero friction, coplanar contacts, fewer wrenches
 //! than dimensions) are detected as flat hulls: epsilon 0, not force closure, volume 0.
+//! [`MeasuredTask`] weights measures beside the indices; the search plans it
+//! (`crate::search::plan_with_measures`).
 
 pub mod hull;
 pub mod minkowski;
-pub mod plan;
+pub mod task;
 pub mod wrench;
 
-pub use plan::{measures_need_normals, plan_measured, MeasuredTask};
+pub use task::{measure_needs_normals, measures_need_normals, MeasuredTask};
 
 use crate::error::{problem_err, GraspError, Result};
 use crate::model::geometry::{check_coordinates, cross, dot, norm, Dim, PatchShape, Point, Region};
@@ -355,8 +357,14 @@ fn linf<const D: usize>(groups: &[Vec<[f64; D]>]) -> Result<f64> {
     minkowski::epsilon_minkowski(groups, TOLERANCE_REL * scale)
 }
 
-/// All requested measures of one grasp.
-fn one(
+/// The measures `which` of one grasp of contacts `pts` (with their inward unit `normals`
+/// where the measures or the contact model need them) into `out`, one per measure, in
+/// `which`'s order: what [`evaluate`] computes for each grasp, and the search for each
+/// candidate of a [`MeasuredTask`].
+///
+/// # Errors
+/// As [`evaluate`] for one grasp.
+pub fn grasp_measures(
     pts: &[Point],
     normals: Option<&[Point]>,
     dim: Dim,
@@ -587,7 +595,7 @@ pub fn evaluate_observed(
                 "the measures {} need a contact normal for every contact",
                 which
                     .iter()
-                    .filter(|&&m| plan::measure_needs_normals(m, params.contact))
+                    .filter(|&&m| task::measure_needs_normals(m, params.contact))
                     .map(|m| m.name())
                     .collect::<Vec<_>>()
                     .join(", ")
@@ -597,7 +605,7 @@ pub fn evaluate_observed(
     };
     let grasps = positions.len() / fingers;
     let progress = Progress::new(observer, grasps as u64);
-    let parts: Vec<Result<Vec<Vec<f64>>>> = crate::search::with_threads(threads, || {
+    let parts: Vec<Result<Vec<Vec<f64>>>> = crate::threads::with_threads(threads, || {
         (0..grasps.div_ceil(MEASURES_CHUNK))
             .into_par_iter()
             .map(|c| {
@@ -611,7 +619,7 @@ pub fn evaluate_observed(
                         let pts = &positions[g * fingers..(g + 1) * fingers];
                         let nrm = normals.map(|n| &n[g * fingers..(g + 1) * fingers]);
                         let mut row = vec![0.0; which.len()];
-                        one(pts, nrm, dim, params, which, &mut row)?;
+                        grasp_measures(pts, nrm, dim, params, which, &mut row)?;
                         Ok(row)
                     })
                     .collect::<Result<Vec<_>>>();

@@ -116,6 +116,31 @@ pub struct Scorer {
     /// The indices in use, those with weight 1 (no `powf`) first.
     order: [usize; N_INDICES],
     n_used: usize,
+    /// Terms beyond the five indices (classical measures), normalized and weighted by the
+    /// same rules: empty for a task of indices alone.
+    terms: Vec<Term>,
+}
+
+/// A term of the composite beyond the five indices: a value normalized over the scored
+/// candidates' range `lo..hi` in its direction and raised to its weight, exactly as the
+/// indices are ([`Scorer::weighted`]'s one power rule). A weight of 0 reports the normalized
+/// value without ranking by it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Term {
+    /// Smallest value over the scored candidates (`+inf` when none).
+    pub lo: f64,
+    /// Largest value (`-inf` when none).
+    pub hi: f64,
+    /// Which way is better.
+    pub direction: Direction,
+    /// The weight, finite and `>= 0`.
+    pub weight: f64,
+}
+
+impl Term {
+    fn span(&self) -> f64 {
+        span_of(self.lo, self.hi)
+    }
 }
 
 impl Scorer {
@@ -125,17 +150,36 @@ impl Scorer {
     /// [`GraspError::InvalidTask`] when no index with a positive weight remains (e.g. only
     /// stability weighted on a two-finger problem).
     pub fn new(bounds: Bounds, task: &Task, fingers: usize) -> Result<Self> {
-        let weights = *task.weights();
+        Self::with_terms(bounds, task.weights(), fingers, Vec::new())
+    }
+
+    /// A scorer of the five indices under `weights` (each finite and `>= 0`, as
+    /// [`Task::new`] checks them; all 0 is allowed here when a term is weighted) and the
+    /// further `terms`, in order.
+    ///
+    /// # Errors
+    /// [`GraspError::InvalidTask`] when no index or term with a positive weight remains.
+    pub fn with_terms(
+        bounds: Bounds,
+        weights: &[f64; N_INDICES],
+        fingers: usize,
+        terms: Vec<Term>,
+    ) -> Result<Self> {
+        let weights = *weights;
         let mut used = [false; N_INDICES];
         for k in 0..N_INDICES {
             used[k] = weights[k] > 0.0 && !(k == idx::STABILITY && fingers < 3);
         }
-        if !used.iter().any(|&u| u) {
-            return Err(GraspError::InvalidTask(
-                "no index with a positive weight is defined for this problem \
+        if !used.iter().any(|&u| u) && !terms.iter().any(|t| t.weight > 0.0) {
+            let what = if terms.is_empty() {
+                "no index"
+            } else {
+                "no index or measure"
+            };
+            return Err(GraspError::InvalidTask(format!(
+                "{what} with a positive weight is defined for this problem \
                  (stability is undefined for two fingers)"
-                    .into(),
-            ));
+            )));
         }
         let mut span = [0.0; N_INDICES];
         for (k, sp) in span.iter_mut().enumerate() {
@@ -158,7 +202,61 @@ impl Scorer {
             span,
             order,
             n_used,
+            terms,
         })
+    }
+
+    /// The terms beyond the five indices.
+    pub fn terms(&self) -> &[Term] {
+        &self.terms
+    }
+
+    /// Whether the composite has terms beyond the five indices.
+    pub fn has_terms(&self) -> bool {
+        !self.terms.is_empty()
+    }
+
+    /// Term `j`'s value `v` normalized over its range.
+    #[inline]
+    pub fn normalize_term(&self, j: usize, v: f64) -> f64 {
+        let t = &self.terms[j];
+        normalize_against(v, t.lo, t.hi, t.span(), t.direction)
+    }
+
+    /// `v ^ w` by the one power rule of the composite: `v` itself for `w = 1`, else `powf`.
+    #[inline]
+    pub fn power(v: f64, w: f64) -> f64 {
+        if w == 1.0 {
+            v
+        } else {
+            v.powf(w)
+        }
+    }
+
+    /// The minimum of the weighted terms beyond the indices over their raw `values` (one
+    /// per term; `+inf` without weighted terms): with the index part, the composite.
+    #[inline]
+    pub fn terms_part(&self, values: &[f64]) -> f64 {
+        let mut best = f64::INFINITY;
+        for (j, (t, &v)) in self.terms.iter().zip(values).enumerate() {
+            if t.weight > 0.0 {
+                best = best.min(Self::power(self.normalize_term(j, v), t.weight));
+            }
+        }
+        best
+    }
+
+    /// The composite of normalized indices `normalized` and normalized terms
+    /// `terms_normalized`.
+    #[inline]
+    pub fn composite_with(&self, normalized: &Raw, terms_normalized: &[f64]) -> f64 {
+        let mut best = self.composite(normalized);
+        for (t, &v) in self.terms.iter().zip(terms_normalized) {
+            if t.weight > 0.0 {
+                best = best.min(Self::power(v, t.weight));
+            }
+        }
+        best
     }
 
     /// The bounds this scorer normalizes against.
@@ -198,12 +296,7 @@ impl Scorer {
     /// `Itilde ^ w` of one index.
     #[inline]
     pub fn weighted(&self, k: usize, normalized: f64) -> f64 {
-        let w = self.weights[k];
-        if w == 1.0 {
-            normalized
-        } else {
-            normalized.powf(w)
-        }
+        Self::power(normalized, self.weights[k])
     }
 
     /// The composite `min_k Itilde_k ^ w_k` over the indices in use.

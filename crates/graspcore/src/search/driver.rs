@@ -13,6 +13,7 @@
 use crate::error::{problem_err, GraspError, Result};
 use crate::kernel::candidates::{raw_indices, GenericKernel, Kernel, PlanarKernel, Scored};
 use crate::kernel::sampled::Sampled;
+use crate::measures::{Measure, MeasuredTask};
 use crate::model::composite::{Bounds, Scorer};
 use crate::model::geometry::{check_coordinates, Point};
 use crate::model::indices::idx;
@@ -23,11 +24,11 @@ use crate::progress::{Observer, Progress, Silent};
 use crate::search::cells::range_cells;
 use crate::search::pass1::pruned_bounds;
 use crate::search::pass2::pruned_top;
+use crate::search::terms::{measure_bounds, MeasuredBounds, Terms, WithTerms};
 use crate::search::topk::{merge_top, TopK};
+use crate::search::work::{chunk_range, chunks, CHUNK};
+pub(crate) use crate::threads::with_threads;
 use rayon::prelude::*;
-
-/// Candidates per chunk: the unit of parallel work, progress and cancellation.
-pub const CHUNK: u64 = 1 << 15;
 
 /// Runs `$body` with `$k` bound to the fastest kernel for the sampled problem: one
 /// monomorphized copy per planar finger count (unrolled code), the generic kernel otherwise.
@@ -124,7 +125,7 @@ impl SearchOptions {
 }
 
 /// One scored candidate.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct Candidate {
     /// Flat candidate index (0-based).
     pub index: u64,
@@ -138,6 +139,11 @@ pub struct Candidate {
     pub normalized: Raw,
     /// The composite index `I_G`.
     pub composite: f64,
+    /// Raw values of the task's measures ([`Plan::measures`]; empty for a task of indices
+    /// alone).
+    pub measures: Vec<f64>,
+    /// Their normalized values.
+    pub measures_normalized: Vec<f64>,
 }
 
 /// Every candidate's values, candidate-major (`Keep::All`). Excluded candidates hold NaN.
@@ -147,8 +153,12 @@ pub struct AllValues {
     pub raw: Vec<f64>,
     /// `count x 5` normalized indices.
     pub normalized: Vec<f64>,
-    /// `count` composites.
+    /// `count` composites (NaN for candidates not kept).
     pub composite: Vec<f64>,
+    /// `count x m` measures, `m` those of [`Plan::measures`] (NaN for excluded candidates).
+    pub measures: Vec<f64>,
+    /// `count x m` normalized measures (NaN for candidates not kept).
+    pub measures_normalized: Vec<f64>,
 }
 
 /// The outcome of [`plan`].
@@ -158,65 +168,18 @@ pub struct Plan {
     pub count: u64,
     /// Candidates excluded because two contacts coincide.
     pub excluded: u64,
-    /// Bounds of the raw indices over the scored candidates.
+    /// Bounds of the raw indices over the scored (and kept) candidates.
     pub bounds: Bounds,
+    /// The measures the task weights or requires, in [`crate::measures::MEASURES`] order
+    /// (empty for a task of indices alone).
+    pub measures: Vec<Measure>,
+    /// Pass 1's summary: the bounds of the indices and measures over the kept candidates,
+    /// the excluded and not-force-closure counts.
+    pub summary: MeasuredBounds,
     /// The best candidates, best first (ties: lowest index first).
     pub top: Vec<Candidate>,
     /// Every candidate's values with [`Keep::All`].
     pub all: Option<AllValues>,
-}
-
-/// Most worker threads a call may ask for (`threads`, `GRASPIDX_THREADS`); more is refused
-/// with [`GraspError::InvalidArgument`].
-pub const MAX_THREADS: usize = 256;
-
-fn thread_count(requested: Option<usize>) -> Result<Option<usize>> {
-    if let Some(n) = requested {
-        if n == 0 || n > MAX_THREADS {
-            return Err(GraspError::InvalidArgument(format!(
-                "threads must be between 1 and MAX_THREADS = {MAX_THREADS}, got {n}"
-            )));
-        }
-        return Ok(Some(n));
-    }
-    match std::env::var("GRASPIDX_THREADS") {
-        Err(_) => Ok(None),
-        Ok(s) => match s.trim().parse::<usize>() {
-            Ok(n) if (1..=MAX_THREADS).contains(&n) => Ok(Some(n)),
-            _ => Err(GraspError::InvalidArgument(format!(
-                "GRASPIDX_THREADS must be a whole number between 1 and MAX_THREADS = \
-                 {MAX_THREADS}, got {s:?}"
-            ))),
-        },
-    }
-}
-
-/// Runs `f` on a rayon pool of the requested size (or the global pool).
-pub(crate) fn with_threads<T: Send>(
-    threads: Option<usize>,
-    f: impl FnOnce() -> T + Send,
-) -> Result<T> {
-    match thread_count(threads)? {
-        None => Ok(f()),
-        Some(n) => {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(n)
-                .build()
-                .map_err(|e| {
-                    GraspError::InvalidArgument(format!("cannot start {n} threads: {e}"))
-                })?;
-            Ok(pool.install(f))
-        }
-    }
-}
-
-fn chunk_range(c: usize, count: u64) -> (u64, u64) {
-    let start = c as u64 * CHUNK;
-    (start, (start + CHUNK).min(count))
-}
-
-fn chunks(count: u64) -> usize {
-    count.div_ceil(CHUNK) as usize
 }
 
 /// Pass 1 over one range: bounds and excluded count.
@@ -265,21 +228,33 @@ fn top_of_range<K: Kernel>(
     (top, end - start - excluded)
 }
 
-/// The full record of one candidate under `scorer`.
-pub(crate) fn candidate_of<K: Kernel>(kern: &K, scorer: &Scorer, index: u64) -> Candidate {
+/// The full record of one candidate under `scorer`, with its measures when the task has
+/// `terms`.
+pub(crate) fn candidate_of<K: Kernel>(
+    kern: &K,
+    scorer: &Scorer,
+    terms: Option<&Terms>,
+    index: u64,
+) -> Candidate {
     let s = kern.sampled();
     let mut digits = vec![0usize; s.fingers()];
     s.decode(index, &mut digits);
     let positions = s.positions(&digits);
     let raw = kern.raw(&digits).unwrap_or([f64::NAN; N_INDICES]);
     let normalized = scorer.normalize(&raw);
+    let (measures, measures_normalized) = match terms {
+        Some(t) => t.record(s, scorer, &digits),
+        None => (Vec::new(), Vec::new()),
+    };
     Candidate {
         index,
-        composite: scorer.composite(&normalized),
+        composite: scorer.composite_with(&normalized, &measures_normalized),
         samples: s.user_samples(&digits),
         positions,
         raw,
         normalized,
+        measures,
+        measures_normalized,
     }
 }
 
@@ -312,28 +287,91 @@ pub fn plan(
     options: &SearchOptions,
     observer: &dyn Observer,
 ) -> Result<Plan> {
+    plan_with_measures(problem, &MeasuredTask::from(task), options, observer)
+}
+
+/// Plans the optimal grasp under a task whose composite weights classical measures beside
+/// the indices, or requires force closure ([`MeasuredTask`]): the one engine of [`plan`],
+/// exact in the same sense (`terms.rs` says how the measures enter the passes). The
+/// measures are normalized over the kept candidates; [`Plan::measures`] lists them, each
+/// [`Candidate`] carries their values.
+///
+/// # Errors
+/// As [`plan`]; [`GraspError::InvalidArgument`] for bad measure parameters (and an
+/// L-infinity epsilon with too many candidate normals); [`GraspError::InvalidProblem`] for a
+/// region without the normals the measures need; [`GraspError::InvalidTask`] when no
+/// candidate is force closure where that is required, or nothing is weighted.
+pub fn plan_with_measures(
+    problem: &Problem,
+    task: &MeasuredTask,
+    options: &SearchOptions,
+    observer: &dyn Observer,
+) -> Result<Plan> {
     if options.top == 0 {
         return Err(GraspError::InvalidArgument("top must be at least 1".into()));
     }
     let count = problem.candidate_count()?;
     let sampled = Sampled::new(problem)?;
+    let terms = Terms::new(problem, &sampled, task)?;
     // Reject a task that scores nothing before doing any work.
-    Scorer::new(Bounds::default(), task, problem.fingers())?;
+    scorer_of(
+        task,
+        terms.as_ref(),
+        problem.fingers(),
+        &MeasuredBounds::default(),
+    )?;
     let k = options.top.min(count as usize);
     if options.keep == Keep::All {
-        check_all_size(count, options)?;
+        check_all_size(count, terms.as_ref().map_or(0, Terms::len), options)?;
     }
-    with_kernel!(&sampled, |kern| with_threads(
-        options.threads,
-        || match options.keep {
-            Keep::Best => plan_best(&kern, task, count, k, options.prune, observer),
-            Keep::All => plan_all(&kern, task, count, k, observer),
+    let (keep, prune) = (options.keep, options.prune);
+    with_kernel!(&sampled, |kern| with_threads(options.threads, || {
+        match &terms {
+            None => plan_on(&kern, task, None, count, k, keep, prune, observer),
+            Some(t) => {
+                let wk = WithTerms {
+                    kern: &kern,
+                    terms: t,
+                };
+                plan_on(&wk, task, Some(t), count, k, keep, prune, observer)
+            }
         }
-    )?)
+    })?)
 }
 
-pub(crate) fn check_all_size(count: u64, options: &SearchOptions) -> Result<()> {
-    let bytes = (count as u128) * (2 * N_INDICES as u128 + 1) * 8;
+/// The scorer of `task` against pass 1's `summary`.
+pub(crate) fn scorer_of(
+    task: &MeasuredTask,
+    terms: Option<&Terms>,
+    fingers: usize,
+    summary: &MeasuredBounds,
+) -> Result<Scorer> {
+    let extra = terms.map_or_else(Vec::new, |t| t.scorer_terms(summary));
+    Scorer::with_terms(summary.bounds, task.weights(), fingers, extra)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn plan_on<K: Kernel>(
+    kern: &K,
+    task: &MeasuredTask,
+    terms: Option<&Terms>,
+    count: u64,
+    k: usize,
+    keep: Keep,
+    prune: bool,
+    observer: &dyn Observer,
+) -> Result<Plan> {
+    match keep {
+        Keep::Best => plan_best(kern, task, terms, count, k, prune, observer),
+        Keep::All => plan_all(kern, task, terms, count, k, observer),
+    }
+}
+
+/// Refuses a [`Keep::All`] table of `count` candidates with `measures` measures each that
+/// would not fit.
+pub(crate) fn check_all_size(count: u64, measures: usize, options: &SearchOptions) -> Result<()> {
+    let per = 2 * N_INDICES as u128 + 1 + 2 * measures as u128;
+    let bytes = (count as u128) * per * 8 + if measures > 0 { count as u128 } else { 0 };
     let limit = options
         .max_all_bytes
         .or_else(|| available_memory().map(|m| m / 10 * 8))
@@ -349,19 +387,59 @@ pub(crate) fn check_all_size(count: u64, options: &SearchOptions) -> Result<()> 
     Ok(())
 }
 
-fn finish_plan(
-    s: &Sampled,
-    task: &Task,
+/// The scorer of a plan whose pass 1 gave `summary` over `count` candidates.
+///
+/// # Errors
+/// [`GraspError::InvalidProblem`] when every candidate was excluded,
+/// [`GraspError::InvalidTask`] when no candidate is kept or nothing is weighted.
+pub(crate) fn finish_plan(
+    task: &MeasuredTask,
+    terms: Option<&Terms>,
+    fingers: usize,
     count: u64,
-    bounds: Bounds,
-    excluded: u64,
+    summary: &MeasuredBounds,
 ) -> Result<Scorer> {
-    if excluded == count {
+    if summary.excluded >= count {
         return Err(problem_err!(
             "every one of the {count} candidates has coinciding contacts; no grasp to score"
         ));
     }
-    Scorer::new(bounds, task, s.fingers())
+    let scored = count - summary.excluded;
+    if summary.not_force_closure >= scored {
+        return Err(GraspError::InvalidTask(format!(
+            "no candidate is left to rank: {} of {scored} scored candidates are not force \
+             closure (friction {:?}); lower the requirement or raise the friction",
+            summary.not_force_closure,
+            task.friction_coefficient()
+        )));
+    }
+    scorer_of(task, terms, fingers, summary)
+}
+
+/// Pass 1 over `0..count` (or `start..end`): the indices' bounds by [`range_bounds`], and
+/// with terms their measures' part ([`measure_bounds`]), merged into one summary.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn range_summary<K: Kernel>(
+    kern: &K,
+    terms: Option<&Terms>,
+    start: u64,
+    end: u64,
+    seeds: &Bounds,
+    prune: bool,
+    progress: &Progress,
+) -> Result<MeasuredBounds> {
+    let (bounds, excluded) = range_bounds(kern, start, end, seeds, prune, progress);
+    let Some(t) = terms else {
+        return Ok(MeasuredBounds {
+            bounds,
+            excluded,
+            ..MeasuredBounds::default()
+        });
+    };
+    let mut summary = measure_bounds(kern, t, start, end, progress);
+    t.failure()?;
+    summary.bounds = bounds;
+    Ok(summary)
 }
 
 /// Pass 1 over `start..end`: pruned (`pass1.rs`) or every candidate in parallel
@@ -434,19 +512,20 @@ pub(crate) fn range_top<K: Kernel>(
 
 fn plan_best<K: Kernel>(
     kern: &K,
-    task: &Task,
+    task: &MeasuredTask,
+    terms: Option<&Terms>,
     count: u64,
     k: usize,
     prune: bool,
     obs: &dyn Observer,
 ) -> Result<Plan> {
     let s = kern.sampled();
-    let progress = Progress::two_pass(obs, count);
-    let (bounds, excluded) = range_bounds(kern, 0, count, &Bounds::default(), prune, &progress);
+    let progress = Progress::passes(obs, count, if terms.is_some() { 3 } else { 2 });
+    let summary = range_summary(kern, terms, 0, count, &Bounds::default(), prune, &progress)?;
     if progress.stopped() {
         return Err(GraspError::Interrupted);
     }
-    let scorer = finish_plan(s, task, count, bounds, excluded)?;
+    let scorer = finish_plan(task, terms, s.fingers(), count, &summary)?;
     let (top, _) = range_top(
         kern,
         &scorer,
@@ -460,14 +539,19 @@ fn plan_best<K: Kernel>(
     if progress.stopped() {
         return Err(GraspError::Interrupted);
     }
+    if let Some(t) = terms {
+        t.failure()?;
+    }
     let top = top
         .into_iter()
-        .map(|(_, i)| candidate_of(kern, &scorer, i))
+        .map(|(_, i)| candidate_of(kern, &scorer, terms, i))
         .collect();
     Ok(Plan {
         count,
-        excluded,
-        bounds,
+        excluded: summary.excluded,
+        bounds: summary.bounds,
+        measures: terms.map_or_else(Vec::new, |t| t.which.clone()),
+        summary,
         top,
         all: None,
     })
@@ -530,29 +614,114 @@ fn raw_table<K: Kernel>(
     Ok((raw, bounds, excluded))
 }
 
-/// [`Keep::All`]: pass 1 keeps every candidate's raw indices, pass 2 normalizes and scores
-/// each of them into the returned arrays.
+/// With terms: every candidate's measures (`count x m`, NaN rows for excluded candidates),
+/// whether it is kept, and the summary over the kept ones (the indices' bounds included).
+fn measure_table<K: Kernel>(
+    kern: &K,
+    terms: &Terms,
+    raw: &[f64],
+    count: u64,
+    progress: &Progress,
+) -> Result<(Vec<f64>, Vec<bool>, MeasuredBounds)> {
+    let s = kern.sampled();
+    let m = terms.len();
+    let len = count as usize;
+    let mut table = alloc(len * m)?;
+    let mut kept = Vec::new();
+    kept.try_reserve_exact(len).map_err(|_| {
+        GraspError::ResultTooLarge(format!("cannot allocate {len} flags for keep=all"))
+    })?;
+    kept.resize(len, false);
+    let step = CHUNK as usize;
+    let summary = table
+        .par_chunks_mut((step * m).max(1))
+        .zip(kept.par_chunks_mut(step))
+        .zip(raw.par_chunks(step * N_INDICES))
+        .enumerate()
+        .map(|(c, ((vals, keep), rows))| {
+            let mut out = MeasuredBounds::default();
+            if progress.stopped() {
+                return out;
+            }
+            let (a, b) = chunk_range(c, count);
+            let mut digits = [0usize; MAX_FINGERS];
+            let digits = &mut digits[..s.fingers()];
+            s.decode(a, digits);
+            for (j, row) in rows.chunks_exact(N_INDICES).enumerate() {
+                if row[idx::UNCERTAINTY].is_nan() {
+                    out.excluded += 1;
+                } else {
+                    let v = &mut vals[j * m..(j + 1) * m];
+                    match terms.kept_values(s, digits, v) {
+                        Some(true) => {
+                            let mut r = [0.0; N_INDICES];
+                            r.copy_from_slice(row);
+                            out.bounds.include(&r);
+                            out.include_measures(&terms.which, v);
+                            keep[j] = true;
+                        }
+                        Some(false) => out.not_force_closure += 1,
+                        None => {}
+                    }
+                }
+                s.advance(digits);
+            }
+            progress.finish(b - a);
+            out
+        })
+        .reduce(MeasuredBounds::default, |x, y| x.merge(&y));
+    terms.failure()?;
+    if progress.stopped() {
+        return Err(GraspError::Interrupted);
+    }
+    Ok((table, kept, summary))
+}
+
+/// [`Keep::All`]: pass 1 keeps every candidate's raw indices (and measures), pass 2
+/// normalizes and scores each kept one into the returned arrays.
 fn plan_all<K: Kernel>(
     kern: &K,
-    task: &Task,
+    task: &MeasuredTask,
+    terms: Option<&Terms>,
     count: u64,
     k: usize,
     obs: &dyn Observer,
 ) -> Result<Plan> {
     let s = kern.sampled();
-    let progress = Progress::two_pass(obs, count);
+    let progress = Progress::passes(obs, count, if terms.is_some() { 3 } else { 2 });
     let (raw, bounds, excluded) = raw_table(kern, count, &progress)?;
-    let scorer = finish_plan(s, task, count, bounds, excluded)?;
+    let (table, kept, summary) = match terms {
+        None => (
+            Vec::new(),
+            Vec::new(),
+            MeasuredBounds {
+                bounds,
+                excluded,
+                ..MeasuredBounds::default()
+            },
+        ),
+        Some(t) => measure_table(kern, t, &raw, count, &progress)?,
+    };
+    let scorer = finish_plan(task, terms, s.fingers(), count, &summary)?;
+    let m = terms.map_or(0, Terms::len);
     let step = CHUNK as usize;
     let len = count as usize;
     let mut normalized = alloc(len * N_INDICES)?;
     let mut composite = alloc(len)?;
+    let mut measures_normalized = alloc(len * m)?;
+    // One (possibly empty) slice of the normalized measures per chunk of candidates.
+    let measure_parts: Vec<&mut [f64]> = if m > 0 {
+        measures_normalized.chunks_mut(step * m).collect()
+    } else {
+        (0..chunks(count)).map(|_| Default::default()).collect()
+    };
     let lists: Vec<TopK> = raw
         .par_chunks(step * N_INDICES)
         .zip(normalized.par_chunks_mut(step * N_INDICES))
         .zip(composite.par_chunks_mut(step))
+        .zip(measure_parts.into_par_iter())
         .enumerate()
-        .map(|(c, ((r, nrm), comp))| {
+        .map(|(c, (((r, nrm), comp), mnrm))| {
             let (a, _) = chunk_range(c, count);
             let mut top = TopK::new(k);
             if progress.stopped() {
@@ -564,38 +733,46 @@ fn plan_all<K: Kernel>(
                 .zip(comp.iter_mut())
                 .enumerate()
             {
-                if rr[idx::UNCERTAINTY].is_nan() {
-                    continue; // excluded: the row stays NaN
+                let i = c * step + j;
+                if rr[idx::UNCERTAINTY].is_nan() || (m > 0 && !kept[i]) {
+                    continue; // excluded or not kept: the row stays NaN
                 }
                 let mut row = [0.0; N_INDICES];
                 row.copy_from_slice(rr);
                 let normed = scorer.normalize(&row);
                 nn.copy_from_slice(&normed);
-                *cc = scorer.composite(&normed);
+                let mn = &mut mnrm[j * m..(j + 1) * m];
+                for (q, v) in mn.iter_mut().enumerate() {
+                    *v = scorer.normalize_term(q, table[i * m + q]);
+                }
+                *cc = scorer.composite_with(&normed, mn);
                 top.push(*cc, a + j as u64);
             }
             progress.finish(comp.len() as u64);
             top
         })
         .collect();
-    let all = Some(AllValues {
-        raw,
-        normalized,
-        composite,
-    });
     if progress.stopped() {
         return Err(GraspError::Interrupted);
     }
     let top = TopK::merge(lists, k)
         .into_iter()
-        .map(|(_, i)| candidate_of(kern, &scorer, i))
+        .map(|(_, i)| candidate_of(kern, &scorer, terms, i))
         .collect();
     Ok(Plan {
         count,
-        excluded,
-        bounds,
+        excluded: summary.excluded,
+        bounds: summary.bounds,
+        measures: terms.map_or_else(Vec::new, |t| t.which.clone()),
+        summary,
         top,
-        all,
+        all: Some(AllValues {
+            raw,
+            normalized,
+            composite,
+            measures: table,
+            measures_normalized,
+        }),
     })
 }
 

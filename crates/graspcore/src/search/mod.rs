@@ -13,15 +13,16 @@ mod pass2;
 mod policy;
 pub mod shards;
 mod shared;
+pub mod terms;
 mod topk;
 mod work;
 
 pub use crate::kernel::sampled::COINCIDENCE_TOLERANCE;
-pub(crate) use crate::progress::Progress;
 pub use crate::progress::{Observer, Silent};
-pub(crate) use driver::{check_all_size, with_kernel, with_threads};
+pub use crate::threads::MAX_THREADS;
 pub use driver::{
-    evaluate, evaluate_observed, plan, AllValues, Candidate, Keep, Plan, SearchOptions, CHUNK,
-    EVALUATE_CHUNK, MAX_THREADS,
+    evaluate, evaluate_observed, plan, plan_with_measures, AllValues, Candidate, Keep, Plan,
+    SearchOptions, EVALUATE_CHUNK,
 };
-pub(crate) use topk::{merge_top, TopK};
+pub use terms::MeasuredBounds;
+pub use work::CHUNK;

@@ -229,7 +229,7 @@ mod tests {
             let run = |s: &Sampled| {
                 let kern = GenericKernel::new(s);
                 let cells = || range_cells(&s.counts, 0, count);
-                let progress = Progress::two_pass(&Silent, count);
+                let progress = Progress::passes(&Silent, count, 2);
                 let (bounds, excluded) =
                     pruned_bounds(&kern, cells(), &Bounds::default(), &progress);
                 let scorer = Scorer::new(bounds, &task, s.fingers()).unwrap();

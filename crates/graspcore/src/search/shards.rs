@@ -11,13 +11,16 @@
 use crate::error::{GraspError, Result};
 use crate::kernel::candidates::{GenericKernel, Kernel, PlanarKernel};
 use crate::kernel::sampled::Sampled;
+use crate::measures::MeasuredTask;
 use crate::model::composite::{Bounds, Scorer};
 use crate::model::indices::Raw;
 use crate::model::problem::{Problem, Task};
 use crate::progress::{Observer, Progress};
 use crate::search::driver::{
-    candidate_of, range_bounds, range_top, with_kernel, with_threads, Plan,
+    candidate_of, finish_plan, range_bounds, range_summary, range_top, with_kernel, with_threads,
+    Plan,
 };
+use crate::search::terms::{MeasuredBounds, Terms, WithTerms};
 use crate::search::topk::merge_top;
 use rayon::prelude::*;
 
@@ -343,23 +346,21 @@ pub fn top_in_range_above(
     threads: Option<usize>,
     observer: &dyn Observer,
 ) -> Result<RangeTop> {
-    check_range(problem, start, end)?;
-    if k == 0 {
-        return Err(GraspError::InvalidArgument("top must be at least 1".into()));
-    }
-    if floor.is_nan() {
-        return Err(GraspError::InvalidArgument("floor must not be NaN".into()));
-    }
-    let sampled = Sampled::new(problem)?;
-    let scorer = Scorer::new(*bounds, task, problem.fingers())?;
-    let progress = Progress::new(observer, end - start);
-    let (top, scored) = with_kernel!(&sampled, |kern| with_threads(threads, || {
-        range_top(&kern, &scorer, start, end, k, floor, true, &progress)
-    })?);
-    if progress.stopped() {
-        return Err(GraspError::Interrupted);
-    }
-    Ok(RangeTop { top, scored })
+    let summary = MeasuredBounds {
+        bounds: *bounds,
+        ..MeasuredBounds::default()
+    };
+    top_in_range_with(
+        problem,
+        &MeasuredTask::from(task),
+        &summary,
+        start,
+        end,
+        k,
+        floor,
+        threads,
+        observer,
+    )
 }
 
 /// Merges the ranges' top lists into the [`Plan`] [`crate::plan`] would return with
@@ -376,14 +377,127 @@ pub fn assemble(
     tops: Vec<Vec<(f64, u64)>>,
     k: usize,
 ) -> Result<Plan> {
-    let count = problem.candidate_count()?;
-    if excluded >= count {
-        return Err(GraspError::InvalidProblem(format!(
-            "every one of the {count} candidates has coinciding contacts; no grasp to score"
+    let summary = MeasuredBounds {
+        bounds,
+        excluded,
+        ..MeasuredBounds::default()
+    };
+    assemble_with(problem, &MeasuredTask::from(task), summary, tops, k)
+}
+
+/// Pass 1 of any task over the candidates `start..end`: its summary (the indices' and the
+/// measures' bounds over the kept candidates, the excluded and not-force-closure counts),
+/// starting from `seeds` as [`bounds_in_range_from`]; merge the ranges' with
+/// [`MeasuredBounds::merge`]. The same pass as [`crate::plan_with_measures`]'s.
+///
+/// # Errors
+/// As [`bounds_in_range`]; [`GraspError::InvalidArgument`] for seeds given to a task that
+/// requires force closure (the seeds' bounds need not be those of kept candidates), and as
+/// [`crate::plan_with_measures`] for its measures.
+pub fn summary_in_range(
+    problem: &Problem,
+    task: &MeasuredTask,
+    seeds: &Bounds,
+    start: u64,
+    end: u64,
+    threads: Option<usize>,
+    observer: &dyn Observer,
+) -> Result<MeasuredBounds> {
+    check_range(problem, start, end)?;
+    if task.requires_force_closure() && *seeds != Bounds::default() {
+        return Err(GraspError::InvalidArgument(
+            "seeds apply to tasks without a force-closure requirement".into(),
+        ));
+    }
+    let sampled = Sampled::new(problem)?;
+    let terms = Terms::new(problem, &sampled, task)?;
+    let passes = if terms.is_some() { 2 } else { 1 };
+    let progress = Progress::passes(observer, end - start, passes);
+    let summary = with_kernel!(&sampled, |kern| with_threads(threads, || match &terms {
+        None => range_summary(&kern, None, start, end, seeds, true, &progress),
+        Some(t) => {
+            let wk = WithTerms {
+                kern: &kern,
+                terms: t,
+            };
+            range_summary(&wk, Some(t), start, end, seeds, true, &progress)
+        }
+    })?)?;
+    if progress.stopped() {
+        return Err(GraspError::Interrupted);
+    }
+    Ok(summary)
+}
+
+/// Pass 2 of any task over the candidates `start..end`: the top `k` under the merged pass-1
+/// `summary` of every range, skipping what is certainly below `floor` as
+/// [`top_in_range_above`] (a task with measures takes `-inf`: the seeds' floors score the
+/// indices alone). The same pass as [`crate::plan_with_measures`]'s.
+///
+/// # Errors
+/// As [`top_in_range_above`]; [`GraspError::InvalidArgument`] for a finite floor with a
+/// task with measures; [`GraspError::InvalidTask`] as [`crate::plan_with_measures`].
+#[allow(clippy::too_many_arguments)]
+pub fn top_in_range_with(
+    problem: &Problem,
+    task: &MeasuredTask,
+    summary: &MeasuredBounds,
+    start: u64,
+    end: u64,
+    k: usize,
+    floor: f64,
+    threads: Option<usize>,
+    observer: &dyn Observer,
+) -> Result<RangeTop> {
+    let count = check_range(problem, start, end)?;
+    if k == 0 {
+        return Err(GraspError::InvalidArgument("top must be at least 1".into()));
+    }
+    if floor.is_nan() || (task.uses_measures() && floor != f64::NEG_INFINITY) {
+        return Err(GraspError::InvalidArgument(format!(
+            "floor must not be NaN, and -inf for a task with measures; got {floor}"
         )));
     }
     let sampled = Sampled::new(problem)?;
-    let scorer = Scorer::new(bounds, task, problem.fingers())?;
+    let terms = Terms::new(problem, &sampled, task)?;
+    let scorer = finish_plan(task, terms.as_ref(), problem.fingers(), count, summary)?;
+    let progress = Progress::new(observer, end - start);
+    let (top, scored) = with_kernel!(&sampled, |kern| with_threads(threads, || match &terms {
+        None => range_top(&kern, &scorer, start, end, k, floor, true, &progress),
+        Some(t) => {
+            let wk = WithTerms {
+                kern: &kern,
+                terms: t,
+            };
+            range_top(&wk, &scorer, start, end, k, floor, true, &progress)
+        }
+    })?);
+    if progress.stopped() {
+        return Err(GraspError::Interrupted);
+    }
+    if let Some(t) = &terms {
+        t.failure()?;
+    }
+    Ok(RangeTop { top, scored })
+}
+
+/// Merges the ranges' top lists of any task into the [`Plan`]
+/// [`crate::plan_with_measures`] would return with [`crate::Keep::Best`], given the merged
+/// pass-1 `summary` of every range.
+///
+/// # Errors
+/// As [`assemble`]; [`GraspError::InvalidTask`] as [`crate::plan_with_measures`].
+pub fn assemble_with(
+    problem: &Problem,
+    task: &MeasuredTask,
+    summary: MeasuredBounds,
+    tops: Vec<Vec<(f64, u64)>>,
+    k: usize,
+) -> Result<Plan> {
+    let count = problem.candidate_count()?;
+    let sampled = Sampled::new(problem)?;
+    let terms = Terms::new(problem, &sampled, task)?;
+    let scorer = finish_plan(task, terms.as_ref(), problem.fingers(), count, &summary)?;
     let all: Vec<(f64, u64)> = tops.into_iter().flatten().collect();
     if let Some(&(_, bad)) = all.iter().find(|it| it.1 >= count) {
         return Err(GraspError::InvalidArgument(format!(
@@ -393,12 +507,17 @@ pub fn assemble(
     let all = merge_top(all, k);
     let top = with_kernel!(&sampled, |kern| all
         .iter()
-        .map(|&(_, i)| candidate_of(&kern, &scorer, i))
+        .map(|&(_, i)| candidate_of(&kern, &scorer, terms.as_ref(), i))
         .collect());
+    if let Some(t) = &terms {
+        t.failure()?;
+    }
     Ok(Plan {
         count,
-        excluded,
-        bounds,
+        excluded: summary.excluded,
+        bounds: summary.bounds,
+        measures: terms.map_or_else(Vec::new, |t| t.which.clone()),
+        summary,
         top,
         all: None,
     })

@@ -7,6 +7,21 @@ use crate::search::cells::Cell;
 use crate::search::intervals::CellBounds;
 use rayon::prelude::*;
 
+/// Candidates per chunk: the unit of parallel work, progress and cancellation of the
+/// unpruned passes.
+pub const CHUNK: u64 = 1 << 15;
+
+/// Candidates `c * CHUNK ..` of the `c`-th chunk of `0..count`.
+pub(crate) fn chunk_range(c: usize, count: u64) -> (u64, u64) {
+    let start = c as u64 * CHUNK;
+    (start, (start + CHUNK).min(count))
+}
+
+/// Number of chunks of `0..count`.
+pub(crate) fn chunks(count: u64) -> usize {
+    count.div_ceil(CHUNK) as usize
+}
+
 /// Candidates per progress report and cancellation check.
 pub(crate) const REPORT: u64 = 1 << 16;
 
