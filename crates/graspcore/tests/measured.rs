@@ -9,7 +9,7 @@ use graspcore::model::composite::CONSTANT_RTOL;
 use graspcore::search::shards::{assemble_with, summary_in_range, top_in_range_with};
 use graspcore::search::{plan_with_measures, Keep, MeasuredBounds, Plan, SearchOptions, Silent};
 use graspcore::{
-    Bounds, ContactModel, Dim, GraspError, Problem, Region, Scorer, Segment, Task, DIRECTIONS,
+    idx, Bounds, ContactModel, Dim, GraspError, Problem, Region, Scorer, Segment, Task, DIRECTIONS,
     N_INDICES,
 };
 
@@ -93,7 +93,7 @@ fn reference(
         .collect();
     let counts = problem.sample_counts();
     let scored: Vec<usize> = (0..count)
-        .filter(|&i| !all.raw[i * 5 + 1].is_nan())
+        .filter(|&i| !all.raw[i * N_INDICES + idx::UNCERTAINTY].is_nan())
         .collect();
     let mut pos = Vec::new();
     let mut nrm = Vec::new();
@@ -158,9 +158,9 @@ fn reference(
     };
     let mut comp = vec![f64::INFINITY; kept.len()];
     for k in 0..N_INDICES {
-        if weights[k] > 0.0 && !(k == 0 && nf < 3) {
+        if weights[k] > 0.0 && !(k == idx::STABILITY && nf < 3) {
             let maximize = DIRECTIONS[k] == graspcore::Direction::Maximize;
-            let n = norm(&|j| all.raw[scored[j] * 5 + k], maximize);
+            let n = norm(&|j| all.raw[scored[j] * N_INDICES + k], maximize);
             for (c, v) in comp.iter_mut().zip(n) {
                 *c = c.min(Scorer::power(v, weights[k]));
             }

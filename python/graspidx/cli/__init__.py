@@ -8,6 +8,7 @@
 ``graspidx simulate [TASK.toml]``  execute a grasp on the emulated hand
 ``graspidx execute TASK.toml``  execute planned grasps in MuJoCo
                                 (``pip install graspidx[mujoco]``)
+``graspidx help [COMMAND]``     the overview (also bare ``graspidx``), or a command's help
 
 One module per sub-command (:mod:`.plan`, :mod:`.plan_many`, :mod:`.reproduce`,
 :mod:`.simulate`, :mod:`.execute`), each with its ``cmd_*`` function and the ``register``
@@ -69,13 +70,24 @@ def build_parser() -> argparse.ArgumentParser:
         epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--version", action="version", version=f"graspidx {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True)
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     plan.register(sub)
     plan_many.register(sub)
     reproduce.register(sub)
     simulate.register(sub)
     execute.register(sub)
+    h = sub.add_parser("help", help="show the help of graspidx, or of COMMAND")
+    h.add_argument("topic", nargs="?", metavar="COMMAND", choices=sorted(sub.choices),
+                   help="a command (default: the overview)")
+    h.set_defaults(func=lambda args: _help(parser, sub, args.topic))
     return parser
+
+
+def _help(parser: argparse.ArgumentParser,
+          sub: argparse._SubParsersAction[_Parser], topic: str | None) -> int:
+    """``graspidx help [COMMAND]``: the overview with the commands, or one command's help."""
+    (sub.choices[topic] if topic else parser).print_help()
+    return 0
 
 
 def _fail(message: str) -> None:
@@ -102,6 +114,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         parser = build_parser()
         args = parser.parse_args(argv)
+        if args.command is None:  # bare `graspidx`: the overview, with the commands
+            parser.print_help()
+            return 0
         code = int(args.func(args))
         sys.stdout.flush()  # a closed pipe shows here, not in the interpreter's exit
         return code

@@ -81,11 +81,6 @@ def _int_at_least(minimum: int, text: str) -> int:
     return value
 
 
-def nonnegative_int(text: str) -> int:
-    """An argparse ``type``: an integer >= 0 (the option is named in argparse's message)."""
-    return _int_at_least(0, text)
-
-
 def positive_int(text: str) -> int:
     """An argparse ``type``: an integer >= 1."""
     return _int_at_least(1, text)

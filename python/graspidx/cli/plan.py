@@ -15,7 +15,7 @@ from ..planning.results import Result
 from ..problem import taskfile
 from ..problem.tasks import INDEX_NAMES
 from ..scenarios import peg_in_hole
-from ._common import _connect, nonnegative_int, positive_int, write_json, write_plot_paths
+from ._common import _connect, positive_int, write_json, write_plot_paths
 
 #: Above this many candidates ``--plot`` does not keep every candidate for the composite plot.
 PLOT_ALL_LIMIT = 5_000_000
@@ -110,8 +110,8 @@ def register(sub: Any) -> None:
     """Adds the ``plan`` sub-command to the ``graspidx`` parser."""
     p = sub.add_parser("plan", help="plan a task file (default: the seed's peg in hole)")
     p.add_argument("task", nargs="?", help="task file (TOML); none: the seed's Fig. 6(a)")
-    p.add_argument("--top", type=nonnegative_int, default=None,
-                   help="how many grasps to list (default 5)")
+    p.add_argument("--top", type=positive_int, default=None,
+                   help="how many grasps to list, at least 1 (default 5)")
     p.add_argument("--threads", type=positive_int, default=None, help="worker threads")
     p.add_argument("--plot", metavar="DIR",
                    help="write grasp, composite and radar plots here (and, for a spatial "
@@ -119,7 +119,8 @@ def register(sub: Any) -> None:
     p.add_argument("--json", action="store_true", help="machine-readable output")
     p.add_argument("--progress", dest="progress", action="store_true", default=None,
                    help="show a progress bar (default: when stderr is a terminal)")
-    p.add_argument("--no-progress", dest="progress", action="store_false")
+    p.add_argument("--no-progress", dest="progress", action="store_false",
+                   help="never show the progress bar")
     p.add_argument("--scheduler", metavar="ADDRESS", default=None,
                    help="plan on the Dask scheduler at ADDRESS (tcp://host:8786); "
                         "needs pip install graspidx[distributed]")
