@@ -15,4 +15,4 @@ except ImportError:
 else:
     HAVE_MUJOCO = True
 
-needs_mujoco = pytest.mark.skipif(not HAVE_MUJOCO, reason='needs pip install "graspidx[mujoco]"')
+needs_mujoco = pytest.mark.skipif(not HAVE_MUJOCO, reason="needs mujoco: pip install mujoco")

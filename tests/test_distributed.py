@@ -286,13 +286,13 @@ def test_missing_dask_says_what_to_install(monkeypatch, capsys):
         lambda: plan_distributed(problem, task, object()),
     ):
         with pytest.raises(MissingDependencyError,
-                           match=r"pip install graspidx\[distributed\]") as e:
+                           match=r'pip install "dask\[distributed\]"') as e:
             call()
         assert isinstance(e.value, ImportError) and isinstance(e.value, gi.GraspError)
     # Local batches need no Dask.
     assert gi.plan_many([problem], task)[0].result.best.index == 1149
     assert cli.main(["plan", "--scheduler", "tcp://127.0.0.1:8786"]) == 2
-    assert "pip install graspidx[distributed]" in capsys.readouterr().err
+    assert 'pip install "dask[distributed]"' in capsys.readouterr().err
 
 
 def test_worker_killed_mid_run_still_gives_the_exact_answer(cluster):

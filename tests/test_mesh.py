@@ -600,7 +600,7 @@ def test_bad_arrays_and_arguments_name_the_argument(mug):
 
 def test_missing_trimesh_is_a_clear_error(monkeypatch):
     monkeypatch.setitem(sys.modules, "trimesh", None)
-    with pytest.raises(MissingDependencyError, match=r'pip install "graspidx\[mesh\]"'):
+    with pytest.raises(MissingDependencyError, match=r'pip install trimesh'):
         gi.Mesh.load(EXAMPLES / "mug.stl")
     with pytest.raises(ImportError, match="trimesh"):
         gi.scenarios.mug()

@@ -123,5 +123,5 @@ def register(sub: Any) -> None:
                    help="never show the progress bar")
     p.add_argument("--scheduler", metavar="ADDRESS", default=None,
                    help="plan on the Dask scheduler at ADDRESS (tcp://host:8786); "
-                        "needs pip install graspidx[distributed]")
+                        "needs dask: pip install \"dask[distributed]\"")
     p.set_defaults(func=cmd_plan)

@@ -15,7 +15,7 @@ __all__ = ["require_mujoco", "build_xml", "SOLVER", "TIP_RADIUS", "TIP_MASS", "S
            "SOLIMP", "MUJOCO_HINT"]
 
 #: What to install for the MuJoCo executions.
-MUJOCO_HINT = 'pip install "graspidx[mujoco]"'
+MUJOCO_HINT = 'pip install mujoco  (from an index, also: pip install "graspidx[mujoco]")'
 #: Fingertip sphere radius, m (the emulator's fingertip disc).
 TIP_RADIUS = 0.004
 #: Fingertip mass, kg (gravity-compensated).

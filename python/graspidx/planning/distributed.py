@@ -89,7 +89,8 @@ SEEDS = 1024
 #: then more than its share of the work).
 MIN_SHARED = 100_000
 
-INSTALL_HINT = 'pip install graspidx[distributed]  (or: pip install "dask[distributed]")'
+INSTALL_HINT = ('pip install "dask[distributed]"  '
+                '(from an index, also: pip install "graspidx[distributed]")')
 
 ProgressCallback = Callable[[int, int], object]
 

@@ -31,7 +31,7 @@ from ._spatial import (
 __all__ = ["grasp_html", "grasp_figure", "plotly_available", "PLOTLY_HINT"]
 
 #: What to install for :func:`grasp_html`.
-PLOTLY_HINT = 'pip install plotly  (or: pip install "graspidx[viz]")'
+PLOTLY_HINT = 'pip install plotly  (from an index, also: pip install "graspidx[viz]")'
 
 #: The fingers' colours: matplotlib's C0, C1, ... (the same as :func:`plot_grasp`'s).
 FINGER_COLOURS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b",

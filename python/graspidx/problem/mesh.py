@@ -33,7 +33,7 @@ MAX_SAMPLES: int = 10_000
 #: clamped to ``[POOL_MIN, POOL_MAX]``.
 POOL_FACTOR, POOL_MIN, POOL_MAX = 32, 8192, 2**17
 
-INSTALL_HINT = 'pip install "graspidx[mesh]"  (or: pip install trimesh)'
+INSTALL_HINT = 'pip install trimesh  (from an index, also: pip install "graspidx[mesh]")'
 
 
 def _trimesh() -> Any:
