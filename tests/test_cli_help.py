@@ -57,3 +57,10 @@ def test_plan_refuses_a_top_below_one(top):
     code, out, err = run("plan", "--top", top)
     assert code == 2 and out == ""
     assert err.count("\n") == 1 and "--top" in err
+
+
+def test_plot_says_when_it_changes_the_search(tmp_path):
+    code, out, err = run("plan", "--plot", str(tmp_path))
+    assert code == 0
+    assert 'note: --plot keeps every candidate for the composite plot (keep="all"' in err
+    assert err.count("\n") == 1, err

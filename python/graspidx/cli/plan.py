@@ -69,11 +69,16 @@ def cmd_plan(args: argparse.Namespace) -> int:
         mesh = tf.mesh
         title = f"graspidx plan: {args.task}"
     top = args.top if args.top is not None else search.get("top", 5)
-    if top < 0:  # how many grasps the command lists (the plan keeps at least 5)
-        raise TaskFileError(f"search.top must be an integer >= 0, got {top}")
+    if top < 1:  # how many grasps the command lists (the plan keeps at least 5)
+        raise TaskFileError(f"search.top must be an integer >= 1, got {top}")
     keep = search.get("keep", "best")
-    if args.plot and problem.count <= PLOT_ALL_LIMIT and not args.scheduler:
+    if args.plot and problem.count <= PLOT_ALL_LIMIT and not args.scheduler and keep != "all":
         keep = "all"
+        # stderr: with --json, stdout is the JSON document alone
+        sys.stderr.write(f'note: --plot keeps every candidate for the composite plot '
+                         f'(keep="all": {problem.count:,} candidates scored without pruning, '
+                         f'slower than keep="best"; plots of more than {PLOT_ALL_LIMIT:,} '
+                         f'candidates keep the best only)\n')
     threads = args.threads if args.threads is not None else search.get("threads")
     show = args.progress if args.progress is not None else (sys.stderr.isatty() and not args.json)
     client = _connect(args.scheduler) if args.scheduler else None
