@@ -253,7 +253,7 @@ def test_huge_sample_parameters_of_a_point_set_are_grasp_errors():
     with pytest.raises(GraspError, match="samples"):
         gi.Problem([pts, pts, pts], samples=2**70)
     with pytest.raises(GraspError, match="samples"):
-        _core.Problem(2, [("segment", [[0, 0], [1, 0]], None, None)] * 3, [2**70, 1, 1])
+        _core.Problem(2, [("segment", {"start": [0, 0], "end": [1, 0]})] * 3, [2**70, 1, 1])
 
 
 # ------------------------------------------------------------------ Ctrl-C within 0.5 s

@@ -32,11 +32,13 @@ __all__ = [
     "simulate",
     "grasp_matrix",
     "internal_forces",
+    "region_sample_count",
     "INDEX_NAMES",
     "INDEX_DIRECTIONS",
     "MEASURE_NAMES",
     "MEASURE_DIRECTIONS",
     "WRENCH_MEASURES",
+    "REGION_KINDS",
     "MAX_FINGERS",
     "COINCIDENCE_TOLERANCE",
     "CONSTANT_RTOL",
@@ -63,6 +65,11 @@ INDEX_DIRECTIONS: list[str]
 MEASURE_NAMES: list[str]
 MEASURE_DIRECTIONS: list[str]
 WRENCH_MEASURES: list[str]
+#: The registry of region kinds (``graspcore::model::regions::KINDS``): name -> ``{"doc":
+#: str, "spatial_only": bool, "form": "curve" | "surface" | "set", "parameters": [{"name":
+#: str, "shape": "point" | "points" | "number" | "positive" | "count" | "choice", "required":
+#: bool, "with": str | None, "doc": str, "choices": list[str] | None}, ...]}``.
+REGION_KINDS: dict[str, dict[str, Any]]
 MAX_FINGERS: int
 COINCIDENCE_TOLERANCE: float
 CONSTANT_RTOL: float
@@ -83,13 +90,10 @@ MAX_SAMPLES: int
 MAX_LOAD_CASES: int
 __version__: str
 
-#: One region as the Python layer sends it (``convert::RegionSpec``): a kind (``"segment"``,
-#: ``"polyline"``, ``"rectangle"``, ``"disc"`` or ``"points"``), its defining points, its
-#: normals (or None) and a point set's uncertainty reference ``(centre, half_extent)`` (or
-#: None). Stub-only (private: not in the module).
-_RegionSpec: TypeAlias = tuple[
-    str, list[list[float]], list[list[float]] | None, tuple[list[float], float] | None
-]
+#: One region as the Python layer sends it (``convert::RegionSpec``): its kind's name (a key
+#: of ``REGION_KINDS``) and its parameters by name (None: the parameter's default).
+#: Stub-only (private: not in the module).
+_RegionSpec: TypeAlias = tuple[str, dict[str, Any]]
 
 @final
 class Problem:
@@ -148,6 +152,7 @@ def check_region(dim: int, spec: _RegionSpec) -> None: ...
 def sample_region(
     dim: int, spec: _RegionSpec, n: int
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64] | None]: ...
+def region_sample_count(dim: int, spec: _RegionSpec, n: int) -> int: ...
 def plan(
     problem: Problem,
     task: Task,

@@ -32,7 +32,10 @@ pub mod search;
 
 pub use error::{GraspError, Result};
 pub use model::composite::{Bounds, Scorer};
-pub use model::geometry::{Dim, Patch, PatchShape, Point, Reference, Region, Segment};
+pub use model::geometry::{
+    Dim, KindInfo, Params, Patch, PatchShape, Point, Reference, Region, Segment, Surface, Value,
+    KINDS,
+};
 pub use model::indices::{
     idx, Direction, Raw, UncertaintyMode, DIRECTIONS, INDEX_NAMES, N_INDICES,
 };

@@ -63,7 +63,7 @@ fn region(dim: Dim) -> impl Strategy<Value = Region> {
         reference: None,
     });
     let patch = (point(dim), point(dim), point(dim), any::<bool>()).prop_map(|(c, u, v, d)| {
-        Region::Patch(Patch {
+        Region::from(Patch {
             centre: c,
             u,
             v,

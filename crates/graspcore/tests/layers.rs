@@ -38,6 +38,8 @@ const FOLDER_LAYERS: &[(&str, &[&str])] = &[
     (
         "model",
         &[
+            "space",
+            "regions",
             "geometry",
             "contact",
             "jacobian",

@@ -76,7 +76,7 @@ fn region(rng: &mut Rng, dim: Dim, model: ContactModel) -> Region {
         } else {
             PatchShape::Rectangle
         };
-        return Region::Patch(Patch {
+        return Region::from(Patch {
             centre: a,
             u: [u[0] * nu, u[1] * nu, u[2] * nu],
             v: [v[0] * nv, v[1] * nv, v[2] * nv],
@@ -166,7 +166,7 @@ fn symmetric_problem(rng: &mut Rng, t: usize) -> (Problem, Task) {
         faces[..nf]
             .iter()
             .map(|&(centre, u, v)| {
-                Region::Patch(Patch {
+                Region::from(Patch {
                     centre,
                     u,
                     v,

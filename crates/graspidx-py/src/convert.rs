@@ -1,23 +1,14 @@
 //! Python values to core values: regions, problems and tasks.
 
 use crate::error::{problem, to_py};
-use graspcore::{
-    ContactModel, Dim, Patch, PatchShape, Point, Problem, Reference, Region, Segment,
-    UncertaintyMode,
-};
+use graspcore::model::geometry::{kind_named, Shape, KINDS};
+use graspcore::{ContactModel, Dim, Params, Point, Problem, Region, UncertaintyMode, Value};
 use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
 
-/// One region as the Python layer sends it: a kind, its defining points, its normals and
-/// the uncertainty reference `(centre, half_extent)` of a point set (none for the other
-/// kinds). `segment`: `[start, end]`, normals `[n]` or none; `polyline`: its vertices;
-/// `rectangle` / `disc`: `[centre, u, v]`, normals `[n]` or none; `points`: the points,
-/// normals one per point or none.
-pub type RegionSpec = (
-    String,
-    Vec<Vec<f64>>,
-    Option<Vec<Vec<f64>>>,
-    Option<(Vec<f64>, f64)>,
-);
+/// One region as the Python layer sends it: its kind's name and its parameters by name
+/// (`graspidx._core.REGION_KINDS` lists both; `None` or absent: a parameter's default).
+pub type RegionSpec<'py> = (String, Bound<'py, PyDict>);
 
 fn point(py: Python<'_>, dim: Dim, v: &[f64], what: &str) -> PyResult<Point> {
     if v.len() != dim.coords() {
@@ -40,98 +31,114 @@ pub fn dim_of(py: Python<'_>, dim: usize) -> PyResult<Dim> {
     Dim::from_coords(dim).ok_or_else(|| problem(py, format!("dim must be 2 or 3, got {dim}")))
 }
 
-fn points(py: Python<'_>, dim: Dim, pts: &[Vec<f64>], what: &str) -> PyResult<Vec<Point>> {
-    pts.iter()
-        .enumerate()
-        .map(|(j, v)| point(py, dim, v, &format!("{what} {j}")))
-        .collect()
-}
-
-fn one_normal(
+/// One parameter's Python value as the core's, by the type the registry gives it.
+fn value(
     py: Python<'_>,
     dim: Dim,
-    normals: &Option<Vec<Vec<f64>>>,
+    shape: Shape,
+    v: &Bound<'_, PyAny>,
     what: &str,
-) -> PyResult<Option<Point>> {
-    match normals {
-        None => Ok(None),
-        Some(ns) if ns.len() == 1 => Ok(Some(point(py, dim, &ns[0], what)?)),
-        Some(ns) => Err(problem(
-            py,
-            format!("{what}: expected one normal, got {}", ns.len()),
-        )),
-    }
+) -> PyResult<Value> {
+    let bad = |want: &str| problem(py, format!("{what} must be {want}"));
+    Ok(match shape {
+        Shape::Point => {
+            let c: Vec<f64> = v.extract().map_err(|_| bad("a list of numbers"))?;
+            Value::Point(point(py, dim, &c, what)?)
+        }
+        Shape::Points => {
+            let c: Vec<Vec<f64>> = v.extract().map_err(|_| bad("a list of points"))?;
+            let pts = c
+                .iter()
+                .enumerate()
+                .map(|(j, p)| point(py, dim, p, &format!("{what} {j}")))
+                .collect::<PyResult<Vec<_>>>()?;
+            Value::Points(pts)
+        }
+        Shape::Number | Shape::Positive => Value::Number(v.extract().map_err(|_| bad("a number"))?),
+        Shape::Count => Value::Count(crate::args::count_arg(py, v, what)?),
+        Shape::Choice(_) => Value::Choice(v.extract().map_err(|_| bad("a string"))?),
+    })
 }
 
-/// Builds a core region from its Python form.
-pub fn region(py: Python<'_>, dim: Dim, i: usize, spec: &RegionSpec) -> PyResult<Region> {
-    let (kind, pts, normals, reference) = spec;
-    if reference.is_some() && kind != "points" {
+/// Builds a core region from its Python form, by its kind's parameters in the registry.
+pub fn region(py: Python<'_>, dim: Dim, i: usize, spec: &RegionSpec<'_>) -> PyResult<Region> {
+    let (kind, given) = spec;
+    let Some(info) = kind_named(kind) else {
+        let known: Vec<&str> = KINDS.iter().map(|k| k.name).collect();
         return Err(problem(
             py,
-            format!("region {i}: only a point set takes a centre and half-extent"),
+            format!(
+                "region {i}: unknown region kind {kind:?} (known: {})",
+                known.join(", ")
+            ),
+        ));
+    };
+    if info.spatial_only && dim == Dim::Planar {
+        return Err(problem(
+            py,
+            format!("region {i}: a {kind} is spatial (3-D) only"),
         ));
     }
-    let what = |s: &str| format!("region {i} {s}");
-    let need = |n: usize| -> PyResult<()> {
-        if pts.len() == n {
-            Ok(())
-        } else {
-            Err(problem(
+    for key in given.keys() {
+        let key: String = key.extract()?;
+        if !info.params.iter().any(|p| p.name == key) {
+            let names: Vec<&str> = info.params.iter().map(|p| p.name).collect();
+            return Err(problem(
                 py,
-                format!("region {i}: a {kind} takes {n} points, got {}", pts.len()),
-            ))
+                format!(
+                    "region {i}: a {kind} takes no parameter {key:?} (it takes {})",
+                    names.join(", ")
+                ),
+            ));
         }
-    };
-    match kind.as_str() {
-        "segment" => {
-            need(2)?;
-            let a = point(py, dim, &pts[0], &what("start"))?;
-            let b = point(py, dim, &pts[1], &what("end"))?;
-            let mut seg = Segment::new(a, b);
-            seg.normal = one_normal(py, dim, normals, &what("normal"))?;
-            Ok(Region::Segment(seg))
-        }
-        "polyline" => Ok(Region::Polyline(points(py, dim, pts, &what("point"))?)),
-        "rectangle" | "disc" => {
-            need(3)?;
-            if dim == Dim::Planar {
+    }
+    let mut params = Params::new();
+    for p in info.params {
+        match given.get_item(p.name)? {
+            Some(v) if !v.is_none() => {
+                let what = format!("region {i} {}", p.name);
+                params.set(p.name, value(py, dim, p.shape, &v, &what)?);
+            }
+            _ if p.required => {
                 return Err(problem(
                     py,
-                    format!("region {i}: a patch is spatial (3-D) only"),
-                ));
+                    format!("region {i}: a {kind} needs {}", p.name),
+                ))
             }
-            Ok(Region::Patch(Patch {
-                centre: point(py, dim, &pts[0], &what("centre"))?,
-                u: point(py, dim, &pts[1], &what("u"))?,
-                v: point(py, dim, &pts[2], &what("v"))?,
-                shape: if kind == "disc" {
-                    PatchShape::Disc
-                } else {
-                    PatchShape::Rectangle
-                },
-                normal: one_normal(py, dim, normals, &what("normal"))?,
-            }))
+            _ => {}
         }
-        "points" => Ok(Region::Points {
-            points: points(py, dim, pts, &what("point"))?,
-            normals: match normals {
-                None => None,
-                Some(ns) => Some(points(py, dim, ns, &what("normal"))?),
-            },
-            reference: match reference {
-                None => None,
-                Some((c, h)) => Some(Reference {
-                    centre: point(py, dim, c, &what("centre"))?,
-                    half_extent: *h,
-                }),
-            },
-        }),
-        other => Err(problem(
-            py,
-            format!("region {i}: unknown region kind {other:?}"),
-        )),
     }
+    Region::from_params(kind, &params).map_err(|e| to_py(py, e))
+}
+
+/// The registry as the Python layer reads it (`_core.REGION_KINDS`): kind name -> `{"doc",
+/// "spatial_only", "form", "parameters": [{"name", "shape", "required", "with", "doc", "choices"}]}`.
+pub fn region_kinds(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let out = PyDict::new(py);
+    for k in KINDS {
+        let params = PyList::empty(py);
+        for p in k.params {
+            let d = PyDict::new(py);
+            d.set_item("name", p.name)?;
+            d.set_item("shape", p.shape.name())?;
+            d.set_item("required", p.required)?;
+            d.set_item("doc", p.doc)?;
+            d.set_item("with", p.with)?;
+            let choices: Option<Vec<&str>> = match p.shape {
+                Shape::Choice(c) => Some(c.to_vec()),
+                _ => None,
+            };
+            d.set_item("choices", choices)?;
+            params.append(d)?;
+        }
+        let d = PyDict::new(py);
+        d.set_item("doc", k.doc)?;
+        d.set_item("spatial_only", k.spatial_only)?;
+        d.set_item("form", k.form.name())?;
+        d.set_item("parameters", params)?;
+        out.set_item(k.name, d)?;
+    }
+    Ok(out)
 }
 
 /// The contact model named by the Python layer.
@@ -153,7 +160,7 @@ pub fn contact_of(py: Python<'_>, name: &str) -> PyResult<ContactModel> {
 pub fn problem_of(
     py: Python<'_>,
     dim: usize,
-    regions: &[RegionSpec],
+    regions: &[RegionSpec<'_>],
     samples: Vec<usize>,
     uncertainty: &str,
     contact: &str,
@@ -187,7 +194,7 @@ pub fn problem_of(
 pub fn sample_region<'py>(
     py: Python<'py>,
     dim: usize,
-    spec: RegionSpec,
+    spec: RegionSpec<'py>,
     n: &Bound<'py, PyAny>,
 ) -> PyResult<(Bound<'py, PyAny>, Option<Bound<'py, PyAny>>)> {
     use numpy::{IntoPyArray, PyArrayMethods};
@@ -260,9 +267,24 @@ pub fn contact_sets(
 /// where they are built. Raises `InvalidProblemError` naming the value.
 #[pyfunction]
 #[pyo3(signature = (dim, spec))]
-pub fn check_region(py: Python<'_>, dim: usize, spec: RegionSpec) -> PyResult<()> {
+pub fn check_region(py: Python<'_>, dim: usize, spec: RegionSpec<'_>) -> PyResult<()> {
     let d = dim_of(py, dim)?;
     let r = region(py, d, 0, &spec)?;
     // One sample: what depends on the count is checked with the problem.
     r.validate(1).map_err(|e| to_py(py, e))
+}
+
+/// How many samples one region has with sampling parameter `n` (a rectangle `n^2`, a point
+/// set its points, ...), as the core counts them.
+#[pyfunction]
+#[pyo3(signature = (dim, spec, n))]
+pub fn region_sample_count(
+    py: Python<'_>,
+    dim: usize,
+    spec: RegionSpec<'_>,
+    n: &Bound<'_, PyAny>,
+) -> PyResult<usize> {
+    let n = crate::args::count_arg(py, n, "n")?;
+    let r = region(py, dim_of(py, dim)?, 0, &spec)?;
+    Ok(r.sample_count(n))
 }

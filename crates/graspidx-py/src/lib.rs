@@ -25,6 +25,8 @@ mod _core {
     #[pymodule_export]
     use crate::convert::check_region;
     #[pymodule_export]
+    use crate::convert::region_sample_count;
+    #[pymodule_export]
     use crate::convert::sample_region;
     #[pymodule_export]
     use crate::forces::grasp_matrix;
@@ -93,6 +95,7 @@ mod _core {
                 .map(|x| x.name())
                 .collect::<Vec<_>>(),
         )?;
+        m.add("REGION_KINDS", crate::convert::region_kinds(m.py())?)?;
         m.add("MAX_FINGERS", graspcore::MAX_FINGERS)?;
         m.add(
             "COINCIDENCE_TOLERANCE",

@@ -5,7 +5,7 @@ use crate::convert::{problem_of, RegionSpec};
 use crate::error::to_py;
 use graspcore::Problem;
 use pyo3::prelude::*;
-use pyo3::types::PyType;
+use pyo3::types::{PyDict, PyType};
 use std::sync::Arc;
 
 /// A validated grasp-planning problem: regions, per-finger sampling parameters, the
@@ -15,7 +15,7 @@ use std::sync::Arc;
 pub struct NativeProblem {
     pub(crate) problem: Arc<Problem>,
     pub(crate) dim: usize,
-    regions: Vec<RegionSpec>,
+    regions: Vec<(String, Py<PyDict>)>,
     uncertainty: String,
     contact: String,
 }
@@ -29,7 +29,7 @@ impl NativeProblem {
     fn new(
         py: Python<'_>,
         dim: &Bound<'_, PyAny>,
-        regions: Vec<RegionSpec>,
+        regions: Vec<RegionSpec<'_>>,
         samples: Vec<Bound<'_, PyAny>>,
         uncertainty: &str,
         contact: &str,
@@ -44,7 +44,10 @@ impl NativeProblem {
         Ok(NativeProblem {
             problem: Arc::new(problem),
             dim,
-            regions,
+            regions: regions
+                .iter()
+                .map(|(k, d)| Ok((k.clone(), d.copy()?.unbind())))
+                .collect::<PyResult<_>>()?,
             uncertainty: uncertainty.to_owned(),
             contact: contact.to_owned(),
         })
@@ -99,13 +102,16 @@ impl NativeProblem {
         py: Python<'py>,
     ) -> (
         Bound<'py, PyType>,
-        (usize, Vec<RegionSpec>, Vec<usize>, String, String),
+        (usize, Vec<(String, Py<PyDict>)>, Vec<usize>, String, String),
     ) {
         (
             py.get_type::<NativeProblem>(),
             (
                 self.dim,
-                self.regions.clone(),
+                self.regions
+                    .iter()
+                    .map(|(k, d)| (k.clone(), d.clone_ref(py)))
+                    .collect(),
                 self.problem.samples().to_vec(),
                 self.uncertainty.clone(),
                 self.contact.clone(),

@@ -9,7 +9,6 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..exceptions import InvalidArgumentError
-from ..problem.regions import Polyline, Region, Segment
 from ._common import (
     Axes,
     Figure,
@@ -50,17 +49,6 @@ GID_TORSION = "torsion-{}"
 #: Light direction of the mesh's shading (from the viewer's upper left, matplotlib's default
 #: view).
 _LIGHT = np.array([-0.5, -0.7, 0.9]) / np.linalg.norm([-0.5, -0.7, 0.9])
-
-
-def _region_polyline(region: Region) -> tuple[np.ndarray, str]:
-    """Points that draw a region and how to draw them: a segment and a polyline as a line
-    through their ends or vertices, a patch and a point set as their points (a patch's
-    sampled at 64)."""
-    if isinstance(region, Segment):
-        return np.vstack([region.start, region.end]), "line"
-    if isinstance(region, Polyline):
-        return np.asarray(region.vertices, float), "line"
-    return np.asarray(region.points(64), float), "points"
 
 
 def plot_grasp(
@@ -185,7 +173,7 @@ def plot_grasp(
 
     # Feasible grasp regions, one colour per finger.
     for i, region in enumerate(regions):
-        pts, style = _region_polyline(region)
+        pts, style = region.drawing()
         common = dict(color=f"C{i}", label=f"region {i + 1}", gid=GID_REGION.format(i + 1),
                       zorder=1)
         if style == "line":

@@ -59,25 +59,6 @@ def _colour(i: int) -> str:
     return FINGER_COLOURS[i % len(FINGER_COLOURS)]
 
 
-def _region_outline(region: Any) -> np.ndarray | None:
-    """Points that outline a region without a mesh (a segment, a polyline, a patch's edge),
-    or None for a point set (its samples are drawn anyway)."""
-    kind = type(region).__name__
-    if kind == "Segment":
-        return np.vstack([region.start, region.end]).astype(float)
-    if kind == "Polyline":
-        return np.asarray(region.vertices, float)
-    if kind == "Patch":
-        c, u, v = (np.asarray(a, float) for a in (region.centre, region.u, region.v))
-        if getattr(region, "shape", "rectangle") == "disc":
-            t = np.linspace(0.0, 2 * math.pi, 49)
-            r = float(np.linalg.norm(u))
-            vv = v / (np.linalg.norm(v) or 1.0) * r
-            return c + np.cos(t)[:, None] * u + np.sin(t)[:, None] * vv
-        return np.array([c - u - v, c + u - v, c + u + v, c - u + v, c - u - v])
-    return None
-
-
 def _lines(segments: list[np.ndarray]) -> tuple[list[float | None], ...]:
     """x, y, z lists of several polylines for one Scatter3d trace (None between them)."""
     xs: list[float | None] = []
@@ -244,7 +225,7 @@ def grasp_figure(
             hoverinfo="skip", showlegend=True,
         ))
     else:
-        outlines = [_region_outline(r) for r in regions]
+        outlines = [r.outline() for r in regions]
         for i, pts in enumerate(outlines):
             if pts is None:
                 continue

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import warnings
 from collections.abc import Iterable, Sequence
 from typing import TYPE_CHECKING, Any, TypeAlias, cast
@@ -23,13 +24,15 @@ COINCIDENCE_TOLERANCE: float = _core.COINCIDENCE_TOLERANCE
 #: The most fingers a problem may have.
 MAX_FINGERS: int = _core.MAX_FINGERS
 
-#: A region as the native core takes it: a kind, its defining points, its normals (or
-#: None) and a point set's uncertainty reference ``(centre, half_extent)`` (or None); the
-#: ``RegionSpec`` of ``graspidx._core``.
-RegionSpec: TypeAlias = tuple[
-    str, list[list[float]], list[list[float]] | None, tuple[list[float], float] | None
-]
+#: A region as the native core takes it: its kind's name and its parameters by name (the
+#: ``RegionSpec`` of ``graspidx._core``; ``_core.REGION_KINDS`` lists the kinds).
+RegionSpec: TypeAlias = tuple[str, dict[str, Any]]
 
+#: Every region kind of the core's registry: name -> its ``doc``, ``spatial_only``, ``form``
+#: (``"curve"``, ``"surface"`` or ``"set"``) and ``parameters`` (each a dict of ``name``,
+#: ``shape``, ``required``, ``with`` (given together with), ``doc`` and ``choices``). Task
+#: files read and write regions by it.
+REGION_KINDS: dict[str, dict[str, Any]] = _core.REGION_KINDS
 
 def _point(value: object, what: str) -> np.ndarray:
     arr = numeric_array(value, what, InvalidProblemError)
@@ -57,8 +60,12 @@ def _points(value: object, what: str) -> np.ndarray:
 
 
 class _Region:
-    """What every region kind shares: sampling through the core, so Python and Rust agree
-    to the bit."""
+    """What every region kind shares: its kind's name in the core's registry
+    (:data:`REGION_KINDS`), its parameters by name (:meth:`params`: what the core builds it
+    from and a task file writes), sampling through the core (so Python and Rust agree to the
+    bit), and how it is drawn (:meth:`outline`, :meth:`drawing`). A subclass names its
+    ``kind`` and is registered under it (:data:`REGION_CLASSES`); its constructor takes the
+    kind's parameters as keywords."""
 
     kind: str
 
@@ -69,14 +76,27 @@ class _Region:
     #: region's value: ``==`` and pickling leave it out.
     made_on: tuple[Mesh, dict[str, Any]] | None = None
 
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        if "kind" not in cls.__dict__:
+            return  # a subclass of a kind's class, not a kind of its own
+        if cls.kind not in REGION_KINDS:
+            raise TypeError(f"{cls.__name__}: {cls.kind!r} is not a region kind of the core")
+        REGION_CLASSES[cls.kind] = cls
+
     @property
     def dim(self) -> int:
         """2 (planar) or 3 (spatial)."""
         raise NotImplementedError
 
-    def spec(self) -> RegionSpec:
-        """The form the native core takes: kind, defining points, normals, reference."""
+    def params(self) -> dict[str, Any]:
+        """The kind's parameters as plain values (lists, floats, strings; None: not given),
+        in the registry's order: what :meth:`spec` sends and :meth:`to_dict` writes."""
         raise NotImplementedError
+
+    def spec(self) -> RegionSpec:
+        """The form the native core takes: the kind and its parameters."""
+        return (self.kind, self.params())
 
     def points(self, n: int) -> np.ndarray:
         """The samples of this region with sampling parameter ``n``, shape ``(k, dim)``."""
@@ -87,12 +107,28 @@ class _Region:
         return _core.sample_region(self.dim, self.spec(), as_int("n", n, InvalidProblemError))[1]
 
     def sample_count(self, n: int) -> int:
-        """How many samples the region has with sampling parameter ``n``."""
-        return n
+        """How many samples the region has with sampling parameter ``n`` (the core's count)."""
+        return _core.region_sample_count(self.dim, self.spec(),
+                                         as_int("n", n, InvalidProblemError))
+
+    def outline(self) -> np.ndarray | None:
+        """Points ``(k, dim)`` that trace the region (a curve's own points, a patch's edge),
+        or None when it has no outline (a point set)."""
+        return None
+
+    def drawing(self) -> tuple[np.ndarray, str]:
+        """Points that draw the region and how: a curve as the line of its :meth:`outline`
+        (``"line"``), anything else as its samples at ``n = 64`` (``"points"``)."""
+        outline = self.outline()
+        if REGION_KINDS[self.kind]["form"] == "curve" and outline is not None:
+            return outline, "line"
+        return np.asarray(self.points(64), float), "points"
 
     def to_dict(self) -> dict[str, Any]:
-        """A plain dict (the TOML form)."""
-        raise NotImplementedError
+        """A plain dict (the TOML form): ``kind`` and the parameters given."""
+        d: dict[str, Any] = {"kind": self.kind}
+        d.update((k, v) for k, v in self.params().items() if v is not None)
+        return d
 
     def __eq__(self, other: object) -> bool:
         return (type(self) is type(other) and isinstance(other, _Region)
@@ -100,6 +136,20 @@ class _Region:
 
     def __hash__(self) -> int:
         return hash(repr(self.to_dict()))
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (region_from_params, (self.kind, self.params()))
+
+
+#: The region class of each kind (filled as the classes are defined).
+REGION_CLASSES: dict[str, type[_Region]] = {}
+
+
+def region_from_params(kind: str, params: dict[str, Any]) -> Region:
+    """The region of kind ``kind`` (a name of :data:`REGION_KINDS`) from its parameters by
+    name (None: not given)."""
+    cls = REGION_CLASSES[kind]
+    return cast("Region", cls(**{k: v for k, v in params.items() if v is not None}))
 
 
 class Segment(_Region):
@@ -140,24 +190,16 @@ class Segment(_Region):
         """Half the length, metres."""
         return 0.5 * float(np.linalg.norm(self.end - self.start))
 
-    def spec(self) -> RegionSpec:
-        n = None if self.normal is None else [self.normal.tolist()]
-        return ("segment", [self.start.tolist(), self.end.tolist()], n, None)
+    def params(self) -> dict[str, Any]:
+        return {"start": self.start.tolist(), "end": self.end.tolist(),
+                "normal": None if self.normal is None else self.normal.tolist()}
 
-    def to_dict(self) -> dict[str, Any]:
-        """A plain dict (the TOML form)."""
-        d = {"kind": "segment", "start": self.start.tolist(), "end": self.end.tolist()}
-        if self.normal is not None:
-            d["normal"] = self.normal.tolist()
-        return d
+    def outline(self) -> np.ndarray:
+        return np.vstack([self.start, self.end]).astype(float)
 
     def __repr__(self) -> str:
         extra = "" if self.normal is None else f", normal={self.normal.tolist()}"
         return f"Segment(start={self.start.tolist()}, end={self.end.tolist()}{extra})"
-
-    def __reduce__(self) -> tuple[Any, ...]:
-        return (Segment, (self.start.tolist(), self.end.tolist(),
-                          None if self.normal is None else self.normal.tolist()))
 
 
 class Polyline(_Region):
@@ -176,17 +218,14 @@ class Polyline(_Region):
     def dim(self) -> int:
         return int(self.vertices.shape[1])
 
-    def spec(self) -> RegionSpec:
-        return ("polyline", self.vertices.tolist(), None, None)
+    def params(self) -> dict[str, Any]:
+        return {"points": self.vertices.tolist()}
 
-    def to_dict(self) -> dict[str, Any]:
-        return {"kind": "polyline", "points": self.vertices.tolist()}
+    def outline(self) -> np.ndarray:
+        return np.asarray(self.vertices, float)
 
     def __repr__(self) -> str:
         return f"Polyline({self.vertices.tolist()})"
-
-    def __reduce__(self) -> tuple[Any, ...]:
-        return (Polyline, (self.vertices.tolist(),))
 
 
 class Patch(_Region):
@@ -226,27 +265,24 @@ class Patch(_Region):
     def dim(self) -> int:
         return 3
 
-    def sample_count(self, n: int) -> int:
-        return n * n if self.shape == "rectangle" else 1 + 3 * n * (n - 1)
+    def params(self) -> dict[str, Any]:
+        return {"shape": self.shape, "centre": self.centre.tolist(), "u": self.u.tolist(),
+                "v": self.v.tolist(),
+                "normal": None if self.normal is None else self.normal.tolist()}
 
-    def spec(self) -> RegionSpec:
-        n = None if self.normal is None else [self.normal.tolist()]
-        return (self.shape, [self.centre.tolist(), self.u.tolist(), self.v.tolist()], n, None)
-
-    def to_dict(self) -> dict[str, Any]:
-        d = {"kind": "patch", "shape": self.shape, "centre": self.centre.tolist(),
-             "u": self.u.tolist(), "v": self.v.tolist()}
-        if self.normal is not None:
-            d["normal"] = self.normal.tolist()
-        return d
+    def outline(self) -> np.ndarray:
+        """The rectangle's edge (closed), or the disc's circle (49 points, closed)."""
+        c, u, v = (np.asarray(a, float) for a in (self.centre, self.u, self.v))
+        if self.shape == "disc":
+            t = np.linspace(0.0, 2 * math.pi, 49)
+            r = float(np.linalg.norm(u))
+            vv = v / (np.linalg.norm(v) or 1.0) * r
+            return c + np.cos(t)[:, None] * u + np.sin(t)[:, None] * vv
+        return np.array([c - u - v, c + u - v, c + u + v, c - u + v, c - u - v])
 
     def __repr__(self) -> str:
         return (f"Patch(centre={self.centre.tolist()}, u={self.u.tolist()}, v={self.v.tolist()}, "
                 f"shape={self.shape!r})")
-
-    def __reduce__(self) -> tuple[Any, ...]:
-        return (Patch, (self.centre.tolist(), self.u.tolist(), self.v.tolist(), self.shape,
-                        None if self.normal is None else self.normal.tolist()))
 
 
 class Points(_Region):
@@ -323,43 +359,25 @@ class Points(_Region):
             return self.reference[1]
         return float(np.linalg.norm(self.coords - self.centre, axis=1).max())
 
-    def sample_count(self, n: int) -> int:
-        return int(self.coords.shape[0])
-
-    def spec(self) -> RegionSpec:
-        n = None if self.normal_vectors is None else self.normal_vectors.tolist()
-        ref = None if self.reference is None else (self.reference[0].tolist(), self.reference[1])
-        return ("points", self.coords.tolist(), n, ref)
-
-    def to_dict(self) -> dict[str, Any]:
-        d: dict[str, Any] = {"kind": "points", "points": self.coords.tolist()}
-        if self.normal_vectors is not None:
-            d["normals"] = self.normal_vectors.tolist()
-        if self.reference is not None:
-            d["centre"] = self.reference[0].tolist()
-            d["half_extent"] = self.reference[1]
-        return d
+    def params(self) -> dict[str, Any]:
+        ref = self.reference
+        return {"points": self.coords.tolist(),
+                "normals": None if self.normal_vectors is None else self.normal_vectors.tolist(),
+                "centre": None if ref is None else ref[0].tolist(),
+                "half_extent": None if ref is None else ref[1]}
 
     def __repr__(self) -> str:
         return f"Points({self.coords.shape[0]} points)"
 
-    def __reduce__(self) -> tuple[Any, ...]:
-        ref = self.reference
-        return (_points_from, (self.coords.tolist(),
-                               None if self.normal_vectors is None
-                               else self.normal_vectors.tolist(),
-                               None if ref is None else ref[0].tolist(),
-                               None if ref is None else ref[1]))
-
 
 def _points_from(points: Any, normals: Any, centre: Any = None,
                  half_extent: Any = None) -> Points:
-    """Unpickles a :class:`Points` (its keyword-only reference)."""
+    """Unpickles a :class:`Points` pickled before regions pickled by their parameters."""
     return Points(points, normals, centre=centre, half_extent=half_extent)
 
 
 Region: TypeAlias = Segment | Polyline | Patch | Points
-REGION_TYPES = (Segment, Polyline, Patch, Points)
+REGION_TYPES = tuple(REGION_CLASSES.values())
 CONTACT_MODELS = ("point_friction", "frictionless", "soft_finger")
 
 
@@ -391,9 +409,10 @@ class Problem:
             ) from None
         for i, r in enumerate(regions):
             if not isinstance(r, REGION_TYPES):
+                names = [c.__name__ for c in REGION_TYPES]
                 raise InvalidProblemError(
-                    f"region {i} must be a graspidx region (Segment, Polyline, Patch or "
-                    f"Points), got {type(r).__name__}"
+                    f"region {i} must be a graspidx region ({', '.join(names[:-1])} or "
+                    f"{names[-1]}), got {type(r).__name__}"
                 )
         dims = {r.dim for r in regions}
         if len(dims) > 1:

@@ -13,6 +13,8 @@ start = [-0.03, -0.07]        # metres, 2 (planar) or 3 (spatial) numbers
 end = [-0.03, -0.03]
 # normal = [1.0, 0.0]         # optional inward unit normal
 
+# Every region kind of graspidx.problem.regions.REGION_KINDS, by its parameters
+# (docs/reference/task-file.md lists them), e.g.
 # kind = "polyline": points = [[x, y], ...]
 # kind = "patch": shape = "rectangle" | "disc", centre, u, v (half-axes), normal (optional)
 # kind = "points": points = [[x, y, z], ...], normals = [[...], ...] (optional),
@@ -49,6 +51,7 @@ from __future__ import annotations
 import os
 import reprlib
 import sys
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, Literal, overload
 
@@ -61,22 +64,12 @@ else:
 
 from ..exceptions import GraspError, InvalidArgumentError, MissingDependencyError, TaskFileError
 from .mesh import ORIGINS, Mesh
-from .regions import Patch, Points, Polyline, Problem, Region, Segment
+from .regions import REGION_KINDS, Problem, Region, region_from_params
 from .tasks import Task
 
 __all__ = ["TaskFile", "load", "loads", "dumps"]
 
 _PROBLEM_KEYS = {"samples", "uncertainty", "contact", "regions"}
-_REGION_KEYS = {
-    "segment": {"kind", "start", "end", "normal", "samples"},
-    "polyline": {"kind", "points", "samples"},
-    "patch": {"kind", "shape", "centre", "u", "v", "normal", "samples"},
-    "points": {"kind", "points", "normals", "centre", "half_extent", "samples"},
-    "mesh_patch": {"kind", "centre", "radius", "samples", "seed"},
-    "mesh_faces": {"kind", "normal", "angle", "samples", "seed"},
-    "mesh_section": {"kind", "origin", "normal", "outline", "start", "end", "samples"},
-}
-_MESH_KINDS = ("mesh_patch", "mesh_faces", "mesh_section")
 _OBJECT_KEYS = {"mesh", "scale", "origin"}
 #: Points per mesh region when neither the region nor [problem] gives ``samples``.
 DEFAULT_SAMPLES = 11
@@ -268,26 +261,32 @@ def _object(doc: dict[str, Any], base: str | None) -> Mesh | None:
         raise TaskFileError(f"object.mesh: {exc}") from exc
 
 
-def _mesh_region(kind: str, table: dict[str, Any], key: str, mesh: Mesh,
-                 n: int) -> Region:
-    """A region of kind ``mesh_patch``, ``mesh_faces`` or ``mesh_section`` on ``mesh``."""
-    if kind == "mesh_patch":
-        centre = _vector3(table, "centre", key)
-        radius = _number(table, "radius", key, positive=True)
-        return mesh.patch(centre, radius, n, seed=_integer(table, "seed", key, 0))
-    if kind == "mesh_faces":
-        normal = _vector3(table, "normal", key)
-        angle = _number(table, "angle", key, default=10.0, low=0.0, high=180.0)
-        mask = mesh.facing(normal, angle)
-        if not mask.any():
-            raise TaskFileError(
-                f"{key}: no face's outward normal is within {angle:g} degrees of {normal}"
-            )
-        seed = _integer(table, "seed", key, 0)
-        region = mesh.faces_region(mask, n, seed=seed)
-        region.made_on = (mesh, {"kind": "mesh_faces", "normal": normal, "angle": angle,
-                                 "samples": n, "seed": seed})
-        return region
+def _mesh_patch(table: dict[str, Any], key: str, mesh: Mesh, n: int) -> Region:
+    """A ``mesh_patch`` region: :meth:`Mesh.patch`."""
+    centre = _vector3(table, "centre", key)
+    radius = _number(table, "radius", key, positive=True)
+    return mesh.patch(centre, radius, n, seed=_integer(table, "seed", key, 0))
+
+
+def _mesh_faces(table: dict[str, Any], key: str, mesh: Mesh, n: int) -> Region:
+    """A ``mesh_faces`` region: :meth:`Mesh.faces_region` of the faces facing ``normal``."""
+    normal = _vector3(table, "normal", key)
+    angle = _number(table, "angle", key, default=10.0, low=0.0, high=180.0)
+    mask = mesh.facing(normal, angle)
+    if not mask.any():
+        raise TaskFileError(
+            f"{key}: no face's outward normal is within {angle:g} degrees of {normal}"
+        )
+    seed = _integer(table, "seed", key, 0)
+    region = mesh.faces_region(mask, n, seed=seed)
+    region.made_on = (mesh, {"kind": "mesh_faces", "normal": normal, "angle": angle,
+                             "samples": n, "seed": seed})
+    return region
+
+
+def _mesh_section(table: dict[str, Any], key: str, mesh: Mesh, n: int) -> Region:
+    """A ``mesh_section`` region: part of an outline of a plane section (``n`` unused: a
+    section's samples are its finger's)."""
     origin = _vector3(table, "origin", key, [0.0, 0.0, 0.0])
     normal = _vector3(table, "normal", key, [0.0, 0.0, 1.0])
     start = _number(table, "start", key, default=0.0, low=0.0, high=1.0)
@@ -305,6 +304,51 @@ def _mesh_region(kind: str, table: dict[str, Any], key: str, mesh: Mesh,
             f"outline{'s' if len(outlines) > 1 else ''}), got {which}"
         )
     return outlines[which].part(start, end)
+
+
+def _parameters(kind: str, table: dict[str, Any], key: str) -> dict[str, Any]:
+    """The parameters of a region of the core's ``kind`` in ``table``, each read by its type
+    in the registry (the values are checked by the core)."""
+    out: dict[str, Any] = {}
+    for p in REGION_KINDS[kind]["parameters"]:
+        name, shape = p["name"], p["shape"]
+        if name not in table:
+            if p["required"]:
+                raise TaskFileError(f"{key}.{name} is missing")
+            continue
+        if p["with"] is not None and p["with"] not in table:
+            raise TaskFileError(f"{key}.{p['with']} is missing (it goes with {name})")
+        if shape == "point":
+            out[name] = _vector(table, name, key)
+        elif shape == "points":
+            out[name] = _point_list(table, name, key)
+        elif shape in ("number", "positive"):
+            out[name] = _number(table, name, key, positive=shape == "positive")
+        elif shape == "count":
+            out[name] = _integer(table, name, key, 0)
+        else:
+            choices = p["choices"]
+            if table[name] not in choices:
+                want = " or ".join(f'"{c}"' for c in choices)
+                raise TaskFileError(f"{key}.{name} must be {want}, got {_show(table[name])}")
+            out[name] = table[name]
+    return out
+
+
+#: The regions made on the ``[object]`` mesh (docs/meshes.md): their keys besides ``kind``
+#: and how each is made, ``(table, key, mesh, samples) -> region``.
+_MESH_KINDS: dict[str, tuple[set[str], Callable[[dict[str, Any], str, Mesh, int], Region]]] = {
+    "mesh_patch": ({"centre", "radius", "samples", "seed"}, _mesh_patch),
+    "mesh_faces": ({"normal", "angle", "samples", "seed"}, _mesh_faces),
+    "mesh_section": ({"origin", "normal", "outline", "start", "end", "samples"}, _mesh_section),
+}
+#: The one table of the region kinds a task file names, and their keys: the core's (their
+#: registry parameters, :data:`~graspidx.problem.regions.REGION_KINDS`) and the mesh regions.
+_REGION_KEYS = {
+    **{kind: {"kind", "samples", *(p["name"] for p in info["parameters"])}
+       for kind, info in REGION_KINDS.items()},
+    **{kind: {"kind", *keys} for kind, (keys, _) in _MESH_KINDS.items()},
+}
 
 
 def _region(i: int, table: Any, mesh: Mesh | None = None,
@@ -327,28 +371,9 @@ def _region(i: int, table: Any, mesh: Mesh | None = None,
         if kind in _MESH_KINDS:
             assert mesh is not None
             count = default_n if n is None or kind == "mesh_section" else n
-            region: Region = _mesh_region(kind, table, key, mesh, count)
-        elif kind == "segment":
-            region = Segment(_vector(table, "start", key), _vector(table, "end", key),
-                                     _vector(table, "normal", key, required=False))
-        elif kind == "polyline":
-            region = Polyline(_point_list(table, "points", key))
-        elif kind == "patch":
-            shape = table.get("shape", "rectangle")
-            if shape not in ("rectangle", "disc"):
-                raise TaskFileError(
-                    f'{key}.shape must be "rectangle" or "disc", got {_show(shape)}'
-                )
-            region = Patch(_vector(table, "centre", key), _vector(table, "u", key),
-                           _vector(table, "v", key), shape,
-                           _vector(table, "normal", key, required=False))
+            region: Region = _MESH_KINDS[kind][1](table, key, mesh, count)
         else:
-            centre = _vector(table, "centre", key, required=False)
-            extent = (_number(table, "half_extent", key, positive=True)
-                      if "half_extent" in table or centre is not None else None)
-            region = Points(_point_list(table, "points", key),
-                            _point_list(table, "normals", key, required=False),
-                            centre=centre, half_extent=extent)
+            region = region_from_params(kind, _parameters(kind, table, key))
     except TaskFileError:
         raise
     except GraspError as exc:

@@ -1050,7 +1050,7 @@ mod tests {
         use crate::model::geometry::{Patch, PatchShape};
         use crate::model::indices::repeated_lines;
         let face = |c: [f64; 3], u: [f64; 3], v: [f64; 3]| {
-            Region::Patch(Patch {
+            Region::from(Patch {
                 centre: c,
                 u,
                 v,

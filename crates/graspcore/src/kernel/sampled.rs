@@ -6,7 +6,7 @@ use crate::error::Result;
 use crate::kernel::blocks::Blocks;
 use crate::kernel::order::SearchOrder;
 use crate::model::contact::ContactModel;
-use crate::model::geometry::{distance, Dim, Point, Region};
+use crate::model::geometry::{distance, Dim, Form, Point};
 use crate::model::indices::uncertainty_term;
 use crate::model::problem::{Problem, MAX_FINGERS};
 
@@ -65,10 +65,10 @@ impl Sampled {
             );
             points.push(pts);
         }
-        // Point sets and patches in the search order (segments and polylines keep theirs).
+        // Point sets and surface patches in the search order (curves keep theirs).
         let mut order = SearchOrder::identity(problem.fingers());
         for (f, region) in problem.regions().iter().enumerate() {
-            if !matches!(region, Region::Points { .. } | Region::Patch(_)) {
+            if region.kind().form == Form::Curve {
                 continue;
             }
             if let Some(perm) = order.reorder(f, &points[f]) {

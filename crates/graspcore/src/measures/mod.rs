@@ -19,7 +19,7 @@ pub mod wrench;
 pub use plan::{measures_need_normals, plan_measured, MeasuredTask};
 
 use crate::error::{problem_err, GraspError, Result};
-use crate::model::geometry::{check_coordinates, cross, dot, norm, Dim, PatchShape, Point, Region};
+use crate::model::geometry::{check_coordinates, cross, norm, Dim, Point, Region};
 use crate::model::indices::Direction;
 use crate::model::jacobian::grasp_matrix_model;
 use crate::model::problem::{ContactModel, Problem};
@@ -264,50 +264,17 @@ impl MeasureParams {
 }
 
 /// The characteristic length `L` of a problem: the largest distance from the origin `O_o` to
-/// any point of its regions, computed exactly per kind (a segment's, polyline's or
-/// rectangle's farthest point is a vertex or corner; a disc's farthest point from the origin
-/// is at distance `sqrt(|c|^2 + r^2 + 2 r |c_plane|)`, `c_plane` the centre's component in
-/// the disc's plane; a point set's farthest point). The default torque scale is `1 / L`,
+/// any point of its regions, computed exactly by each region kind ([`Region::farthest`]: a
+/// segment's, polyline's or rectangle's farthest point is a vertex or corner; a disc's
+/// farthest point from the origin is at distance `sqrt(|c|^2 + r^2 + 2 r |c_plane|)`,
+/// `c_plane` the centre's component in the disc's plane; a point set's farthest point). The default torque scale is `1 / L`,
 /// which makes a unit force at the farthest point produce at most a unit scaled torque.
 /// `L = 0` (every region at the origin) gives 1 m.
 pub fn characteristic_length(problem: &Problem) -> f64 {
-    let far = |pts: &[Point]| pts.iter().map(norm).fold(0.0, f64::max);
     let l = problem
         .regions()
         .iter()
-        .map(|r| match r {
-            Region::Segment(s) => far(&[s.start, s.end]),
-            Region::Polyline(pts) => far(pts),
-            Region::Points { points, .. } => far(points),
-            Region::Patch(p) => match p.shape {
-                PatchShape::Rectangle => {
-                    let mut c = Vec::with_capacity(4);
-                    for a in [-1.0, 1.0] {
-                        for b in [-1.0, 1.0] {
-                            c.push([
-                                p.centre[0] + a * p.u[0] + b * p.v[0],
-                                p.centre[1] + a * p.u[1] + b * p.v[1],
-                                p.centre[2] + a * p.u[2] + b * p.v[2],
-                            ]);
-                        }
-                    }
-                    far(&c)
-                }
-                PatchShape::Disc => {
-                    let r = norm(&p.u);
-                    let w = cross(&p.u, &p.v);
-                    let wl = norm(&w);
-                    let c2 = dot(&p.centre, &p.centre);
-                    let along = if wl > 0.0 {
-                        dot(&p.centre, &w) / wl
-                    } else {
-                        0.0
-                    };
-                    let in_plane = (c2 - along * along).max(0.0).sqrt();
-                    (c2 + r * r + 2.0 * r * in_plane).sqrt()
-                }
-            },
-        })
+        .map(Region::farthest)
         .fold(0.0, f64::max);
     if l > 0.0 {
         l

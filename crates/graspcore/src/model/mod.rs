@@ -1,4 +1,5 @@
-//! What a grasp problem is, by definition: regions and their sampling ([`geometry`]), the
+//! What a grasp problem is, by definition: points and vectors ([`space`]), the region kinds
+//! and their registry ([`regions`], re-exported with the points by [`geometry`]), the
 //! contact models ([`contact`]), the grasp Jacobian `G` and stiffness mapping `B`
 //! ([`jacobian`]), the five raw indices ([`indices`]), the validated [`problem::Problem`]
 //! and [`problem::Task`] ([`problem`]), normalization and the composite ([`composite`]).
@@ -10,3 +11,5 @@ pub mod geometry;
 pub mod indices;
 pub mod jacobian;
 pub mod problem;
+pub mod regions;
+pub mod space;
