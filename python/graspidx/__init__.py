@@ -35,16 +35,9 @@ from .measures import MEASURE_NAMES, evaluate_measures
 from .planning.distributed import BatchItem, plan_many
 from .planning.planner import evaluate, plan
 from .planning.results import Grasp, Result
+from .problem import regions as _regions
 from .problem.mesh import Mesh, Outline
-from .problem.regions import (
-    CONTACT_MODELS,
-    Patch,
-    Points,
-    Polyline,
-    Problem,
-    Region,
-    Segment,
-)
+from .problem.regions import *  # noqa: F403 - the regions and the problem (their __all__)
 from .problem.tasks import INDEX_NAMES, PRESETS, Task
 from .progress import ProgressBar
 
@@ -59,15 +52,8 @@ __all__ = [
     "measures",
     "evaluate_measures",
     "PRESETS",
-    "Problem",
-    "Region",
-    "Segment",
-    "Polyline",
-    "Patch",
-    "Points",
     "Mesh",
     "Outline",
-    "CONTACT_MODELS",
     "Task",
     "Result",
     "Grasp",
@@ -95,3 +81,4 @@ __all__ = [
     "execute",
     "Execution",
 ]
+__all__ += _regions.__all__

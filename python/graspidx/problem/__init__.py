@@ -11,8 +11,9 @@ from __future__ import annotations
 import sys
 
 from .. import _moved
-from .regions import CONTACT_MODELS, Patch, Points, Polyline, Problem, Region, Segment
+from . import regions
+from .regions import *  # noqa: F403 - the regions and the problem, by regions.__all__
 
-__all__ = ["Segment", "Polyline", "Patch", "Points", "Region", "Problem", "CONTACT_MODELS"]
+__all__ = regions.__all__
 
 _moved.install(sys.modules[__name__])
