@@ -1,6 +1,6 @@
 """Pruned search (the default) against prune=False and keep="all": the same plan, bit for
 bit, through the Python API (segments, patches on a symmetric box, unordered point clouds,
-mesh patches, every contact model); and the argument check."""
+mesh patches, cylinder patches, every contact model); and the argument check."""
 
 import numpy as np
 import pytest
@@ -60,6 +60,25 @@ CASES += [
     ("box 3 fingers, soft, equal",
      lambda: (scenarios.box_grasp(3, samples=5, contact="soft_finger")[0],
               gi.Task.preset("equal"))),
+]
+
+
+def _cans(contact):
+    """Three cylinder patches on a can (radius 3 cm, height 6 cm), 120 degrees apart, and
+    one on a handle beside it."""
+    import math
+
+    regions = [gi.CylinderPatch((0.0, 0.0, 0.0), (0.0, 0.0, 1.0), 0.03, 0.06, span=80.0,
+                                facing=(math.cos(a), math.sin(a), 0.0), around=4)
+               for a in (0.0, 2.1, 4.2)]
+    regions.append(gi.CylinderPatch((0.05, 0.0, 0.0), (0.0, 1.0, 0.2), 0.008, 0.04,
+                                    along=2))
+    return gi.Problem(regions, samples=3, contact=contact), gi.Task.preset("hybrid")
+
+
+CASES += [
+    (f"cylinder patches, {contact}", lambda contact=contact: _cans(contact))
+    for contact in ("point_friction", "soft_finger", "frictionless")
 ]
 
 

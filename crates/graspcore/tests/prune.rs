@@ -1,7 +1,7 @@
 //! The pruned search and the bracketed exhaustive one against the plan built from every
 //! candidate's exact raw indices (`Keep::All`): the same plan, bit for bit, on random
 //! problems of every dimension, contact model, region kind (segments, patches, point sets,
-//! polylines) and finger count, including
+//! polylines, cylinder patches) and finger count, including
 //! regions that overlap (coinciding contacts), point sets in no particular order, symmetric
 //! shapes whose candidates tie, and ranges cut at arbitrary points.
 
@@ -104,11 +104,7 @@ fn random_problem(rng: &mut Rng, t: usize) -> (Problem, Task) {
     let spatial = t % 3 == 2;
     let dim = if spatial { Dim::Spatial } else { Dim::Planar };
     let model = if spatial {
-        [
-            ContactModel::PointFriction,
-            ContactModel::Frictionless,
-            ContactModel::SoftFinger,
-        ][rng.pick(3)]
+        MODELS[rng.pick(3)]
     } else if rng.next() < 0.2 {
         ContactModel::Frictionless
     } else {
@@ -146,15 +142,25 @@ fn random_problem(rng: &mut Rng, t: usize) -> (Problem, Task) {
     (problem, Task::new(&w).unwrap())
 }
 
+/// The three contact models, in the order the tests cycle through them.
+const MODELS: [ContactModel; 3] = [
+    ContactModel::PointFriction,
+    ContactModel::Frictionless,
+    ContactModel::SoftFinger,
+];
+
+/// Weights of the symmetric and the cylinder problems.
+const WEIGHTS: [[f64; 5]; 3] = [
+    [1.0; 5],
+    [0.0, 1.0, 2.0, 1.0, 0.5],
+    [1.0, 0.0, 0.0, 1.0, 1.0],
+];
+
 /// Rectangle patches centred on the faces of an axis-aligned box, or point sets on a
 /// sphere with radial normals: symmetric shapes whose candidates tie exactly, on the bounds
 /// and in the top list.
 fn symmetric_problem(rng: &mut Rng, t: usize) -> (Problem, Task) {
-    let model = [
-        ContactModel::PointFriction,
-        ContactModel::Frictionless,
-        ContactModel::SoftFinger,
-    ][t % 3];
+    let model = MODELS[t % 3];
     let nf = 3 + rng.pick(2);
     let faces: [(Point, Point, Point); 4] = [
         ([0.04, 0.0, 0.0], [0.0, 0.02, 0.0], [0.0, 0.0, 0.02]),
@@ -213,11 +219,7 @@ fn symmetric_problem(rng: &mut Rng, t: usize) -> (Problem, Task) {
         .unwrap()
         .with_contact(model)
         .unwrap();
-    let w = [
-        [1.0; 5],
-        [0.0, 1.0, 2.0, 1.0, 0.5],
-        [1.0, 0.0, 0.0, 1.0, 1.0],
-    ][rng.pick(3)];
+    let w = WEIGHTS[rng.pick(3)];
     (problem, Task::new(&w).unwrap())
 }
 
@@ -613,5 +615,57 @@ fn frictionless_radial_contacts_all_tie() {
                 check_reported(&problem, &plan, &format!("{dim:?} radial caps"));
             }
         }
+    }
+}
+
+/// A random cylinder patch (any axis, span, facing, rings and points around) near the
+/// origin, built through the registry.
+fn cylinder(rng: &mut Rng) -> Region {
+    use graspcore::{Params, Value};
+    let mut axis = point(rng, Dim::Spatial, 1.0);
+    axis[2] += 0.5;
+    let mut p = Params::new()
+        .with("centre", Value::Point(point(rng, Dim::Spatial, 0.05)))
+        .with("axis", Value::Point(axis))
+        .with("radius", Value::Number(rng.uniform(0.01, 0.04)))
+        .with("height", Value::Number(rng.uniform(0.01, 0.08)));
+    if rng.next() < 0.7 {
+        p.set(
+            "span",
+            Value::Number([30.0, 90.0, 200.0, 360.0][rng.pick(4)]),
+        );
+    }
+    if rng.next() < 0.5 {
+        p.set("facing", Value::Point(point(rng, Dim::Spatial, 1.0)));
+    }
+    if rng.next() < 0.5 {
+        p.set("along", Value::Count(1 + rng.pick(3)));
+    }
+    Region::from_params("cylinder_patch", &p).unwrap()
+}
+
+#[test]
+fn cylinder_patches_plan_the_same_pruned_exhaustive_and_every_candidate() {
+    let mut rng = Rng(0x51f15eed);
+    for t in 0..24 {
+        let model = MODELS[t % 3];
+        let nf = 2 + rng.pick(3);
+        let mut regions: Vec<Region> = (0..nf).map(|_| cylinder(&mut rng)).collect();
+        if t % 4 == 3 {
+            // A shared can: coinciding contacts, exact ties.
+            regions[1] = regions[0].clone();
+        }
+        let n = if nf == 4 { 3 } else { 4 };
+        let problem = Problem::new(Dim::Spatial, regions, vec![n; nf])
+            .unwrap()
+            .with_contact(model)
+            .unwrap();
+        let w = [
+            [1.0; 5],
+            [0.0, 1.0, 2.0, 1.0, 0.5],
+            [1.0, 0.5, 0.0, 1.0, 1.0],
+        ][t % 3];
+        let task = Task::new(&w).unwrap();
+        assert_all_agree(&problem, &task, [1, 5, 40][t % 3], &format!("cylinder {t}"));
     }
 }

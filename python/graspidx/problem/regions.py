@@ -17,7 +17,8 @@ from ..exceptions import GraspWarning, InvalidProblemError
 if TYPE_CHECKING:
     from .mesh import Mesh
 
-__all__ = ["Segment", "Polyline", "Patch", "Points", "Region", "Problem", "CONTACT_MODELS"]
+__all__ = ["Segment", "Polyline", "Patch", "Points", "CylinderPatch", "Region", "Problem",
+           "CONTACT_MODELS"]
 
 #: Two contacts closer than this (metres) coincide; such candidates are excluded.
 COINCIDENCE_TOLERANCE: float = _core.COINCIDENCE_TOLERANCE
@@ -370,13 +371,62 @@ class Points(_Region):
         return f"Points({self.coords.shape[0]} points)"
 
 
+class CylinderPatch(_Region):
+    """Part of a cylinder's side (spatial): a can, a bottle, a handle. The points
+    ``centre + t a + radius (cos(phi) e1 + sin(phi) e2)``, ``|t| <= height / 2`` along the
+    unit axis ``a``, ``|phi| <= span / 2`` (degrees, in (0, 360]) around it from ``e1``, the
+    ``facing`` direction made perpendicular to the axis (default: x, or y for an axis near
+    x), ``e2 = a x e1``. Sampled on ``along`` rings (ends included) of ``around`` points
+    (a partial span: its edges included; the whole turn: no repeated seam), row-major along,
+    then around; ``along`` and ``around`` default to the problem's sample count ``n``.
+    The normals point to the axis (into the object, for a grasp from outside); the
+    uncertainty index's centre is the patch's centroid on the axis side of ``e1``.
+    """
+
+    kind = "cylinder_patch"
+
+    def __init__(self, centre: Sequence[float], axis: Sequence[float], radius: float,
+                 height: float, span: float = 360.0, facing: Sequence[float] | None = None,
+                 along: int | None = None, around: int | None = None) -> None:
+        self.centre = _normal(centre, "cylinder patch centre", 3)
+        self.axis = _normal(axis, "cylinder patch axis", 3)
+        self.radius = as_float("radius", radius, InvalidProblemError)
+        self.height = as_float("height", height, InvalidProblemError)
+        self.span = as_float("span", span, InvalidProblemError)
+        self.facing = None if facing is None else _normal(facing, "cylinder patch facing", 3)
+        self.along = None if along is None else as_int("along", along, InvalidProblemError)
+        self.around = None if around is None else as_int("around", around, InvalidProblemError)
+        _core.check_region(self.dim, self.spec())
+
+    @property
+    def dim(self) -> int:
+        return 3
+
+    def params(self) -> dict[str, Any]:
+        return {"centre": self.centre.tolist(), "axis": self.axis.tolist(),
+                "radius": self.radius, "height": self.height, "span": self.span,
+                "facing": None if self.facing is None else self.facing.tolist(),
+                "along": self.along, "around": self.around}
+
+    def outline(self) -> np.ndarray:
+        """The bottom rim, the top rim back and the first point again (closed): the core's
+        samples of the same patch on 2 rings of 49 points."""
+        rims = region_from_params(self.kind, self.params() | {"along": 2, "around": 49}).points(1)
+        bottom, top = rims[:49], rims[49:]
+        return np.vstack([bottom, top[::-1], bottom[:1]])
+
+    def __repr__(self) -> str:
+        return (f"CylinderPatch(centre={self.centre.tolist()}, axis={self.axis.tolist()}, "
+                f"radius={self.radius}, height={self.height}, span={self.span})")
+
+
 def _points_from(points: Any, normals: Any, centre: Any = None,
                  half_extent: Any = None) -> Points:
     """Unpickles a :class:`Points` pickled before regions pickled by their parameters."""
     return Points(points, normals, centre=centre, half_extent=half_extent)
 
 
-Region: TypeAlias = Segment | Polyline | Patch | Points
+Region: TypeAlias = Segment | Polyline | Patch | Points | CylinderPatch
 REGION_TYPES = tuple(REGION_CLASSES.values())
 CONTACT_MODELS = ("point_friction", "frictionless", "soft_finger")
 

@@ -16,11 +16,13 @@
 //! one arm of [`with_kind!`] and one entry of [`KINDS`] (CONTRIBUTING.md, "A new region
 //! kind"). The kernels read only the sampled points, so the dispatch costs nothing there.
 
+pub mod cylinder;
 pub mod patch;
 pub mod points;
 pub mod polyline;
 pub mod segment;
 
+pub use cylinder::CylinderPatch;
 pub use patch::{Patch, PatchShape};
 pub use points::Reference;
 pub use segment::Segment;
@@ -126,7 +128,13 @@ pub struct KindInfo {
 }
 
 /// The registry: every region kind, the one list of them.
-pub static KINDS: &[&KindInfo] = &[&segment::KIND, &polyline::KIND, &patch::KIND, &points::KIND];
+pub static KINDS: &[&KindInfo] = &[
+    &segment::KIND,
+    &polyline::KIND,
+    &patch::KIND,
+    &points::KIND,
+    &cylinder::KIND,
+];
 
 /// The kind named `name`, if there is one.
 pub fn kind_named(name: &str) -> Option<&'static KindInfo> {
@@ -329,6 +337,8 @@ pub(crate) fn along_curve(
 pub enum Surface {
     /// A flat rectangle or disc ([`Patch`]).
     Flat(Patch),
+    /// Part of a cylinder's side ([`CylinderPatch`]).
+    Cylinder(CylinderPatch),
 }
 
 /// One finger's feasible grasp region.
@@ -377,6 +387,7 @@ macro_rules! with_kind {
                 $body
             }
             Region::Patch(Surface::Flat($k)) => $body,
+            Region::Patch(Surface::Cylinder($k)) => $body,
             Region::Points {
                 points,
                 normals,
