@@ -182,6 +182,28 @@ pub struct Plan {
     pub all: Option<AllValues>,
 }
 
+impl Plan {
+    /// The plan of `count` candidates whose pass 1 gave `summary`, with the task's `terms`,
+    /// the best candidates `top` and, with [`Keep::All`], every candidate's values.
+    pub(crate) fn of(
+        count: u64,
+        summary: MeasuredBounds,
+        terms: Option<&Terms>,
+        top: Vec<Candidate>,
+        all: Option<AllValues>,
+    ) -> Plan {
+        Plan {
+            count,
+            excluded: summary.excluded,
+            bounds: summary.bounds,
+            measures: terms.map_or_else(Vec::new, |t| t.which.clone()),
+            summary,
+            top,
+            all,
+        }
+    }
+}
+
 /// Pass 1 over one range: bounds and excluded count.
 fn bounds_of_range<K: Kernel>(kern: &K, start: u64, end: u64) -> (Bounds, u64) {
     let s = kern.sampled();
@@ -546,15 +568,7 @@ fn plan_best<K: Kernel>(
         .into_iter()
         .map(|(_, i)| candidate_of(kern, &scorer, terms, i))
         .collect();
-    Ok(Plan {
-        count,
-        excluded: summary.excluded,
-        bounds: summary.bounds,
-        measures: terms.map_or_else(Vec::new, |t| t.which.clone()),
-        summary,
-        top,
-        all: None,
-    })
+    Ok(Plan::of(count, summary, terms, top, None))
 }
 
 fn alloc(len: usize) -> Result<Vec<f64>> {
@@ -759,21 +773,14 @@ fn plan_all<K: Kernel>(
         .into_iter()
         .map(|(_, i)| candidate_of(kern, &scorer, terms, i))
         .collect();
-    Ok(Plan {
-        count,
-        excluded: summary.excluded,
-        bounds: summary.bounds,
-        measures: terms.map_or_else(Vec::new, |t| t.which.clone()),
-        summary,
-        top,
-        all: Some(AllValues {
-            raw,
-            normalized,
-            composite,
-            measures: table,
-            measures_normalized,
-        }),
-    })
+    let all = AllValues {
+        raw,
+        normalized,
+        composite,
+        measures: table,
+        measures_normalized,
+    };
+    Ok(Plan::of(count, summary, terms, top, Some(all)))
 }
 
 /// Raw indices of arbitrary contact sets, `positions.len() / fingers` grasps of `fingers`

@@ -512,13 +512,5 @@ pub fn assemble_with(
     if let Some(t) = &terms {
         t.failure()?;
     }
-    Ok(Plan {
-        count,
-        excluded: summary.excluded,
-        bounds: summary.bounds,
-        measures: terms.map_or_else(Vec::new, |t| t.which.clone()),
-        summary,
-        top,
-        all: None,
-    })
+    Ok(Plan::of(count, summary, terms.as_ref(), top, None))
 }

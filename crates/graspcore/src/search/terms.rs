@@ -317,11 +317,16 @@ pub(crate) struct WithTerms<'a, K: Kernel> {
 }
 
 impl<K: Kernel> WithTerms<'_, K> {
-    /// Whether candidate `digits` is kept; a failed measure counts as not kept (and fails
-    /// the pass).
+    /// Whether candidate `digits` may enter pass 1's bounds: every candidate without a
+    /// force-closure requirement (the inner kernel excludes coinciding contacts itself),
+    /// else one without coinciding contacts that is force closure; a failed measure counts as
+    /// not kept (and fails the pass).
     fn keeps(&self, digits: &[usize]) -> bool {
         if self.terms.fc.is_none() {
             return true;
+        }
+        if self.sampled().coincide_at(digits) {
+            return false;
         }
         let mut vals = [0.0; NM];
         let vals = &mut vals[..self.terms.len()];
@@ -343,7 +348,7 @@ impl<K: Kernel> Kernel for WithTerms<'_, K> {
     }
 
     fn include(&self, digits: &[usize], bounds: &mut Bounds) -> bool {
-        if self.sampled().coincide_at(digits) || !self.keeps(digits) {
+        if !self.keeps(digits) {
             return false;
         }
         self.kern.include(digits, bounds)
@@ -355,7 +360,7 @@ impl<K: Kernel> Kernel for WithTerms<'_, K> {
         bounds: &mut Bounds,
         wanted: &[bool; N_INDICES],
     ) -> bool {
-        if self.sampled().coincide_at(digits) || !self.keeps(digits) {
+        if !self.keeps(digits) {
             return false;
         }
         self.kern.include_some(digits, bounds, wanted)
